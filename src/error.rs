@@ -1,0 +1,160 @@
+//! The crate's error type.
+//!
+//! User errors (bad files, bad arguments, meshes that cannot be volume-preserved, degenerate
+//! systems) are separate variants that name the offending field, count or limit; a bug inside
+//! isovol is reported as [`Error::Internal`], never as a panic.
+
+use crate::Axis;
+
+/// Why a linear volume/position system on one axis pass has no unique minimal-norm solution.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum DegenerateKind {
+    /// Σ α²/ω = 0: moving the free lattice nodes along this axis cannot change the volume
+    /// (e.g. a flat mesh, every influencing node fixed, or no vertex inside the lattice).
+    ZeroVolumeGradient,
+    /// A drag constraint whose point is not influenced by any free node along this axis.
+    UnreachableConstraint {
+        /// Index of the constraint in the order they were given.
+        constraint: usize,
+    },
+    /// The constraint rows (volume gradient and drag points) are linearly dependent, e.g. two
+    /// drags of the same point, or a drag whose basis row is parallel to the volume gradient.
+    DependentConstraints {
+        /// Index of the first constraint found to depend on the earlier ones
+        /// (0 = the volume constraint, k = drag constraint k-1).
+        row: usize,
+    },
+}
+
+impl std::fmt::Display for DegenerateKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            DegenerateKind::ZeroVolumeGradient => write!(
+                f,
+                "sum of alpha^2 is zero: no free lattice node along this axis changes the volume"
+            ),
+            DegenerateKind::UnreachableConstraint { constraint } => write!(
+                f,
+                "drag constraint {constraint} lies where no free lattice node can move it"
+            ),
+            DegenerateKind::DependentConstraints { row } => {
+                if *row == 0 {
+                    write!(f, "the volume constraint depends on the drag constraints (colinear rows)")
+                } else {
+                    write!(
+                        f,
+                        "drag constraint {} is linearly dependent on the constraints before it (colinear rows)",
+                        row - 1
+                    )
+                }
+            }
+        }
+    }
+}
+
+/// Everything that can go wrong in isovol.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// Reading or writing a file failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The operating system's error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A mesh file could not be parsed.
+    #[error("{format} parse error: {message}")]
+    Parse {
+        /// Format name (`glTF`, `OBJ`, `STL`, `PLY`, `OFF`, `lattice JSON`).
+        format: &'static str,
+        /// What was wrong, and where.
+        message: String,
+    },
+    /// The bytes or file extension match no supported format.
+    #[error("unsupported mesh format: {0}")]
+    UnsupportedFormat(String),
+    /// The mesh data is inconsistent (index out of range, non-finite coordinate, ...).
+    #[error("invalid mesh: {0}")]
+    InvalidMesh(String),
+    /// A mesh that is not a closed, consistently oriented surface was given to volume
+    /// preservation, which needs a well-defined enclosed volume.
+    #[error(
+        "volume preservation needs a closed, consistently oriented mesh, but this one has \
+         {boundary_edges} boundary edge(s), {non_manifold_edges} non-manifold edge(s) and \
+         {inconsistent_edges} inconsistently oriented edge(s){hint}"
+    )]
+    NotClosed {
+        /// Edges used by one face only.
+        boundary_edges: usize,
+        /// Edges used by more than two faces.
+        non_manifold_edges: usize,
+        /// Edges whose two faces traverse them in the same direction.
+        inconsistent_edges: usize,
+        /// Extra advice (e.g. "; the mesh has no faces").
+        hint: String,
+    },
+    /// A lattice description is invalid; names the field (JSON key, CLI flag or API argument).
+    #[error("lattice field `{field}`: {message}")]
+    Lattice {
+        /// The offending field, e.g. `dims[1]` or `points[17]`.
+        field: String,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// An argument to an API call or CLI flag is invalid.
+    #[error("invalid argument `{name}`: {message}")]
+    InvalidArgument {
+        /// The argument or flag.
+        name: String,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// The correction on one axis has no unique solution.
+    #[error("volume correction along {axis}: {kind}")]
+    Degenerate {
+        /// The axis pass that failed.
+        axis: Axis,
+        /// Which degeneracy.
+        kind: DegenerateKind,
+    },
+    /// A bug in isovol (an invariant it should have kept). Please report it.
+    #[error("internal error (a bug in isovol, please report): {0}")]
+    Internal(String),
+}
+
+/// Shorthand for results in this crate.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+impl Error {
+    /// A short, stable, machine-readable code for the error kind (used by the CLI's JSON output
+    /// and, later, by the JS bindings).
+    pub fn code(&self) -> &'static str {
+        match self {
+            Error::Io { .. } => "io",
+            Error::Parse { .. } => "parse",
+            Error::UnsupportedFormat(_) => "unsupported_format",
+            Error::InvalidMesh(_) => "invalid_mesh",
+            Error::NotClosed { .. } => "not_closed",
+            Error::Lattice { .. } => "invalid_lattice",
+            Error::InvalidArgument { .. } => "invalid_argument",
+            Error::Degenerate { .. } => "degenerate",
+            Error::Internal(_) => "internal",
+        }
+    }
+
+    pub(crate) fn lattice(field: impl Into<String>, message: impl Into<String>) -> Self {
+        Error::Lattice { field: field.into(), message: message.into() }
+    }
+
+    pub(crate) fn arg(name: impl Into<String>, message: impl Into<String>) -> Self {
+        Error::InvalidArgument { name: name.into(), message: message.into() }
+    }
+
+    pub(crate) fn parse(format: &'static str, message: impl Into<String>) -> Self {
+        Error::Parse { format, message: message.into() }
+    }
+}

@@ -1,0 +1,90 @@
+//! # isovol — exact volume-preserving free-form deformation
+//!
+//! A trivariate spline lattice deforms a triangle mesh (free-form deformation, FFD); an exact,
+//! closed-form correction then moves the lattice minimally so that the mesh keeps its volume
+//! (Hahmann, Bonneau, Barbier, Elber, Hagen: *Volume preserving FFD for programmable graphics
+//! hardware*, The Visual Computer 2011).
+//!
+//! ## Conventions
+//!
+//! - **Units and precision**: everything on the CPU is `f64` ([`glam::DVec3`]).
+//! - **Lattice frame**: an oriented box with `origin`, three orthonormal `axes` and a `size`
+//!   per axis. A point `p` has lattice parameter `u_a = ((p - origin) · axes[a]) / size[a]`, so the
+//!   box is the unit cube `[0,1]³` in parameter space. Points outside it are not deformed.
+//! - **Axes**: [`Axis::U`], [`Axis::V`], [`Axis::W`] are the lattice frame's axes; for an
+//!   axis-aligned lattice they are world x, y, z, and the CLI calls them `x`, `y`, `z`.
+//! - **Control-point index**: node `(i, j, k)` is stored at `i + nu * (j + nv * k)`.
+//! - **Rest state**: control points sit at the Greville abscissae of each axis' knot vector, which
+//!   makes the rest lattice the exact identity (linear precision). Deformation is evaluated in
+//!   displacement form, `x = p + Σ (P - P_rest) B(u)`, so at rest the output is bit-identical to
+//!   the input.
+//! - **Orientation**: faces are counter-clockwise seen from outside; the enclosed volume of such a
+//!   closed mesh is positive.
+//!
+//! ## Modules
+//!
+//! - [`mesh`]: indexed triangle meshes, readers/writers (glTF/GLB, OBJ, STL, PLY, OFF),
+//!   validation, volume.
+//! - [`spline`]: univariate bases (uniform cubic B-spline fast path, general B-spline of degree
+//!   1..=5 with clamped or uniform knots, Bernstein).
+//! - [`ffd`]: the lattice (frame, bases, control points), per-vertex embedding, presets, the
+//!   `.lattice.json` format.
+//! - [`volume`]: the closed-form corrector (paper problems 1 and 2, weighted, with fixed nodes).
+//!
+//! The math modules import no GPU or web code.
+
+pub mod error;
+pub mod ffd;
+pub mod mesh;
+pub mod spline;
+pub mod volume;
+
+pub use error::{DegenerateKind, Error, Result};
+pub use glam::DVec3;
+
+/// One of the lattice frame's three axes (`U`, `V`, `W`; world x, y, z for an axis-aligned
+/// lattice).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+pub enum Axis {
+    /// First lattice axis (x).
+    U = 0,
+    /// Second lattice axis (y).
+    V = 1,
+    /// Third lattice axis (z).
+    W = 2,
+}
+
+impl Axis {
+    /// All three axes in order.
+    pub const ALL: [Axis; 3] = [Axis::U, Axis::V, Axis::W];
+
+    /// 0, 1 or 2.
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// The axis with index 0, 1 or 2.
+    pub fn from_index(i: usize) -> Option<Axis> {
+        Axis::ALL.get(i).copied()
+    }
+
+    /// Parses `x|y|z` (or `u|v|w`).
+    pub fn from_char(c: char) -> Option<Axis> {
+        match c.to_ascii_lowercase() {
+            'x' | 'u' => Some(Axis::U),
+            'y' | 'v' => Some(Axis::V),
+            'z' | 'w' => Some(Axis::W),
+            _ => None,
+        }
+    }
+}
+
+impl std::fmt::Display for Axis {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Axis::U => "x",
+            Axis::V => "y",
+            Axis::W => "z",
+        })
+    }
+}

@@ -1,0 +1,1 @@
+//! Mesh file formats. (Implemented in the mesh I/O work; placeholder module.)

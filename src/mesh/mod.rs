@@ -1,0 +1,136 @@
+//! Indexed triangle meshes in `f64`: the type, its volume, validation, primitives and file I/O.
+
+pub mod io;
+pub mod primitives;
+pub mod validate;
+
+use glam::DVec3;
+
+use crate::{Error, Result};
+
+pub use validate::{Validation, validate};
+
+/// An indexed triangle mesh. Faces are counter-clockwise seen from outside.
+///
+/// A mesh with no triangles is a point cloud: it can be deformed, but has no volume to preserve.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct TriMesh {
+    /// Vertex positions.
+    pub positions: Vec<DVec3>,
+    /// Triangles as indices into `positions`.
+    pub triangles: Vec<[u32; 3]>,
+}
+
+impl TriMesh {
+    /// A mesh from positions and triangles, checked with [`TriMesh::check`].
+    pub fn new(positions: Vec<DVec3>, triangles: Vec<[u32; 3]>) -> Result<Self> {
+        let mesh = TriMesh { positions, triangles };
+        mesh.check()?;
+        Ok(mesh)
+    }
+
+    /// Checks the invariants every algorithm relies on: finite coordinates, indices in range,
+    /// and counts that fit `u32` indexing.
+    pub fn check(&self) -> Result<()> {
+        if self.positions.len() > u32::MAX as usize {
+            return Err(Error::InvalidMesh(format!(
+                "{} vertices exceed the limit of {} (u32 indices)",
+                self.positions.len(),
+                u32::MAX
+            )));
+        }
+        if let Some(i) = self.positions.iter().position(|p| !p.is_finite()) {
+            return Err(Error::InvalidMesh(format!(
+                "vertex {i} has a non-finite coordinate ({:?})",
+                self.positions[i].to_array()
+            )));
+        }
+        let n = self.positions.len() as u32;
+        if let Some((f, t)) =
+            self.triangles.iter().enumerate().find(|(_, t)| t.iter().any(|&i| i >= n))
+        {
+            return Err(Error::InvalidMesh(format!(
+                "face {f} refers to vertex {} but the mesh has {n} vertices",
+                t.iter().find(|&&i| i >= n).unwrap_or(&0)
+            )));
+        }
+        Ok(())
+    }
+
+    /// Number of vertices.
+    pub fn vertex_count(&self) -> usize {
+        self.positions.len()
+    }
+
+    /// Number of triangles.
+    pub fn face_count(&self) -> usize {
+        self.triangles.len()
+    }
+
+    /// Mean of the vertex positions (zero for an empty mesh).
+    pub fn centroid(&self) -> DVec3 {
+        centroid(&self.positions)
+    }
+
+    /// Axis-aligned bounds `(min, max)`, or `None` for an empty mesh.
+    pub fn bounds(&self) -> Option<(DVec3, DVec3)> {
+        let first = *self.positions.first()?;
+        Some(self.positions.iter().fold((first, first), |(lo, hi), &p| (lo.min(p), hi.max(p))))
+    }
+
+    /// Signed enclosed volume, `Σ (x_l · (x_m × x_n)) / 6`, computed relative to the vertex
+    /// centroid so that a mesh far from the origin loses no precision. Positive for a closed
+    /// mesh with outward (counter-clockwise) faces; meaningless for an open mesh.
+    pub fn signed_volume(&self) -> f64 {
+        signed_volume(&self.positions, &self.triangles, self.centroid())
+    }
+}
+
+/// Mean of a set of points (zero if empty).
+pub fn centroid(points: &[DVec3]) -> DVec3 {
+    if points.is_empty() {
+        return DVec3::ZERO;
+    }
+    points.iter().copied().sum::<DVec3>() / points.len() as f64
+}
+
+/// Signed volume of `triangles` over `positions`, with `center` subtracted from every vertex
+/// first (any center gives the same value for a closed mesh; one near the mesh keeps precision).
+/// Summed with Neumaier compensation so a million faces lose nothing to rounding.
+pub fn signed_volume(positions: &[DVec3], triangles: &[[u32; 3]], center: DVec3) -> f64 {
+    let mut sum = NeumaierSum::default();
+    for t in triangles {
+        let a = positions[t[0] as usize] - center;
+        let b = positions[t[1] as usize] - center;
+        let c = positions[t[2] as usize] - center;
+        sum.add(a.dot(b.cross(c)));
+    }
+    sum.value() / 6.0
+}
+
+/// Compensated (Kahan–Babuška–Neumaier) summation.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NeumaierSum {
+    sum: f64,
+    compensation: f64,
+}
+
+impl NeumaierSum {
+    /// Adds one term.
+    #[inline]
+    pub fn add(&mut self, x: f64) {
+        let t = self.sum + x;
+        if self.sum.abs() >= x.abs() {
+            self.compensation += (self.sum - t) + x;
+        } else {
+            self.compensation += (x - t) + self.sum;
+        }
+        self.sum = t;
+    }
+
+    /// The compensated total.
+    #[inline]
+    pub fn value(&self) -> f64 {
+        self.sum + self.compensation
+    }
+}
