@@ -40,7 +40,10 @@ impl std::fmt::Display for DegenerateKind {
             ),
             DegenerateKind::DependentConstraints { row } => {
                 if *row == 0 {
-                    write!(f, "the volume constraint depends on the drag constraints (colinear rows)")
+                    write!(
+                        f,
+                        "the volume constraint depends on the drag constraints (colinear rows)"
+                    )
                 } else {
                     write!(
                         f,
@@ -147,14 +150,23 @@ impl Error {
     }
 
     pub(crate) fn lattice(field: impl Into<String>, message: impl Into<String>) -> Self {
-        Error::Lattice { field: field.into(), message: message.into() }
+        Error::Lattice {
+            field: field.into(),
+            message: message.into(),
+        }
     }
 
     pub(crate) fn arg(name: impl Into<String>, message: impl Into<String>) -> Self {
-        Error::InvalidArgument { name: name.into(), message: message.into() }
+        Error::InvalidArgument {
+            name: name.into(),
+            message: message.into(),
+        }
     }
 
     pub(crate) fn parse(format: &'static str, message: impl Into<String>) -> Self {
-        Error::Parse { format, message: message.into() }
+        Error::Parse {
+            format,
+            message: message.into(),
+        }
     }
 }

@@ -37,6 +37,7 @@ pub mod error;
 pub mod ffd;
 pub mod mesh;
 pub mod spline;
+mod time;
 pub mod volume;
 
 pub use error::{DegenerateKind, Error, Result};

@@ -1,0 +1,12 @@
+//! Free-form deformation: the lattice, its box, per-vertex embedding, presets and the
+//! `.lattice.json` file format.
+
+mod embedding;
+mod frame;
+pub mod json;
+mod lattice;
+pub mod presets;
+
+pub use embedding::Embedding;
+pub use frame::Frame;
+pub use lattice::{Lattice, LatticeOptions};

@@ -24,7 +24,10 @@ pub struct TriMesh {
 impl TriMesh {
     /// A mesh from positions and triangles, checked with [`TriMesh::check`].
     pub fn new(positions: Vec<DVec3>, triangles: Vec<[u32; 3]>) -> Result<Self> {
-        let mesh = TriMesh { positions, triangles };
+        let mesh = TriMesh {
+            positions,
+            triangles,
+        };
         mesh.check()?;
         Ok(mesh)
     }
@@ -46,8 +49,11 @@ impl TriMesh {
             )));
         }
         let n = self.positions.len() as u32;
-        if let Some((f, t)) =
-            self.triangles.iter().enumerate().find(|(_, t)| t.iter().any(|&i| i >= n))
+        if let Some((f, t)) = self
+            .triangles
+            .iter()
+            .enumerate()
+            .find(|(_, t)| t.iter().any(|&i| i >= n))
         {
             return Err(Error::InvalidMesh(format!(
                 "face {f} refers to vertex {} but the mesh has {n} vertices",
@@ -75,7 +81,11 @@ impl TriMesh {
     /// Axis-aligned bounds `(min, max)`, or `None` for an empty mesh.
     pub fn bounds(&self) -> Option<(DVec3, DVec3)> {
         let first = *self.positions.first()?;
-        Some(self.positions.iter().fold((first, first), |(lo, hi), &p| (lo.min(p), hi.max(p))))
+        Some(
+            self.positions
+                .iter()
+                .fold((first, first), |(lo, hi), &p| (lo.min(p), hi.max(p))),
+        )
     }
 
     /// Signed enclosed volume, `Σ (x_l · (x_m × x_n)) / 6`, computed relative to the vertex

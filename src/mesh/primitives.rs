@@ -93,7 +93,10 @@ pub fn icosphere(frequency: u32, radius: f64, center: DVec3) -> TriMesh {
             }
         }
     }
-    TriMesh { positions, triangles }
+    TriMesh {
+        positions,
+        triangles,
+    }
 }
 
 /// The icosphere frequency whose vertex count `10·f² + 2` is closest to `vertices`.
@@ -111,7 +114,11 @@ pub fn torus(major: f64, minor: f64, ring_segments: u32, tube_segments: u32) -> 
         for j in 0..nv {
             let theta = std::f64::consts::TAU * j as f64 / nv as f64;
             let r = major + minor * theta.cos();
-            positions.push(DVec3::new(r * phi.cos(), r * phi.sin(), minor * theta.sin()));
+            positions.push(DVec3::new(
+                r * phi.cos(),
+                r * phi.sin(),
+                minor * theta.sin(),
+            ));
         }
     }
     let id = |i: usize, j: usize| ((i % nu) * nv + (j % nv)) as u32;
@@ -123,7 +130,10 @@ pub fn torus(major: f64, minor: f64, ring_segments: u32, tube_segments: u32) -> 
             triangles.push([a, c, d]);
         }
     }
-    TriMesh { positions, triangles }
+    TriMesh {
+        positions,
+        triangles,
+    }
 }
 
 /// An axis-aligned box from `min` to `max` (8 vertices, 12 outward faces).
@@ -151,7 +161,10 @@ pub fn cuboid(min: DVec3, max: DVec3) -> TriMesh {
         [1, 3, 5],
         [3, 7, 5], // x = max
     ];
-    TriMesh { positions, triangles }
+    TriMesh {
+        positions,
+        triangles,
+    }
 }
 
 /// The unit cube `[0,1]³`.

@@ -38,5 +38,9 @@ pub struct Validation {
 
 /// Validates a mesh (placeholder: the mesh I/O work fills this in).
 pub fn validate(mesh: &TriMesh) -> Validation {
-    Validation { vertices: mesh.vertex_count(), faces: mesh.face_count(), ..Default::default() }
+    Validation {
+        vertices: mesh.vertex_count(),
+        faces: mesh.face_count(),
+        ..Default::default()
+    }
 }

@@ -1,0 +1,13 @@
+//! The closed-form volume corrector (paper sections 3–5), in `f64`.
+
+mod constraint;
+mod deformer;
+mod gram;
+mod weights;
+
+pub use constraint::{PointConstraint, SurfacePoint, closest_on_triangle};
+pub use deformer::{
+    Correction, Deformer, PassReport, PassTimes, Report, Solution, Timings, parse_axes,
+};
+pub use gram::solve_gram;
+pub use weights::NodeWeights;

@@ -1,0 +1,595 @@
+//! The volume-preserving deformer: plain FFD of a mesh, then the paper's closed-form correction
+//! passes along the lattice axes (problems 1 and 2, weighted, with fixed nodes).
+//!
+//! Work happens in frame-local coordinates relative to the rest centroid, as three coordinate
+//! arrays, so a pass along axis `a` touches one array and the face term is one 2×2 determinant.
+//! Per pass on axis `a`:
+//!
+//! 1. `g_v = Σ_{f∋v} N_{f,a}` (area-weighted normal component, one face loop); then the current
+//!    volume is `V = Σ_v x_{v,a} g_v / 6` (the paper's eq. 5 regrouped by vertex), and `g` does
+//!    not depend on the `a` coordinates, so the volume is exactly linear in the offsets.
+//! 2. `α = Bᵀ g / 6` (eq. 10 regrouped by vertex: no N×F matrix).
+//! 3. Minimal weighted-norm offsets meeting `α·δ = (V_ref − V)/passes_left` and the drag rows:
+//!    `δ = ω⁻¹ Cᵀ λ` with `(C ω⁻¹ Cᵀ) λ = rhs` (eq. 17 and eq. 21 for one drag).
+//! 4. `x_a += B δ`.
+//!
+//! Taking the right-hand side from the *measured* volume lets the last pass absorb rounding, so
+//! the result is exact to machine precision.
+
+use glam::{DMat3, DVec3};
+use serde::Serialize;
+
+use super::constraint::PointConstraint;
+use super::gram::solve_gram;
+use super::weights::NodeWeights;
+use crate::ffd::{Embedding, Frame, Lattice};
+use crate::mesh::{NeumaierSum, TriMesh, Validation, validate};
+use crate::spline::BasisKind;
+use crate::time::now_ms;
+use crate::{Axis, Error, Result};
+
+/// What to correct and how.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub struct Correction {
+    /// Axes of the volume-correcting passes, in order (`[]` turns volume preservation off).
+    ///
+    /// # Default value
+    /// `[U, V, W]` (x, then y, then z).
+    pub axes: Vec<Axis>,
+    /// The volume to keep.
+    ///
+    /// # Default value
+    /// `None`: the rest mesh's volume.
+    pub reference_volume: Option<f64>,
+    /// Per-node weights of the least-squares cost.
+    ///
+    /// # Default value
+    /// `None`: all weights 1.
+    pub weights: Option<NodeWeights>,
+    /// Drag constraints: surface points that must reach targets exactly.
+    ///
+    /// # Default value
+    /// none.
+    pub constraints: Vec<PointConstraint>,
+}
+
+impl Default for Correction {
+    fn default() -> Self {
+        Correction {
+            axes: Axis::ALL.to_vec(),
+            reference_volume: None,
+            weights: None,
+            constraints: Vec::new(),
+        }
+    }
+}
+
+impl Correction {
+    /// The default correction (x, y, z passes, rest volume).
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Sets the axes from a string like `xyz`, `xy`, `z`, `zx` or `none`.
+    pub fn with_axes(mut self, axes: &str) -> Result<Self> {
+        self.axes = parse_axes(axes)?;
+        Ok(self)
+    }
+}
+
+/// Parses an axis list: any order of distinct `x`, `y`, `z` (or `u`, `v`, `w`); `none` or an
+/// empty string for no volume preservation.
+pub fn parse_axes(text: &str) -> Result<Vec<Axis>> {
+    let t = text.trim();
+    if t.is_empty() || t.eq_ignore_ascii_case("none") {
+        return Ok(Vec::new());
+    }
+    let mut axes = Vec::new();
+    for c in t.chars() {
+        let axis = Axis::from_char(c).ok_or_else(|| {
+            Error::arg(
+                "preserve",
+                format!("`{c}` in `{t}` is not an axis (use x, y, z or none)"),
+            )
+        })?;
+        if axes.contains(&axis) {
+            return Err(Error::arg(
+                "preserve",
+                format!("axis {axis} appears twice in `{t}`"),
+            ));
+        }
+        axes.push(axis);
+    }
+    Ok(axes)
+}
+
+/// One correction pass.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PassReport {
+    /// The axis the offsets moved along.
+    pub axis: Axis,
+    /// Whether this pass carried the volume constraint (otherwise drags only).
+    pub volume: bool,
+    /// Volume before the pass.
+    pub volume_before: f64,
+    /// Volume change the pass was asked for.
+    pub target_change: f64,
+    /// `Σ α²/ω` over the nodes (the volume row's squared weighted norm).
+    pub sum_alpha2: f64,
+    /// Euclidean norm of the offsets `δ`.
+    pub offset_norm: f64,
+    /// Lagrange multipliers, volume row first.
+    pub multipliers: Vec<f64>,
+}
+
+/// Milliseconds per stage of one pass.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct PassTimes {
+    /// Face terms and vertex gradient `g` (plus the volume measurement).
+    pub gradient_ms: f64,
+    /// `α = Bᵀ g / 6`.
+    pub alpha_ms: f64,
+    /// Gram system and offsets.
+    pub solve_ms: f64,
+    /// Vertex update `x_a += B δ`.
+    pub update_ms: f64,
+}
+
+/// Milliseconds per stage of a solve.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct Timings {
+    /// Plain FFD of all vertices.
+    pub ffd_ms: f64,
+    /// Each correction pass.
+    pub passes: Vec<PassTimes>,
+    /// Independent measurement of the final volume.
+    pub measure_ms: f64,
+    /// World-space output positions and lattice.
+    pub output_ms: f64,
+    /// Everything.
+    pub total_ms: f64,
+}
+
+/// What a solve did.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Report {
+    /// Volume of the rest mesh.
+    pub rest_volume: f64,
+    /// Volume the correction aimed for.
+    pub reference_volume: f64,
+    /// Volume after the plain (uncorrected) FFD.
+    pub plain_volume: f64,
+    /// Volume after correction (measured independently, face by face).
+    pub corrected_volume: f64,
+    /// `|corrected - reference| / |reference|`.
+    pub relative_error: f64,
+    /// Largest distance between a drag's surface point and its target, after correction.
+    pub constraint_residual: f64,
+    /// Vertices inside the lattice box (the deformed ones).
+    pub inside_vertices: usize,
+    /// The passes, in order.
+    pub passes: Vec<PassReport>,
+    /// Stage times.
+    pub times: Timings,
+}
+
+/// The result of [`Deformer::solve`].
+#[derive(Debug, Clone)]
+pub struct Solution {
+    /// Deformed vertex positions (world space), in the mesh's vertex order.
+    pub positions: Vec<DVec3>,
+    /// The corrected lattice: the input lattice plus the offsets.
+    pub lattice: Lattice,
+    /// Volumes, residuals, timings.
+    pub report: Report,
+}
+
+/// A mesh embedded in a lattice, ready to be deformed any number of times by lattices with the
+/// same frame, dims and basis. Holds scratch buffers, so solves allocate little.
+#[derive(Debug, Clone)]
+pub struct Deformer {
+    mesh: TriMesh,
+    validation: Validation,
+    frame: Frame,
+    structure: ([usize; 3], BasisKind, [usize; 3]),
+    rotation: DMat3,
+    embedding: Embedding,
+    /// Rest centroid in local coordinates; every working coordinate is relative to it.
+    center: DVec3,
+    /// Rest positions, local and centred, per axis.
+    rest: [Vec<f64>; 3],
+    rest_volume: f64,
+    // Scratch.
+    x: [Vec<f64>; 3],
+    g: Vec<f64>,
+    alpha: Vec<f64>,
+}
+
+impl Deformer {
+    /// Embeds `mesh` in `lattice`'s box (the lattice's current points do not matter here).
+    pub fn new(mesh: &TriMesh, lattice: &Lattice) -> Result<Self> {
+        mesh.check()?;
+        let frame = *lattice.frame();
+        let embedding = Embedding::new(lattice, &mesh.positions);
+        let local: Vec<DVec3> = mesh.positions.iter().map(|&p| frame.to_local(p)).collect();
+        let center = if local.is_empty() {
+            DVec3::ZERO
+        } else {
+            local.iter().copied().sum::<DVec3>() / local.len() as f64
+        };
+        let rest: [Vec<f64>; 3] =
+            std::array::from_fn(|a| local.iter().map(|q| q[a] - center[a]).collect());
+        let validation = validate(mesh);
+        let mut d = Deformer {
+            mesh: mesh.clone(),
+            validation,
+            frame,
+            structure: (lattice.dims(), lattice.kind(), lattice.degree()),
+            rotation: frame.rotation(),
+            embedding,
+            center,
+            x: rest.clone(),
+            rest,
+            rest_volume: 0.0,
+            g: vec![0.0; mesh.vertex_count()],
+            alpha: vec![0.0; lattice.node_count()],
+        };
+        d.rest_volume = volume_of(&d.mesh.triangles, &d.rest);
+        Ok(d)
+    }
+
+    /// The rest mesh.
+    pub fn mesh(&self) -> &TriMesh {
+        &self.mesh
+    }
+
+    /// Validation of the rest mesh (closedness decides whether volume can be preserved).
+    pub fn validation(&self) -> &Validation {
+        &self.validation
+    }
+
+    /// Volume of the rest mesh.
+    pub fn rest_volume(&self) -> f64 {
+        self.rest_volume
+    }
+
+    /// The embedding (per-vertex set-up data).
+    pub fn embedding(&self) -> &Embedding {
+        &self.embedding
+    }
+
+    fn check_lattice(&self, lattice: &Lattice) -> Result<()> {
+        let s = (lattice.dims(), lattice.kind(), lattice.degree());
+        if *lattice.frame() != self.frame || s != self.structure {
+            return Err(Error::arg(
+                "lattice",
+                "its frame, dims, basis or degree differ from the lattice this deformer was built \
+                 with; build a new Deformer for it",
+            ));
+        }
+        Ok(())
+    }
+
+    /// Plain FFD (no correction): deformed world positions.
+    pub fn deform(&mut self, lattice: &Lattice) -> Result<Vec<DVec3>> {
+        self.check_lattice(lattice)?;
+        self.plain_ffd(lattice);
+        Ok(self.world_positions())
+    }
+
+    fn plain_ffd(&mut self, lattice: &Lattice) {
+        let displacement = lattice.local_displacements();
+        for a in 0..3 {
+            self.x[a].copy_from_slice(&self.rest[a]);
+        }
+        let inside = self.embedding.inside();
+        let [x0, x1, x2] = &mut self.x;
+        self.embedding.gather3(&displacement, |p, d| {
+            let v = inside[p] as usize;
+            x0[v] += d.x;
+            x1[v] += d.y;
+            x2[v] += d.z;
+        });
+    }
+
+    fn world_positions(&self) -> Vec<DVec3> {
+        let mut out = self.mesh.positions.clone();
+        for &v in self.embedding.inside() {
+            let v = v as usize;
+            let d = DVec3::new(
+                self.x[0][v] - self.rest[0][v],
+                self.x[1][v] - self.rest[1][v],
+                self.x[2][v] - self.rest[2][v],
+            );
+            out[v] += self.rotation * d;
+        }
+        out
+    }
+
+    /// Face loop for axis `a`: `g_v = Σ_{f∋v} N_{f,a}`; returns the volume `Σ x_{v,a} g_v / 6`.
+    fn gradient(&mut self, a: usize) -> f64 {
+        let (b, c) = ((a + 1) % 3, (a + 2) % 3);
+        let (xb, xc) = (&self.x[b], &self.x[c]);
+        let g = &mut self.g;
+        g.fill(0.0);
+        for t in &self.mesh.triangles {
+            let [l, m, n] = t.map(|i| i as usize);
+            let (e1b, e1c) = (xb[m] - xb[l], xc[m] - xc[l]);
+            let (e2b, e2c) = (xb[n] - xb[l], xc[n] - xc[l]);
+            let normal = e1b * e2c - e1c * e2b;
+            g[l] += normal;
+            g[m] += normal;
+            g[n] += normal;
+        }
+        self.measured_volume(a)
+    }
+
+    /// `Σ x_{v,a} g_v / 6` with the current `g` (valid for axis `a`'s gradient).
+    fn measured_volume(&self, a: usize) -> f64 {
+        let mut s = NeumaierSum::default();
+        for (x, g) in self.x[a].iter().zip(&self.g) {
+            s.add(x * g);
+        }
+        s.value() / 6.0
+    }
+
+    /// Deforms by `lattice`, then corrects per `correction`.
+    pub fn solve(&mut self, lattice: &Lattice, correction: &Correction) -> Result<Solution> {
+        let t_start = now_ms();
+        self.check_lattice(lattice)?;
+        let nodes = lattice.node_count();
+        let volume_axes = &correction.axes;
+        if !volume_axes.is_empty() && !self.validation.closed {
+            let v = &self.validation;
+            return Err(Error::NotClosed {
+                boundary_edges: v.boundary_edges,
+                non_manifold_edges: v.non_manifold_edges,
+                inconsistent_edges: v.inconsistent_edges,
+                hint: if self.mesh.triangles.is_empty() {
+                    "; it has no faces (a point cloud): deform it with preservation off".into()
+                } else if v.non_finite_vertices > 0 {
+                    format!("; {} vertices are not finite", v.non_finite_vertices)
+                } else {
+                    String::new()
+                },
+            });
+        }
+        let reference = correction.reference_volume.unwrap_or(self.rest_volume);
+        if !reference.is_finite() {
+            return Err(Error::arg(
+                "reference_volume",
+                format!("must be finite, got {reference}"),
+            ));
+        }
+        let uniform;
+        let inv_w = match &correction.weights {
+            Some(w) if w.len() != nodes => {
+                return Err(Error::arg(
+                    "weights",
+                    format!("{} weights for a lattice of {nodes} nodes", w.len()),
+                ));
+            }
+            Some(w) => w.inverse(),
+            None => {
+                uniform = vec![1.0; nodes];
+                &uniform
+            }
+        };
+
+        // Drag rows b_k = Σ_i w_i B(u_{v_i}) (dense over nodes) and targets in local coordinates.
+        let mut rows: Vec<Vec<f64>> = Vec::with_capacity(correction.constraints.len());
+        let mut sources: Vec<Vec<(u32, f64)>> = Vec::with_capacity(correction.constraints.len());
+        let mut targets = Vec::with_capacity(correction.constraints.len());
+        for (k, c) in correction.constraints.iter().enumerate() {
+            if !c.target.is_finite() {
+                return Err(Error::arg(
+                    format!("constraints[{k}].target"),
+                    "must be finite",
+                ));
+            }
+            let weights = c.source.vertex_weights(&self.mesh)?;
+            let mut row = vec![0.0; nodes];
+            for &(v, w) in &weights {
+                let u = self.frame.param(self.mesh.positions[v as usize]);
+                for (n, b) in lattice.basis_row(u) {
+                    row[n] += w * b;
+                }
+            }
+            rows.push(row);
+            sources.push(weights);
+            targets.push(self.frame.to_local(c.target) - self.center);
+        }
+
+        let t0 = now_ms();
+        self.plain_ffd(lattice);
+        let mut times = Timings {
+            ffd_ms: now_ms() - t0,
+            ..Default::default()
+        };
+
+        // Drag-only passes first on the axes without volume correction, then the volume passes,
+        // so the volume is the last thing fixed and both hold exactly at the end.
+        let mut passes: Vec<(Axis, bool)> = Vec::new();
+        if !correction.constraints.is_empty() {
+            passes.extend(
+                Axis::ALL
+                    .iter()
+                    .filter(|a| !volume_axes.contains(a))
+                    .map(|&a| (a, false)),
+            );
+        }
+        passes.extend(volume_axes.iter().map(|&a| (a, true)));
+        let mut volume_passes_left = volume_axes.len();
+
+        let mut offsets = vec![DVec3::ZERO; nodes];
+        let mut delta = vec![0.0; nodes];
+        let mut reports = Vec::with_capacity(passes.len());
+        let mut plain_volume = None;
+        for (axis, is_volume) in passes {
+            let a = axis.index();
+            let mut pt = PassTimes::default();
+            let t = now_ms();
+            let mut volume_before = f64::NAN;
+            if is_volume {
+                volume_before = self.gradient(a);
+                plain_volume.get_or_insert(volume_before);
+            }
+            pt.gradient_ms = now_ms() - t;
+
+            let t = now_ms();
+            if is_volume {
+                self.alpha.fill(0.0);
+                let g = &self.g;
+                if self.embedding.all_inside() {
+                    self.embedding.scatter(|p| g[p], &mut self.alpha);
+                } else {
+                    let inside = self.embedding.inside();
+                    self.embedding
+                        .scatter(|p| g[inside[p] as usize], &mut self.alpha);
+                }
+                for al in &mut self.alpha {
+                    *al /= 6.0;
+                }
+            }
+            pt.alpha_ms = now_ms() - t;
+
+            let t = now_ms();
+            let mut constraint_rows: Vec<&[f64]> = Vec::with_capacity(rows.len() + 1);
+            let mut rhs = Vec::with_capacity(rows.len() + 1);
+            let target_change = if is_volume {
+                let change = (reference - volume_before) / volume_passes_left as f64;
+                volume_passes_left -= 1;
+                constraint_rows.push(&self.alpha);
+                rhs.push(change);
+                change
+            } else {
+                0.0
+            };
+            for (k, row) in rows.iter().enumerate() {
+                let current: f64 = sources[k]
+                    .iter()
+                    .map(|&(v, w)| w * self.x[a][v as usize])
+                    .sum();
+                constraint_rows.push(row);
+                rhs.push(targets[k][a] - current);
+            }
+            let kdim = constraint_rows.len();
+            let mut gram = vec![0.0; kdim * kdim];
+            for i in 0..kdim {
+                for j in 0..=i {
+                    let s: f64 = constraint_rows[i]
+                        .iter()
+                        .zip(constraint_rows[j])
+                        .zip(inv_w)
+                        .map(|((x, y), w)| x * y * w)
+                        .sum();
+                    gram[i * kdim + j] = s;
+                    gram[j * kdim + i] = s;
+                }
+            }
+            let lambda = solve_gram(&gram, &rhs, is_volume)
+                .map_err(|kind| Error::Degenerate { axis, kind })?;
+            for (n, d) in delta.iter_mut().enumerate() {
+                let s: f64 = constraint_rows
+                    .iter()
+                    .zip(&lambda)
+                    .map(|(r, l)| r[n] * l)
+                    .sum();
+                *d = inv_w[n] * s;
+            }
+            if let Some(n) = delta.iter().position(|d| !d.is_finite()) {
+                return Err(Error::Internal(format!(
+                    "offset of node {n} is not finite on axis {axis}"
+                )));
+            }
+            let offset_norm = delta.iter().map(|d| d * d).sum::<f64>().sqrt();
+            for (o, d) in offsets.iter_mut().zip(&delta) {
+                o[a] += d;
+            }
+            pt.solve_ms = now_ms() - t;
+
+            let t = now_ms();
+            let xa = &mut self.x[a];
+            let inside = self.embedding.inside();
+            self.embedding
+                .gather(&delta, |p, d| xa[inside[p] as usize] += d);
+            pt.update_ms = now_ms() - t;
+
+            reports.push(PassReport {
+                axis,
+                volume: is_volume,
+                volume_before,
+                target_change,
+                sum_alpha2: if is_volume { gram[0] } else { 0.0 },
+                offset_norm,
+                multipliers: lambda,
+            });
+            times.passes.push(pt);
+        }
+
+        let t = now_ms();
+        let corrected_volume = volume_of(&self.mesh.triangles, &self.x);
+        let plain_volume = match plain_volume {
+            Some(v) => v,
+            // No volume pass measured the plain FFD: recompute it from the plain lattice.
+            None => {
+                let saved = self.x.clone();
+                self.plain_ffd(lattice);
+                let v = volume_of(&self.mesh.triangles, &self.x);
+                self.x = saved;
+                v
+            }
+        };
+        times.measure_ms = now_ms() - t;
+
+        let t = now_ms();
+        let positions = self.world_positions();
+        let mut corrected = lattice.clone();
+        for (p, o) in corrected.points_mut().iter_mut().zip(&offsets) {
+            *p += self.rotation * *o;
+        }
+        let constraint_residual = correction
+            .constraints
+            .iter()
+            .zip(&sources)
+            .map(|(c, s)| {
+                let p: DVec3 = s.iter().map(|&(v, w)| positions[v as usize] * w).sum();
+                p.distance(c.target)
+            })
+            .fold(0.0, f64::max);
+        times.output_ms = now_ms() - t;
+        times.total_ms = now_ms() - t_start;
+
+        let relative_error = if reference != 0.0 {
+            (corrected_volume - reference).abs() / reference.abs()
+        } else {
+            (corrected_volume - reference).abs()
+        };
+        Ok(Solution {
+            positions,
+            lattice: corrected,
+            report: Report {
+                rest_volume: self.rest_volume,
+                reference_volume: reference,
+                plain_volume,
+                corrected_volume,
+                relative_error,
+                constraint_residual,
+                inside_vertices: self.embedding.inside().len(),
+                passes: reports,
+                times,
+            },
+        })
+    }
+}
+
+/// Volume of the triangles over coordinate arrays (already centred), compensated.
+fn volume_of(triangles: &[[u32; 3]], x: &[Vec<f64>; 3]) -> f64 {
+    let mut s = NeumaierSum::default();
+    let p = |i: u32| DVec3::new(x[0][i as usize], x[1][i as usize], x[2][i as usize]);
+    for t in triangles {
+        s.add(p(t[0]).dot(p(t[1]).cross(p(t[2]))));
+    }
+    s.value() / 6.0
+}
