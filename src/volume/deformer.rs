@@ -121,6 +121,9 @@ pub struct PassReport {
     pub offset_norm: f64,
     /// Lagrange multipliers, volume row first.
     pub multipliers: Vec<f64>,
+    /// The pass's offset per node, along `axis` (not serialized).
+    #[serde(skip)]
+    pub offsets: Vec<f64>,
 }
 
 /// Milliseconds per stage of one pass.
@@ -524,6 +527,7 @@ impl Deformer {
                 sum_alpha2: if is_volume { gram[0] } else { 0.0 },
                 offset_norm,
                 multipliers: lambda,
+                offsets: delta.clone(),
             });
             times.passes.push(pt);
         }
