@@ -1,12 +1,18 @@
-//! Per-vertex set-up data: where each vertex sits in the lattice, stored compactly (one base node
-//! index and `d+1` univariate weights per axis), and the two hot kernels built on it:
-//! [`Embedding::scatter`] (`Bᵀ g`: vertex values summed into nodes) and [`Embedding::gather`]
-//! (`B δ`: node values interpolated at vertices). The tensor products `B_i B_j B_k` are formed
-//! on the fly, so nothing of size vertices × nodes is ever stored.
+//! Per-vertex set-up data: where each vertex sits in the lattice, stored compactly, and the two
+//! hot kernels built on it: [`Embedding::scatter`] (`Bᵀ g`: vertex values summed into nodes) and
+//! [`Embedding::gather`] (`B δ`: node values interpolated at vertices). The tensor products
+//! `B_i B_j B_k` are formed on the fly, so nothing of size vertices × nodes is ever stored.
+//!
+//! Storage per inside vertex: the index of its first influencing node, plus either the `d+1`
+//! weights per axis, or — for the uniform cubic B-spline — just the three local span
+//! parameters, from which the weights are recomputed in a few flops. The kernels are limited by
+//! memory traffic, not arithmetic: 28 bytes per vertex instead of 100 makes the cubic path
+//! about twice as fast on large meshes (see `isovol bench`).
 
 use glam::DVec3;
 
 use super::Lattice;
+use crate::spline::uniform_cubic;
 
 /// Compact embedding of a point set in a lattice.
 #[derive(Debug, Clone)]
@@ -17,8 +23,11 @@ pub struct Embedding {
     inside: Vec<u32>,
     /// Per inside point: index of its first influencing node `(i0, j0, k0)`.
     base: Vec<u32>,
-    /// Per inside point and axis: `orders[a]` weights, point-major.
+    /// Per inside point and axis: `orders[a]` weights, point-major. Empty in local mode.
     weights: [Vec<f64>; 3],
+    /// Local mode (uniform cubic on every axis): per inside point and axis, the parameter
+    /// within its knot span.
+    local: [Vec<f64>; 3],
     point_count: usize,
 }
 
@@ -27,10 +36,17 @@ impl Embedding {
     pub fn new(lattice: &Lattice, points: &[DVec3]) -> Embedding {
         let dims = lattice.dims();
         let orders = std::array::from_fn(|a| lattice.basis(a).order());
+        let local_mode = (0..3).all(|a| lattice.basis(a).is_uniform_cubic());
         let frame = lattice.frame();
-        let mut inside = Vec::new();
-        let mut base = Vec::new();
-        let mut weights: [Vec<f64>; 3] = Default::default();
+        let mut e = Embedding {
+            dims,
+            orders,
+            inside: Vec::new(),
+            base: Vec::new(),
+            weights: Default::default(),
+            local: Default::default(),
+            point_count: points.len(),
+        };
         let mut scratch = [0.0; 64];
         for (v, &p) in points.iter().enumerate() {
             let u = frame.param(p);
@@ -39,21 +55,23 @@ impl Embedding {
             }
             let mut first = [0usize; 3];
             for a in 0..3 {
-                let o = orders[a];
-                first[a] = lattice.basis(a).eval(u[a], &mut scratch[..o]);
-                weights[a].extend_from_slice(&scratch[..o]);
+                let basis = lattice.basis(a);
+                match basis.uniform_cubic_local(u[a]) {
+                    Some((span, s)) if local_mode => {
+                        first[a] = span;
+                        e.local[a].push(s);
+                    }
+                    _ => {
+                        let o = orders[a];
+                        first[a] = basis.eval(u[a], &mut scratch[..o]);
+                        e.weights[a].extend_from_slice(&scratch[..o]);
+                    }
+                }
             }
-            inside.push(v as u32);
-            base.push(lattice.index(first[0], first[1], first[2]) as u32);
+            e.inside.push(v as u32);
+            e.base.push(lattice.index(first[0], first[1], first[2]) as u32);
         }
-        Embedding {
-            dims,
-            orders,
-            inside,
-            base,
-            weights,
-            point_count: points.len(),
-        }
+        e
     }
 
     /// Indices of the embedded points that lie inside the box (the only ones deformed).
@@ -71,47 +89,82 @@ impl Embedding {
         self.point_count
     }
 
-    /// Bytes of set-up data per inside point (4 for the base index, 8 per weight).
+    /// Bytes of set-up data per inside point (inside index, base node, weights or local
+    /// parameters).
     pub fn bytes_per_point(&self) -> usize {
-        4 + 4 + 8 * (self.orders[0] + self.orders[1] + self.orders[2])
+        if self.is_local() {
+            4 + 4 + 3 * 8
+        } else {
+            4 + 4 + 8 * (self.orders[0] + self.orders[1] + self.orders[2])
+        }
+    }
+
+    fn is_local(&self) -> bool {
+        !self.local[0].is_empty() || (self.weights[0].is_empty() && !self.base.is_empty())
+    }
+
+    /// The `O` weights of inside point `p` on axis `a`.
+    #[inline(always)]
+    fn w<const O: usize>(&self, a: usize, p: usize) -> [f64; O] {
+        let mut out = [0.0; O];
+        if self.weights[a].is_empty() {
+            uniform_cubic(self.local[a][p], &mut out);
+        } else {
+            out.copy_from_slice(&self.weights[a][p * O..p * O + O]);
+        }
+        out
     }
 
     /// `out[n] += Σ_p value(p) · B_n(u_p)` over the inside points, `p` indexing `inside()`.
     pub fn scatter(&self, value: impl Fn(usize) -> f64, out: &mut [f64]) {
-        let [ou, ov, ow] = self.orders;
+        #[cfg(target_arch = "x86_64")]
+        if self.orders == [4, 4, 4] && simd::has_avx2_fma() {
+            // SAFETY: the CPU supports AVX2 and FMA (checked at run time just above).
+            unsafe { simd::scatter_444(self, value, out) };
+            return;
+        }
         match self.orders {
             [4, 4, 4] => self.scatter_impl::<4, 4, 4>(value, out),
             [3, 3, 3] => self.scatter_impl::<3, 3, 3>(value, out),
             [2, 2, 2] => self.scatter_impl::<2, 2, 2>(value, out),
-            [5, 5, 5] => self.scatter_impl::<5, 5, 5>(value, out),
-            [6, 6, 6] => self.scatter_impl::<6, 6, 6>(value, out),
-            _ => self.scatter_dyn(ou, ov, ow, value, out),
+            [ou, ov, ow] => self.scatter_dyn(ou, ov, ow, value, out),
         }
     }
 
     /// `apply(p, Σ_n node[n] · B_n(u_p))` for every inside point `p` (indexing `inside()`).
     pub fn gather(&self, node: &[f64], apply: impl FnMut(usize, f64)) {
-        let [ou, ov, ow] = self.orders;
+        #[cfg(target_arch = "x86_64")]
+        if self.orders == [4, 4, 4] && simd::has_avx2_fma() {
+            // SAFETY: as in `scatter`.
+            unsafe { simd::gather_444(self, node, apply) };
+            return;
+        }
         match self.orders {
             [4, 4, 4] => self.gather_impl::<4, 4, 4>(node, apply),
             [3, 3, 3] => self.gather_impl::<3, 3, 3>(node, apply),
             [2, 2, 2] => self.gather_impl::<2, 2, 2>(node, apply),
-            [5, 5, 5] => self.gather_impl::<5, 5, 5>(node, apply),
-            [6, 6, 6] => self.gather_impl::<6, 6, 6>(node, apply),
-            _ => self.gather_dyn(ou, ov, ow, node, apply),
+            [ou, ov, ow] => self.gather_dyn(ou, ov, ow, node, apply),
         }
     }
 
-    /// `apply(p, Σ_n node[n] · B_n(u_p))` for vectors (one pass, shared weight products).
-    pub fn gather3(&self, node: &[DVec3], apply: impl FnMut(usize, DVec3)) {
-        let [ou, ov, ow] = self.orders;
+    /// `apply(p, Σ_n node[n] · B_n(u_p))` for vectors given as three coordinate arrays (one
+    /// pass, shared weight products).
+    pub fn gather3(&self, node: [&[f64]; 3], apply: impl FnMut(usize, DVec3)) {
+        #[cfg(target_arch = "x86_64")]
+        if self.orders == [4, 4, 4] && simd::has_avx2_fma() {
+            // SAFETY: as in `scatter`.
+            unsafe { simd::gather3_444(self, node, apply) };
+            return;
+        }
         match self.orders {
             [4, 4, 4] => self.gather3_impl::<4, 4, 4>(node, apply),
             [3, 3, 3] => self.gather3_impl::<3, 3, 3>(node, apply),
             [2, 2, 2] => self.gather3_impl::<2, 2, 2>(node, apply),
-            _ => self.gather3_dyn(ou, ov, ow, node, apply),
+            [ou, ov, ow] => self.gather3_dyn(ou, ov, ow, node, apply),
         }
     }
+
+    // Portable kernels: generic over the orders so the common cases unroll.
 
     fn scatter_impl<const OU: usize, const OV: usize, const OW: usize>(
         &self,
@@ -119,16 +172,13 @@ impl Embedding {
         out: &mut [f64],
     ) {
         let (nu, nuv) = (self.dims[0], self.dims[0] * self.dims[1]);
-        let [wu, wv, ww] = &self.weights;
         for (p, &b) in self.base.iter().enumerate() {
             let g = value(p);
-            let wu: &[f64; OU] = wu[p * OU..p * OU + OU].try_into().unwrap();
-            let wv = &wv[p * OV..p * OV + OV];
-            let ww = &ww[p * OW..p * OW + OW];
-            for (k, &wk) in ww.iter().enumerate() {
-                let gk = g * wk;
-                for (j, &wj) in wv.iter().enumerate() {
-                    let c = gk * wj;
+            let (wu, wv, ww) = (self.w::<OU>(0, p), self.w::<OV>(1, p), self.w::<OW>(2, p));
+            for k in 0..OW {
+                let gk = g * ww[k];
+                for j in 0..OV {
+                    let c = gk * wv[j];
                     let row = b as usize + j * nu + k * nuv;
                     let dst: &mut [f64; OU] = (&mut out[row..row + OU]).try_into().unwrap();
                     for i in 0..OU {
@@ -145,24 +195,21 @@ impl Embedding {
         mut apply: impl FnMut(usize, f64),
     ) {
         let (nu, nuv) = (self.dims[0], self.dims[0] * self.dims[1]);
-        let [wu, wv, ww] = &self.weights;
         for (p, &b) in self.base.iter().enumerate() {
-            let wu: &[f64; OU] = wu[p * OU..p * OU + OU].try_into().unwrap();
-            let wv = &wv[p * OV..p * OV + OV];
-            let ww = &ww[p * OW..p * OW + OW];
+            let (wu, wv, ww) = (self.w::<OU>(0, p), self.w::<OV>(1, p), self.w::<OW>(2, p));
             let mut sum = 0.0;
-            for (k, &wk) in ww.iter().enumerate() {
+            for k in 0..OW {
                 let mut sk = 0.0;
-                for (j, &wj) in wv.iter().enumerate() {
+                for j in 0..OV {
                     let row = b as usize + j * nu + k * nuv;
                     let src: &[f64; OU] = node[row..row + OU].try_into().unwrap();
                     let mut sj = 0.0;
                     for i in 0..OU {
                         sj += src[i] * wu[i];
                     }
-                    sk += sj * wj;
+                    sk += sj * wv[j];
                 }
-                sum += sk * wk;
+                sum += sk * ww[k];
             }
             apply(p, sum);
         }
@@ -170,31 +217,31 @@ impl Embedding {
 
     fn gather3_impl<const OU: usize, const OV: usize, const OW: usize>(
         &self,
-        node: &[DVec3],
+        node: [&[f64]; 3],
         mut apply: impl FnMut(usize, DVec3),
     ) {
         let (nu, nuv) = (self.dims[0], self.dims[0] * self.dims[1]);
-        let [wu, wv, ww] = &self.weights;
         for (p, &b) in self.base.iter().enumerate() {
-            let wu = &wu[p * OU..p * OU + OU];
-            let wv = &wv[p * OV..p * OV + OV];
-            let ww = &ww[p * OW..p * OW + OW];
+            let (wu, wv, ww) = (self.w::<OU>(0, p), self.w::<OV>(1, p), self.w::<OW>(2, p));
             let mut sum = DVec3::ZERO;
-            for (k, &wk) in ww.iter().enumerate() {
+            for k in 0..OW {
                 let mut sk = DVec3::ZERO;
-                for (j, &wj) in wv.iter().enumerate() {
+                for j in 0..OV {
                     let row = b as usize + j * nu + k * nuv;
                     let mut sj = DVec3::ZERO;
-                    for (i, &wi) in wu.iter().enumerate() {
-                        sj += node[row + i] * wi;
+                    for i in 0..OU {
+                        let n = DVec3::new(node[0][row + i], node[1][row + i], node[2][row + i]);
+                        sj += n * wu[i];
                     }
-                    sk += sj * wj;
+                    sk += sj * wv[j];
                 }
-                sum += sk * wk;
+                sum += sk * ww[k];
             }
             apply(p, sum);
         }
     }
+
+    // Any orders (mixed degrees, Bernstein): weights are always stored then.
 
     fn scatter_dyn(
         &self,
@@ -253,7 +300,7 @@ impl Embedding {
         ou: usize,
         ov: usize,
         ow: usize,
-        node: &[DVec3],
+        node: [&[f64]; 3],
         mut apply: impl FnMut(usize, DVec3),
     ) {
         let (nu, nuv) = (self.dims[0], self.dims[0] * self.dims[1]);
@@ -265,16 +312,158 @@ impl Embedding {
                 let mut sk = DVec3::ZERO;
                 for j in 0..ov {
                     let row = b as usize + j * nu + k * nuv;
-                    let sj: DVec3 = node[row..row + ou]
-                        .iter()
-                        .zip(wu)
-                        .map(|(x, w)| *x * *w)
-                        .sum();
+                    let mut sj = DVec3::ZERO;
+                    for (i, &w) in wu.iter().enumerate() {
+                        sj += DVec3::new(node[0][row + i], node[1][row + i], node[2][row + i]) * w;
+                    }
                     sk += sj * wv[p * ov + j];
                 }
                 sum += sk * ww[p * ow + k];
             }
             apply(p, sum);
+        }
+    }
+}
+
+/// Explicit AVX2 + FMA kernels for the cubic case (4 weights per axis): one lattice row of four
+/// nodes is one 256-bit vector, and uniform cubic weights are recomputed from the local span
+/// parameter by Horner's rule on the paper's basis matrix. The compiler does not vectorise the
+/// portable kernels this way by itself; `ISOVOL_NO_SIMD=1` switches to them for comparison.
+#[cfg(target_arch = "x86_64")]
+mod simd {
+    use std::arch::x86_64::*;
+    use std::sync::OnceLock;
+
+    use glam::DVec3;
+
+    use super::Embedding;
+
+    /// Whether this CPU runs the AVX2 + FMA kernels (checked once).
+    pub fn has_avx2_fma() -> bool {
+        static HAS: OnceLock<bool> = OnceLock::new();
+        *HAS.get_or_init(|| {
+            std::env::var_os("ISOVOL_NO_SIMD").is_none()
+                && std::arch::is_x86_feature_detected!("avx2")
+                && std::arch::is_x86_feature_detected!("fma")
+        })
+    }
+
+    #[inline(always)]
+    fn load4(s: &[f64]) -> __m256d {
+        let s: &[f64; 4] = s[..4].try_into().unwrap();
+        // SAFETY: `s` has four readable f64 (checked by the conversion above).
+        unsafe { _mm256_loadu_pd(s.as_ptr()) }
+    }
+
+    #[inline(always)]
+    fn store4(d: &mut [f64], v: __m256d) {
+        let d: &mut [f64; 4] = (&mut d[..4]).try_into().unwrap();
+        // SAFETY: `d` has four writable f64.
+        unsafe { _mm256_storeu_pd(d.as_mut_ptr(), v) }
+    }
+
+    #[target_feature(enable = "avx2,fma")]
+    fn hsum(v: __m256d) -> f64 {
+        let lo = _mm256_castpd256_pd128(v);
+        let hi = _mm256_extractf128_pd::<1>(v);
+        let s = _mm_add_pd(lo, hi);
+        _mm_cvtsd_f64(_mm_add_sd(s, _mm_unpackhi_pd(s, s)))
+    }
+
+    /// The four uniform cubic weights at local parameter `s`: `M · [1, s, s², s³]`, by Horner.
+    #[target_feature(enable = "avx2,fma")]
+    fn cubic(s: f64) -> __m256d {
+        let c0 = _mm256_setr_pd(1.0 / 6.0, 4.0 / 6.0, 1.0 / 6.0, 0.0);
+        let c1 = _mm256_setr_pd(-3.0 / 6.0, 0.0, 3.0 / 6.0, 0.0);
+        let c2 = _mm256_setr_pd(3.0 / 6.0, -6.0 / 6.0, 3.0 / 6.0, 0.0);
+        let c3 = _mm256_setr_pd(-1.0 / 6.0, 3.0 / 6.0, -3.0 / 6.0, 1.0 / 6.0);
+        let s = _mm256_set1_pd(s);
+        _mm256_fmadd_pd(_mm256_fmadd_pd(_mm256_fmadd_pd(c3, s, c2), s, c1), s, c0)
+    }
+
+    /// The weights of point `p` on axis `a` as a vector.
+    #[target_feature(enable = "avx2,fma")]
+    fn weights(e: &Embedding, a: usize, p: usize) -> __m256d {
+        if e.weights[a].is_empty() { cubic(e.local[a][p]) } else { load4(&e.weights[a][p * 4..]) }
+    }
+
+    /// The weights of point `p` on axis `a` as scalars.
+    #[target_feature(enable = "avx2,fma")]
+    fn weights_array(e: &Embedding, a: usize, p: usize) -> [f64; 4] {
+        let mut out = [0.0; 4];
+        store4(&mut out, weights(e, a, p));
+        out
+    }
+
+    #[target_feature(enable = "avx2,fma")]
+    pub fn scatter_444(e: &Embedding, value: impl Fn(usize) -> f64, out: &mut [f64]) {
+        let (nu, nuv) = (e.dims[0], e.dims[0] * e.dims[1]);
+        for (p, &b) in e.base.iter().enumerate() {
+            let g = value(p);
+            let wu = weights(e, 0, p);
+            let wv = weights_array(e, 1, p);
+            let ww = weights_array(e, 2, p);
+            for (k, &wk) in ww.iter().enumerate() {
+                let gk = g * wk;
+                for (j, &wj) in wv.iter().enumerate() {
+                    let row = b as usize + j * nu + k * nuv;
+                    let dst = &mut out[row..row + 4];
+                    store4(dst, _mm256_fmadd_pd(_mm256_set1_pd(gk * wj), wu, load4(dst)));
+                }
+            }
+        }
+    }
+
+    #[target_feature(enable = "avx2,fma")]
+    pub fn gather_444(e: &Embedding, node: &[f64], mut apply: impl FnMut(usize, f64)) {
+        let (nu, nuv) = (e.dims[0], e.dims[0] * e.dims[1]);
+        for (p, &b) in e.base.iter().enumerate() {
+            let wu = weights(e, 0, p);
+            let wv = weights_array(e, 1, p);
+            let ww = weights_array(e, 2, p);
+            let mut lanes = _mm256_setzero_pd();
+            for (k, &wk) in ww.iter().enumerate() {
+                // One accumulator per k keeps the FMA dependency chains short.
+                let mut acc = _mm256_setzero_pd();
+                for (j, &wj) in wv.iter().enumerate() {
+                    let row = b as usize + j * nu + k * nuv;
+                    acc = _mm256_fmadd_pd(_mm256_set1_pd(wj), load4(&node[row..row + 4]), acc);
+                }
+                lanes = _mm256_fmadd_pd(_mm256_set1_pd(wk), acc, lanes);
+            }
+            apply(p, hsum(_mm256_mul_pd(lanes, wu)));
+        }
+    }
+
+    #[target_feature(enable = "avx2,fma")]
+    pub fn gather3_444(e: &Embedding, node: [&[f64]; 3], mut apply: impl FnMut(usize, DVec3)) {
+        let (nu, nuv) = (e.dims[0], e.dims[0] * e.dims[1]);
+        let [nx, ny, nz] = node;
+        for (p, &b) in e.base.iter().enumerate() {
+            let wu = weights(e, 0, p);
+            let wv = weights_array(e, 1, p);
+            let ww = weights_array(e, 2, p);
+            let (mut lx, mut ly, mut lz) =
+                (_mm256_setzero_pd(), _mm256_setzero_pd(), _mm256_setzero_pd());
+            for (k, &wk) in ww.iter().enumerate() {
+                let (mut ax, mut ay, mut az) =
+                    (_mm256_setzero_pd(), _mm256_setzero_pd(), _mm256_setzero_pd());
+                for (j, &wj) in wv.iter().enumerate() {
+                    let row = b as usize + j * nu + k * nuv;
+                    let c = _mm256_set1_pd(wj);
+                    ax = _mm256_fmadd_pd(c, load4(&nx[row..row + 4]), ax);
+                    ay = _mm256_fmadd_pd(c, load4(&ny[row..row + 4]), ay);
+                    az = _mm256_fmadd_pd(c, load4(&nz[row..row + 4]), az);
+                }
+                let c = _mm256_set1_pd(wk);
+                lx = _mm256_fmadd_pd(c, ax, lx);
+                ly = _mm256_fmadd_pd(c, ay, ly);
+                lz = _mm256_fmadd_pd(c, az, lz);
+            }
+            let x = hsum(_mm256_mul_pd(lx, wu));
+            let y = hsum(_mm256_mul_pd(ly, wu));
+            let z = hsum(_mm256_mul_pd(lz, wu));
+            apply(p, DVec3::new(x, y, z));
         }
     }
 }

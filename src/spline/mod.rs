@@ -212,6 +212,15 @@ impl AxisBasis {
     }
 }
 
+impl AxisBasis {
+    /// For the uniform cubic B-spline: the index of the first non-zero function at `t` and the
+    /// local parameter `s ∈ [0, 1]` within its span, from which [`uniform_cubic`] gives the four
+    /// weights. `None` for other bases.
+    pub fn uniform_cubic_local(&self, t: f64) -> Option<(usize, f64)> {
+        self.is_uniform_cubic().then(|| uniform_span(t.clamp(0.0, 1.0), (self.count - 3) as f64))
+    }
+}
+
 /// Span index and local parameter in `[0, 1]` of `t` in a uniform subdivision of `[0, 1]` into
 /// `spans` pieces; `t = 1` belongs to the last span.
 #[inline]
