@@ -33,6 +33,7 @@
 //!
 //! The math modules import no GPU or web code.
 
+pub mod baseline;
 pub mod error;
 pub mod ffd;
 pub mod mesh;
