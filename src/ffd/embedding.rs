@@ -9,6 +9,9 @@
 //! memory traffic, not arithmetic: 28 bytes per vertex instead of 100 makes the cubic path
 //! about twice as fast on large meshes (see `isovol bench`).
 
+// Index loops mirror the tensor-product sums and unroll for constant orders.
+#![allow(clippy::needless_range_loop)]
+
 use glam::DVec3;
 
 use super::Lattice;
@@ -69,7 +72,8 @@ impl Embedding {
                 }
             }
             e.inside.push(v as u32);
-            e.base.push(lattice.index(first[0], first[1], first[2]) as u32);
+            e.base
+                .push(lattice.index(first[0], first[1], first[2]) as u32);
         }
         e
     }
@@ -384,7 +388,11 @@ mod simd {
     /// The weights of point `p` on axis `a` as a vector.
     #[target_feature(enable = "avx2,fma")]
     fn weights(e: &Embedding, a: usize, p: usize) -> __m256d {
-        if e.weights[a].is_empty() { cubic(e.local[a][p]) } else { load4(&e.weights[a][p * 4..]) }
+        if e.weights[a].is_empty() {
+            cubic(e.local[a][p])
+        } else {
+            load4(&e.weights[a][p * 4..])
+        }
     }
 
     /// The weights of point `p` on axis `a` as scalars.
@@ -408,7 +416,10 @@ mod simd {
                 for (j, &wj) in wv.iter().enumerate() {
                     let row = b as usize + j * nu + k * nuv;
                     let dst = &mut out[row..row + 4];
-                    store4(dst, _mm256_fmadd_pd(_mm256_set1_pd(gk * wj), wu, load4(dst)));
+                    store4(
+                        dst,
+                        _mm256_fmadd_pd(_mm256_set1_pd(gk * wj), wu, load4(dst)),
+                    );
                 }
             }
         }
@@ -443,11 +454,17 @@ mod simd {
             let wu = weights(e, 0, p);
             let wv = weights_array(e, 1, p);
             let ww = weights_array(e, 2, p);
-            let (mut lx, mut ly, mut lz) =
-                (_mm256_setzero_pd(), _mm256_setzero_pd(), _mm256_setzero_pd());
+            let (mut lx, mut ly, mut lz) = (
+                _mm256_setzero_pd(),
+                _mm256_setzero_pd(),
+                _mm256_setzero_pd(),
+            );
             for (k, &wk) in ww.iter().enumerate() {
-                let (mut ax, mut ay, mut az) =
-                    (_mm256_setzero_pd(), _mm256_setzero_pd(), _mm256_setzero_pd());
+                let (mut ax, mut ay, mut az) = (
+                    _mm256_setzero_pd(),
+                    _mm256_setzero_pd(),
+                    _mm256_setzero_pd(),
+                );
                 for (j, &wj) in wv.iter().enumerate() {
                     let row = b as usize + j * nu + k * nuv;
                     let c = _mm256_set1_pd(wj);

@@ -7,9 +7,9 @@ pub fn bernstein_basis(degree: usize, t: f64, out: &mut [f64]) {
     out[0] = 1.0;
     for j in 1..=degree {
         let mut saved = 0.0;
-        for k in 0..j {
-            let temp = out[k];
-            out[k] = saved + s * temp;
+        for o in out.iter_mut().take(j) {
+            let temp = *o;
+            *o = saved + s * temp;
             saved = t * temp;
         }
         out[j] = saved;

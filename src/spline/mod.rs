@@ -217,7 +217,8 @@ impl AxisBasis {
     /// local parameter `s ∈ [0, 1]` within its span, from which [`uniform_cubic`] gives the four
     /// weights. `None` for other bases.
     pub fn uniform_cubic_local(&self, t: f64) -> Option<(usize, f64)> {
-        self.is_uniform_cubic().then(|| uniform_span(t.clamp(0.0, 1.0), (self.count - 3) as f64))
+        self.is_uniform_cubic()
+            .then(|| uniform_span(t.clamp(0.0, 1.0), (self.count - 3) as f64))
     }
 }
 

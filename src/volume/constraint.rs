@@ -149,7 +149,7 @@ pub fn closest_on_triangle(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> [f64; 3] {
         return [0.0, 1.0 - w, w];
     }
     let denom = va + vb + vc;
-    if !(denom.abs() > 0.0) || !denom.is_finite() {
+    if denom == 0.0 || !denom.is_finite() {
         return [1.0, 0.0, 0.0];
     }
     let v = vb / denom;

@@ -283,18 +283,20 @@ impl Deformer {
 
     fn plain_ffd(&mut self, lattice: &Lattice) {
         let displacement = lattice.local_displacements();
-        let coords: [Vec<f64>; 3] = std::array::from_fn(|a| displacement.iter().map(|d| d[a]).collect());
+        let coords: [Vec<f64>; 3] =
+            std::array::from_fn(|a| displacement.iter().map(|d| d[a]).collect());
         for a in 0..3 {
             self.x[a].copy_from_slice(&self.rest[a]);
         }
         let inside = self.embedding.inside();
         let [x0, x1, x2] = &mut self.x;
-        self.embedding.gather3([&coords[0], &coords[1], &coords[2]], |p, d| {
-            let v = inside[p] as usize;
-            x0[v] += d.x;
-            x1[v] += d.y;
-            x2[v] += d.z;
-        });
+        self.embedding
+            .gather3([&coords[0], &coords[1], &coords[2]], |p, d| {
+                let v = inside[p] as usize;
+                x0[v] += d.x;
+                x1[v] += d.y;
+                x2[v] += d.z;
+            });
     }
 
     fn world_positions(&self) -> Vec<DVec3> {

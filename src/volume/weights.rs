@@ -27,7 +27,7 @@ impl NodeWeights {
     pub fn from_weights(weights: &[f64]) -> Result<Self> {
         let mut inverse = Vec::with_capacity(weights.len());
         for (n, &w) in weights.iter().enumerate() {
-            if !(w > 0.0) {
+            if w.is_nan() || w <= 0.0 {
                 return Err(Error::arg(
                     format!("weights[{n}]"),
                     format!("weight must be positive (or infinite to fix the node), got {w}"),

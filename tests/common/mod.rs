@@ -20,7 +20,7 @@ pub fn all_lattice_options(dims: usize) -> Vec<(String, LatticeOptions)> {
         }
     }
     let mut o = LatticeOptions::default();
-    o.dims = [dims.min(8), dims.min(8).max(2) - 1, 3];
+    o.dims = [dims.min(8), dims.clamp(2, 8) - 1, 3];
     o.basis = BasisKind::Bernstein;
     out.push(("bernstein".into(), o));
     // Mixed degrees per axis.
