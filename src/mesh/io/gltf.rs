@@ -1,0 +1,586 @@
+//! glTF 2.0 (`.gltf` JSON and `.glb` binary) via the `gltf` crate.
+//!
+//! Reading flattens the scene: every triangle primitive of every mesh instance reachable from
+//! the default scene (or from all scenes, or from all root nodes when there is no scene; every
+//! mesh once, untransformed, when there are no nodes at all) is placed with its node's world
+//! matrix, composed down the hierarchy in `f64`. An instance
+//! whose matrix has a negative determinant (a mirror) gets its triangles' winding flipped, so
+//! faces stay counter-clockwise seen from outside. Triangle strips and fans become triangles,
+//! `POINTS` primitives contribute vertices only, and line primitives are skipped. Morph targets
+//! and skins are ignored (the rest pose is read).
+//!
+//! glTF positions are `f32`: a mesh written here and read back matches the original only to
+//! `f32` precision (about 7 significant digits).
+
+use std::borrow::Cow;
+use std::path::Path;
+
+use ::gltf::accessor::{Accessor, DataType, Dimensions};
+use ::gltf::buffer::Source;
+use ::gltf::mesh::Mode;
+use ::gltf::scene::Transform;
+use ::gltf::{Document, Gltf, Node, Semantic};
+use glam::{DMat4, DQuat, DVec3};
+
+use super::{
+    MAX_ELEMENTS, MAX_FILE_BYTES, MeshFormat, check_count, triangulate_fan, triangulate_strip,
+};
+use crate::mesh::TriMesh;
+use crate::{Error, Result};
+
+const FORMAT: &str = "glTF";
+
+/// Parses a `.gltf` or `.glb` document. `base` is the directory external buffers are read from;
+/// without it only embedded data is allowed.
+pub(super) fn read(bytes: &[u8], format: MeshFormat, base: Option<&Path>) -> Result<TriMesh> {
+    if bytes.is_empty() {
+        return Err(Error::parse(FORMAT, "empty input (0 bytes)"));
+    }
+    if format == MeshFormat::Glb || bytes.starts_with(b"glTF") {
+        check_glb_header(bytes)?;
+    }
+    let gltf = Gltf::from_slice(bytes).map_err(|e| Error::parse(FORMAT, e.to_string()))?;
+    let buffers = load_buffers(&gltf.document, gltf.blob.as_deref(), base)?;
+    let mut mesh = TriMesh::default();
+    if gltf.document.nodes().len() == 0 {
+        // Nothing places the meshes (a bare geometry file): read each once, untransformed.
+        for m in gltf.document.meshes() {
+            append_mesh(&mut mesh, &m, DMat4::IDENTITY, &buffers)?;
+        }
+    }
+    for (node, world) in instances(&gltf.document)? {
+        if let Some(m) = node.mesh() {
+            append_mesh(&mut mesh, &m, world, &buffers)?;
+        }
+    }
+    Ok(mesh)
+}
+
+/// The `gltf` crate subtracts the 12-byte header from the declared length without checking it
+/// (an overflow panic in debug builds), so the header is checked here first.
+fn check_glb_header(bytes: &[u8]) -> Result<()> {
+    let Some(header) = bytes.get(..12) else {
+        return Err(Error::parse(
+            FORMAT,
+            format!(
+                "GLB is {} bytes, shorter than its 12-byte header (truncated?)",
+                bytes.len()
+            ),
+        ));
+    };
+    let declared = u32::from_le_bytes([header[8], header[9], header[10], header[11]]) as usize;
+    if declared < 20 || declared > bytes.len() {
+        return Err(Error::parse(
+            FORMAT,
+            format!(
+                "GLB header says the file is {declared} bytes but it has {} (truncated?)",
+                bytes.len()
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The bytes of every buffer: the GLB binary chunk, base64 `data:` URIs, or files relative to
+/// `base`. Done here rather than with `gltf::import_buffers`, which panics on a relative URI
+/// that percent-decodes to invalid UTF-8, and whose errors do not name the buffer.
+fn load_buffers(doc: &Document, blob: Option<&[u8]>, base: Option<&Path>) -> Result<Vec<Vec<u8>>> {
+    let mut buffers = Vec::new();
+    for buffer in doc.buffers() {
+        let i = buffer.index();
+        let data = match buffer.source() {
+            Source::Bin => blob
+                .ok_or_else(|| {
+                    Error::parse(
+                        FORMAT,
+                        format!("buffer {i} refers to the GLB binary chunk, but there is none"),
+                    )
+                })?
+                .to_vec(),
+            Source::Uri(uri) if uri.starts_with("data:") => {
+                ::gltf::buffer::Data::from_source(buffer.source(), None)
+                    .map_err(|e| Error::parse(FORMAT, format!("buffer {i}: data URI: {e}")))?
+                    .0
+            }
+            Source::Uri(uri) => {
+                let Some(base) = base else {
+                    return Err(Error::parse(
+                        FORMAT,
+                        format!(
+                            "buffer {i} refers to the external file {uri:?}, which cannot be \
+                             resolved when reading from bytes; read the file from a path or embed \
+                             the buffer"
+                        ),
+                    ));
+                };
+                read_external(base, uri, i)?
+            }
+        };
+        if data.len() < buffer.length() {
+            return Err(Error::parse(
+                FORMAT,
+                format!(
+                    "buffer {i} declares {} bytes but has {} (truncated?)",
+                    buffer.length(),
+                    data.len()
+                ),
+            ));
+        }
+        buffers.push(data);
+    }
+    Ok(buffers)
+}
+
+fn read_external(base: &Path, uri: &str, i: usize) -> Result<Vec<u8>> {
+    let relative = uri
+        .strip_prefix("file://")
+        .or_else(|| uri.strip_prefix("file:"))
+        .unwrap_or(uri);
+    if relative.contains(':') && !relative.starts_with('/') {
+        return Err(Error::parse(
+            FORMAT,
+            format!("buffer {i}: unsupported URI scheme in {uri:?}"),
+        ));
+    }
+    let decoded = urlencoding::decode(relative).map_err(|e| {
+        Error::parse(
+            FORMAT,
+            format!("buffer {i}: URI {uri:?} is not valid percent-encoded UTF-8: {e}"),
+        )
+    })?;
+    let path = base.join(&*decoded);
+    let io_err = |source| Error::Io {
+        path: format!("{} (buffer {i} of the glTF)", path.display()),
+        source,
+    };
+    let size = std::fs::metadata(&path).map_err(io_err)?.len();
+    if size > MAX_FILE_BYTES {
+        return Err(Error::parse(
+            FORMAT,
+            format!(
+                "buffer {i} file {} is {size} bytes, larger than the limit of {} bytes",
+                path.display(),
+                MAX_FILE_BYTES
+            ),
+        ));
+    }
+    std::fs::read(&path).map_err(io_err)
+}
+
+/// Every node to draw with its world matrix, depth first. The hierarchy must be a forest
+/// (as the specification requires); a node reached twice from one root set is an error
+/// rather than an endless loop.
+fn instances(doc: &Document) -> Result<Vec<(Node<'_>, DMat4)>> {
+    let root_sets: Vec<Vec<Node<'_>>> = if let Some(scene) = doc.default_scene() {
+        vec![scene.nodes().collect()]
+    } else if doc.scenes().len() > 0 {
+        doc.scenes().map(|s| s.nodes().collect()).collect()
+    } else {
+        let mut is_child = vec![false; doc.nodes().len()];
+        for node in doc.nodes() {
+            for child in node.children() {
+                is_child[child.index()] = true;
+            }
+        }
+        vec![doc.nodes().filter(|n| !is_child[n.index()]).collect()]
+    };
+    let mut out = Vec::new();
+    for roots in root_sets {
+        let mut seen = vec![false; doc.nodes().len()];
+        let mut stack: Vec<(Node<'_>, DMat4)> = roots
+            .into_iter()
+            .rev()
+            .map(|n| (n, DMat4::IDENTITY))
+            .collect();
+        while let Some((node, parent)) = stack.pop() {
+            if std::mem::replace(&mut seen[node.index()], true) {
+                return Err(Error::parse(
+                    FORMAT,
+                    format!(
+                        "node {} is reached twice: the node hierarchy must be a tree",
+                        node.index()
+                    ),
+                ));
+            }
+            let world = parent * local_matrix(&node)?;
+            let children: Vec<_> = node.children().collect();
+            stack.extend(children.into_iter().rev().map(|c| (c, world)));
+            out.push((node, world));
+        }
+    }
+    Ok(out)
+}
+
+/// A node's local matrix in `f64` (the `gltf` crate composes decomposed transforms in `f32`).
+fn local_matrix(node: &Node<'_>) -> Result<DMat4> {
+    let wide = |v: [f32; 3]| DVec3::from_array(v.map(f64::from));
+    Ok(match node.transform() {
+        Transform::Matrix { matrix } => {
+            DMat4::from_cols_array_2d(&matrix.map(|c| c.map(f64::from)))
+        }
+        Transform::Decomposed {
+            translation,
+            rotation,
+            scale,
+        } => {
+            let [x, y, z, w] = rotation.map(f64::from);
+            let q = DQuat::from_xyzw(x, y, z, w);
+            let len = q.length();
+            if !(len.is_finite() && len > 0.0) {
+                return Err(Error::parse(
+                    FORMAT,
+                    format!(
+                        "node {} rotation {rotation:?} is not a unit quaternion",
+                        node.index()
+                    ),
+                ));
+            }
+            // Stored quaternions are unit only to f32 precision; normalise in f64.
+            DMat4::from_scale_rotation_translation(wide(scale), q / len, wide(translation))
+        }
+    })
+}
+
+/// Appends every primitive of `m` placed by `world`.
+fn append_mesh(
+    out: &mut TriMesh,
+    m: &::gltf::Mesh<'_>,
+    world: DMat4,
+    buffers: &[Vec<u8>],
+) -> Result<()> {
+    let flip = world.determinant() < 0.0;
+    for prim in m.primitives() {
+        let at = |what: String| format!("mesh {} primitive {}: {what}", m.index(), prim.index());
+        let mode = prim.mode();
+        if matches!(mode, Mode::Lines | Mode::LineLoop | Mode::LineStrip) {
+            continue;
+        }
+        let Some(pos) = prim.get(&Semantic::Positions) else {
+            return Err(Error::parse(FORMAT, at("no POSITION attribute".into())));
+        };
+        check_accessor(&pos, "POSITION", &[DataType::F32], Dimensions::Vec3)
+            .map_err(|e| Error::parse(FORMAT, at(e)))?;
+        let count = pos.count();
+        if (out.positions.len() + count) as u64 > MAX_ELEMENTS {
+            check_count(
+                FORMAT,
+                "vertices in all mesh instances",
+                (out.positions.len() + count) as u64,
+            )?;
+        }
+        let reader = prim.reader(|b| buffers.get(b.index()).map(Vec::as_slice));
+        let positions: Vec<[f32; 3]> = match reader.read_positions() {
+            Some(iter) => iter.collect(),
+            // The specification: an accessor without a buffer view is all zeros.
+            None if pos.view().is_none() && pos.sparse().is_none() => vec![[0.0; 3]; count],
+            None => {
+                return Err(Error::parse(
+                    FORMAT,
+                    at(format!(
+                        "POSITION accessor {} lies outside its buffer",
+                        pos.index()
+                    )),
+                ));
+            }
+        };
+        if positions.len() != count {
+            return Err(Error::parse(
+                FORMAT,
+                at(format!(
+                    "POSITION accessor {} has {} of its {count} values",
+                    pos.index(),
+                    positions.len()
+                )),
+            ));
+        }
+        let base = out.positions.len() as u32;
+        out.positions.extend(
+            positions
+                .iter()
+                .map(|p| world.transform_point3(DVec3::from_array(p.map(f64::from)))),
+        );
+        if mode == Mode::Points {
+            continue;
+        }
+
+        let indices: Vec<u32> = match prim.indices() {
+            None => (0..count as u32).collect(),
+            Some(acc) => {
+                check_accessor(
+                    &acc,
+                    "indices",
+                    &[DataType::U8, DataType::U16, DataType::U32],
+                    Dimensions::Scalar,
+                )
+                .map_err(|e| Error::parse(FORMAT, at(e)))?;
+                let read: Vec<u32> = match reader.read_indices() {
+                    Some(iter) => iter.into_u32().collect(),
+                    None => {
+                        return Err(Error::parse(
+                            FORMAT,
+                            at(format!(
+                                "indices accessor {} lies outside its buffer",
+                                acc.index()
+                            )),
+                        ));
+                    }
+                };
+                if read.len() != acc.count() {
+                    return Err(Error::parse(
+                        FORMAT,
+                        at(format!(
+                            "indices accessor {} has {} of its {} values",
+                            acc.index(),
+                            read.len(),
+                            acc.count()
+                        )),
+                    ));
+                }
+                if let Some(bad) = read.iter().find(|&&i| i as usize >= count) {
+                    return Err(Error::InvalidMesh(format!(
+                        "glTF {}",
+                        at(format!(
+                            "an index refers to vertex {bad} but the primitive has {count} vertices"
+                        ))
+                    )));
+                }
+                read
+            }
+        };
+        let first = out.triangles.len();
+        match mode {
+            Mode::Triangles => {
+                if indices.len() % 3 != 0 {
+                    return Err(Error::parse(
+                        FORMAT,
+                        at(format!(
+                            "TRIANGLES with {} indices, not a multiple of 3",
+                            indices.len()
+                        )),
+                    ));
+                }
+                out.triangles
+                    .extend(indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]]));
+            }
+            Mode::TriangleStrip => triangulate_strip(&indices, &mut out.triangles),
+            Mode::TriangleFan => triangulate_fan(&indices, &mut out.triangles),
+            _ => {}
+        }
+        for t in &mut out.triangles[first..] {
+            *t = t.map(|i| i + base);
+            if flip {
+                t.swap(1, 2);
+            }
+        }
+        if out.triangles.len() as u64 > MAX_ELEMENTS {
+            check_count(
+                FORMAT,
+                "triangles in all mesh instances",
+                out.triangles.len() as u64,
+            )?;
+        }
+    }
+    Ok(())
+}
+
+/// Checks what the `gltf` crate's readers assume (they panic or misread otherwise): the element
+/// type, a non-zero sparse count, and strides of at least one element.
+fn check_accessor(
+    acc: &Accessor<'_>,
+    what: &str,
+    types: &[DataType],
+    dims: Dimensions,
+) -> std::result::Result<(), String> {
+    if acc.dimensions() != dims
+        || !types.contains(&acc.data_type())
+        || (what == "POSITION" && acc.normalized())
+    {
+        return Err(format!(
+            "{what} accessor {} is {:?} {:?}{}; expected {dims:?} of {types:?} (quantized or \
+             normalized positions, KHR_mesh_quantization, are not supported)",
+            acc.index(),
+            acc.dimensions(),
+            acc.data_type(),
+            if acc.normalized() { " normalized" } else { "" },
+        ));
+    }
+    if acc.count() == 0 {
+        // The readers compute `count - 1`.
+        return Err(format!(
+            "{what} accessor {} has count 0; glTF requires at least 1",
+            acc.index()
+        ));
+    }
+    if acc.count() as u64 > MAX_ELEMENTS {
+        return Err(format!(
+            "{what} accessor {} has {} values, more than the limit of {MAX_ELEMENTS}",
+            acc.index(),
+            acc.count()
+        ));
+    }
+    // Views and offsets: strides of at least one element, and offsets and lengths no buffer
+    // can exceed, so that the readers' unchecked `offset + stride * (count - 1)` cannot overflow.
+    let mut views = vec![(acc.view(), acc.offset(), acc.size())];
+    if let Some(sparse) = acc.sparse() {
+        if sparse.count() == 0 || sparse.count() as u64 > MAX_ELEMENTS {
+            return Err(format!(
+                "{what} accessor {} has a sparse count of {}",
+                acc.index(),
+                sparse.count()
+            ));
+        }
+        let (indices, values) = (sparse.indices(), sparse.values());
+        views.push((
+            Some(indices.view()),
+            indices.offset(),
+            indices.index_type().size(),
+        ));
+        views.push((Some(values.view()), values.offset(), acc.size()));
+    }
+    let limit = MAX_FILE_BYTES as usize;
+    for (view, offset, size) in views {
+        let bounds = view.as_ref().map_or(0, |v| v.offset().max(v.length()));
+        if offset > limit || bounds > limit {
+            return Err(format!(
+                "{what} accessor {}: a byte offset or length exceeds {limit}",
+                acc.index()
+            ));
+        }
+        if view.and_then(|v| v.stride()).is_some_and(|s| s < size) {
+            return Err(format!(
+                "{what} accessor {}: a buffer view's byteStride is smaller than one element ({size} bytes)",
+                acc.index()
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Writes a single mesh, node and scene: `f32` POSITION (with the `min`/`max` the specification
+/// requires) and `u32` indices (a `POINTS` primitive for a point cloud). `.gltf` embeds the
+/// buffer as a base64 data URI.
+pub(super) fn write(mesh: &TriMesh, format: MeshFormat) -> Result<Vec<u8>> {
+    let mut bin = Vec::with_capacity(12 * (mesh.positions.len() + mesh.triangles.len()));
+    let (mut min, mut max) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
+    for (i, p) in mesh.positions.iter().enumerate() {
+        let v = p.as_vec3().to_array();
+        if !v.iter().all(|c| c.is_finite()) {
+            return Err(Error::InvalidMesh(format!(
+                "vertex {i} ({:?}) is outside the f32 range glTF stores",
+                p.to_array()
+            )));
+        }
+        for k in 0..3 {
+            min[k] = min[k].min(v[k]);
+            max[k] = max[k].max(v[k]);
+            bin.extend_from_slice(&v[k].to_le_bytes());
+        }
+    }
+    let positions_len = bin.len();
+    for i in mesh.triangles.iter().flatten() {
+        bin.extend_from_slice(&i.to_le_bytes());
+    }
+    let indices_len = bin.len() - positions_len;
+    // The GLB container counts its length in a u32; keep well inside it.
+    if bin.len() as u64 > u64::from(u32::MAX) - (1 << 20) {
+        return Err(Error::InvalidMesh(format!(
+            "{} bytes of vertex and index data exceed glTF's 4 GiB limit",
+            bin.len()
+        )));
+    }
+
+    let mut root = serde_json::json!({
+        "asset": { "version": "2.0", "generator": concat!("isovol ", env!("CARGO_PKG_VERSION")) },
+        "scene": 0,
+        "scenes": [{ "nodes": [] }],
+    });
+    if !mesh.positions.is_empty() {
+        let mut primitive = serde_json::json!({ "attributes": { "POSITION": 0 }, "mode": 0 });
+        let mut views = vec![serde_json::json!({
+            "buffer": 0, "byteOffset": 0, "byteLength": positions_len, "target": 34962,
+        })];
+        let mut accessors = vec![serde_json::json!({
+            "bufferView": 0, "componentType": 5126, "count": mesh.positions.len(), "type": "VEC3",
+            "min": min, "max": max,
+        })];
+        if !mesh.triangles.is_empty() {
+            primitive["mode"] = 4.into();
+            primitive["indices"] = 1.into();
+            views.push(serde_json::json!({
+                "buffer": 0, "byteOffset": positions_len, "byteLength": indices_len, "target": 34963,
+            }));
+            accessors.push(serde_json::json!({
+                "bufferView": 1, "componentType": 5125, "count": 3 * mesh.triangles.len(), "type": "SCALAR",
+            }));
+        }
+        let mut buffer = serde_json::json!({ "byteLength": bin.len() });
+        if format == MeshFormat::Gltf {
+            buffer["uri"] = format!(
+                "data:application/octet-stream;base64,{}",
+                base64::encode(&bin)
+            )
+            .into();
+        }
+        root["scenes"][0]["nodes"] = serde_json::json!([0]);
+        root["nodes"] = serde_json::json!([{ "mesh": 0 }]);
+        root["meshes"] = serde_json::json!([{ "primitives": [primitive] }]);
+        root["accessors"] = accessors.into();
+        root["bufferViews"] = views.into();
+        root["buffers"] = serde_json::json!([buffer]);
+    }
+    let json = serde_json::to_vec(&root).map_err(|e| Error::Internal(format!("glTF JSON: {e}")))?;
+    if format == MeshFormat::Gltf {
+        return Ok(json);
+    }
+    let glb = ::gltf::binary::Glb {
+        // `to_vec` computes the length itself.
+        header: ::gltf::binary::Header {
+            magic: *b"glTF",
+            version: 2,
+            length: 0,
+        },
+        json: Cow::Owned(json),
+        bin: (!mesh.positions.is_empty()).then_some(Cow::Owned(bin)),
+    };
+    glb.to_vec()
+        .map_err(|e| Error::Internal(format!("GLB container: {e}")))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn glb_header_checks() {
+        let e = read(b"glTF\x02\0\0\0", MeshFormat::Glb, None)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("shorter than its 12-byte header"), "{e}");
+        let e = read(b"glTF\x02\0\0\0\x04\0\0\0", MeshFormat::Glb, None)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("header says the file is 4 bytes but it has 12"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn point_cloud_and_empty_round_trip() {
+        let cloud = TriMesh {
+            positions: vec![DVec3::new(1.0, 2.0, 3.0), DVec3::ZERO],
+            triangles: vec![],
+        };
+        for format in [MeshFormat::Glb, MeshFormat::Gltf] {
+            assert_eq!(
+                read(&write(&cloud, format).unwrap(), format, None).unwrap(),
+                cloud
+            );
+            let empty = TriMesh::default();
+            assert_eq!(
+                read(&write(&empty, format).unwrap(), format, None).unwrap(),
+                empty
+            );
+        }
+    }
+}
