@@ -103,6 +103,11 @@ impl Embedding {
         }
     }
 
+    /// Number of lattice nodes.
+    pub fn node_count(&self) -> usize {
+        self.dims[0] * self.dims[1] * self.dims[2]
+    }
+
     fn is_local(&self) -> bool {
         !self.local[0].is_empty() || (self.weights[0].is_empty() && !self.base.is_empty())
     }
@@ -122,8 +127,8 @@ impl Embedding {
     /// `out[n] += Σ_p value(p) · B_n(u_p)` over the inside points, `p` indexing `inside()`.
     pub fn scatter(&self, value: impl Fn(usize) -> f64, out: &mut [f64]) {
         #[cfg(target_arch = "x86_64")]
-        if self.orders == [4, 4, 4] && simd::has_avx2_fma() {
-            // SAFETY: the CPU supports AVX2 and FMA (checked at run time just above).
+        if self.orders == [4, 4, 4] && simd::has_avx2_fma() && out.len() >= self.node_count() {
+            // SAFETY: the CPU supports AVX2 and FMA, and `out` holds every node (checked above).
             unsafe { simd::scatter_444(self, value, out) };
             return;
         }
@@ -138,7 +143,7 @@ impl Embedding {
     /// `apply(p, Σ_n node[n] · B_n(u_p))` for every inside point `p` (indexing `inside()`).
     pub fn gather(&self, node: &[f64], apply: impl FnMut(usize, f64)) {
         #[cfg(target_arch = "x86_64")]
-        if self.orders == [4, 4, 4] && simd::has_avx2_fma() {
+        if self.orders == [4, 4, 4] && simd::has_avx2_fma() && node.len() >= self.node_count() {
             // SAFETY: as in `scatter`.
             unsafe { simd::gather_444(self, node, apply) };
             return;
@@ -155,7 +160,10 @@ impl Embedding {
     /// pass, shared weight products).
     pub fn gather3(&self, node: [&[f64]; 3], apply: impl FnMut(usize, DVec3)) {
         #[cfg(target_arch = "x86_64")]
-        if self.orders == [4, 4, 4] && simd::has_avx2_fma() {
+        if self.orders == [4, 4, 4]
+            && simd::has_avx2_fma()
+            && node.iter().all(|n| n.len() >= self.node_count())
+        {
             // SAFETY: as in `scatter`.
             unsafe { simd::gather3_444(self, node, apply) };
             return;
@@ -403,31 +411,51 @@ mod simd {
         out
     }
 
+    /// # Safety
+    /// `out` must hold the lattice's nodes (checked by the caller): every point's 4×4×4 block
+    /// of nodes then lies inside it by construction of `base`.
     #[target_feature(enable = "avx2,fma")]
-    pub fn scatter_444(e: &Embedding, value: impl Fn(usize) -> f64, out: &mut [f64]) {
+    pub unsafe fn scatter_444(e: &Embedding, value: impl Fn(usize) -> f64, out: &mut [f64]) {
         let (nu, nuv) = (e.dims[0], e.dims[0] * e.dims[1]);
+        let nodes = e.node_count();
+        // Neighbouring vertices usually share a cell, so adding each into the same 64 nodes
+        // would chain every row's load → FMA → store through store-to-load forwarding.
+        // Rotating over a few private copies breaks the chains; they are summed at the end.
+        let copies = (e.base.len() / nodes.max(1)).clamp(1, 4);
+        let mut acc = vec![0.0; copies * nodes];
+        let acc_ptr = acc.as_mut_ptr();
         for (p, &b) in e.base.iter().enumerate() {
             let g = value(p);
             let wu = weights(e, 0, p);
             let wv = weights_array(e, 1, p);
             let ww = weights_array(e, 2, p);
+            // SAFETY: copy `p % copies` lies inside `acc`.
+            let copy = unsafe { acc_ptr.add((p % copies) * nodes) };
             for (k, &wk) in ww.iter().enumerate() {
                 let gk = g * wk;
                 for (j, &wj) in wv.iter().enumerate() {
-                    let row = b as usize + j * nu + k * nuv;
-                    let dst = &mut out[row..row + 4];
-                    store4(
-                        dst,
-                        _mm256_fmadd_pd(_mm256_set1_pd(gk * wj), wu, load4(dst)),
-                    );
+                    // SAFETY: see the function's contract (each copy has `nodes` entries).
+                    unsafe {
+                        let dst = copy.add(b as usize + j * nu + k * nuv);
+                        let v = _mm256_fmadd_pd(_mm256_set1_pd(gk * wj), wu, _mm256_loadu_pd(dst));
+                        _mm256_storeu_pd(dst, v);
+                    }
                 }
+            }
+        }
+        for c in acc.chunks_exact(nodes) {
+            for (o, a) in out.iter_mut().zip(c) {
+                *o += a;
             }
         }
     }
 
+    /// # Safety
+    /// `node` must hold the lattice's nodes (checked by the caller).
     #[target_feature(enable = "avx2,fma")]
-    pub fn gather_444(e: &Embedding, node: &[f64], mut apply: impl FnMut(usize, f64)) {
+    pub unsafe fn gather_444(e: &Embedding, node: &[f64], mut apply: impl FnMut(usize, f64)) {
         let (nu, nuv) = (e.dims[0], e.dims[0] * e.dims[1]);
+        let node = node.as_ptr();
         for (p, &b) in e.base.iter().enumerate() {
             let wu = weights(e, 0, p);
             let wv = weights_array(e, 1, p);
@@ -437,8 +465,9 @@ mod simd {
                 // One accumulator per k keeps the FMA dependency chains short.
                 let mut acc = _mm256_setzero_pd();
                 for (j, &wj) in wv.iter().enumerate() {
-                    let row = b as usize + j * nu + k * nuv;
-                    acc = _mm256_fmadd_pd(_mm256_set1_pd(wj), load4(&node[row..row + 4]), acc);
+                    // SAFETY: see the function's contract.
+                    let r = unsafe { _mm256_loadu_pd(node.add(b as usize + j * nu + k * nuv)) };
+                    acc = _mm256_fmadd_pd(_mm256_set1_pd(wj), r, acc);
                 }
                 lanes = _mm256_fmadd_pd(_mm256_set1_pd(wk), acc, lanes);
             }
@@ -446,10 +475,16 @@ mod simd {
         }
     }
 
+    /// # Safety
+    /// Each of `node` must hold the lattice's nodes (checked by the caller).
     #[target_feature(enable = "avx2,fma")]
-    pub fn gather3_444(e: &Embedding, node: [&[f64]; 3], mut apply: impl FnMut(usize, DVec3)) {
+    pub unsafe fn gather3_444(
+        e: &Embedding,
+        node: [&[f64]; 3],
+        mut apply: impl FnMut(usize, DVec3),
+    ) {
         let (nu, nuv) = (e.dims[0], e.dims[0] * e.dims[1]);
-        let [nx, ny, nz] = node;
+        let [nx, ny, nz] = node.map(|n| n.as_ptr());
         for (p, &b) in e.base.iter().enumerate() {
             let wu = weights(e, 0, p);
             let wv = weights_array(e, 1, p);
@@ -468,9 +503,17 @@ mod simd {
                 for (j, &wj) in wv.iter().enumerate() {
                     let row = b as usize + j * nu + k * nuv;
                     let c = _mm256_set1_pd(wj);
-                    ax = _mm256_fmadd_pd(c, load4(&nx[row..row + 4]), ax);
-                    ay = _mm256_fmadd_pd(c, load4(&ny[row..row + 4]), ay);
-                    az = _mm256_fmadd_pd(c, load4(&nz[row..row + 4]), az);
+                    // SAFETY: see the function's contract.
+                    let (rx, ry, rz) = unsafe {
+                        (
+                            _mm256_loadu_pd(nx.add(row)),
+                            _mm256_loadu_pd(ny.add(row)),
+                            _mm256_loadu_pd(nz.add(row)),
+                        )
+                    };
+                    ax = _mm256_fmadd_pd(c, rx, ax);
+                    ay = _mm256_fmadd_pd(c, ry, ay);
+                    az = _mm256_fmadd_pd(c, rz, az);
                 }
                 let c = _mm256_set1_pd(wk);
                 lx = _mm256_fmadd_pd(c, ax, lx);

@@ -191,7 +191,7 @@ mod tests {
         let v = icosphere(1, 1.0, DVec3::ZERO).signed_volume();
         assert!((v - exact).abs() < 1e-14, "{v} vs {exact}");
         assert!((unit_cube().signed_volume() - 1.0).abs() < 1e-15);
-        let t = torus(2.0, 0.5, 64, 32).signed_volume();
+        let t = torus(2.0, 0.5, 128, 64).signed_volume();
         let exact_t = 2.0 * std::f64::consts::PI.powi(2) * 2.0 * 0.25;
         assert!((t - exact_t).abs() / exact_t < 5e-3, "{t} vs {exact_t}");
     }

@@ -1,0 +1,280 @@
+//! `isovol bench`: per-stage timings of the corrector on icospheres and real meshes, with the
+//! paper's own scheme (N×F CSR matrix, SpMV per axis) measured in the same run as the baseline.
+
+use std::path::PathBuf;
+
+use clap::Args;
+use isovol::ffd::{Lattice, LatticeOptions, presets};
+use isovol::mesh::TriMesh;
+use isovol::mesh::io::{MeshFormat, read_mesh, read_mesh_bytes};
+use isovol::mesh::primitives::{icosphere, icosphere_frequency_for};
+use isovol::volume::{Correction, Deformer, Report};
+use isovol::{Axis, DVec3, Error, Result};
+use serde::Serialize;
+
+use crate::deform::BUNNY_OFF;
+
+#[derive(Args)]
+pub struct BenchArgs {
+    /// Icosphere sizes (approximate vertex counts), comma-separated.
+    #[arg(long, default_value = "2562,10242,40962,163842,436812,998562")]
+    pub vertices: String,
+    /// Real meshes to add (default: data/meshes/armadillo.off if present, else the bunny).
+    #[arg(long)]
+    pub mesh: Vec<PathBuf>,
+    /// Control points per axis.
+    #[arg(long, default_value_t = 10)]
+    pub dims: usize,
+    /// Timed frames per case (the median is reported).
+    #[arg(long, default_value_t = 7)]
+    pub frames: usize,
+    /// Skip the paper's scheme (baseline).
+    #[arg(long)]
+    pub no_baseline: bool,
+    /// Write all results as JSON to this file.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+}
+
+/// Medians of one case.
+#[derive(Serialize)]
+struct Row {
+    name: String,
+    vertices: usize,
+    faces: usize,
+    setup_ms: f64,
+    bytes_per_vertex: usize,
+    ffd_ms: f64,
+    gradient_ms: f64,
+    alpha_ms: f64,
+    solve_ms: f64,
+    update_ms: f64,
+    measure_ms: f64,
+    /// Plain FFD + xyz correction (no final measurement or output conversion).
+    frame_ms: f64,
+    total_ms: f64,
+    relative_error: f64,
+    plain_change: f64,
+    baseline: Option<BaselineRow>,
+}
+
+#[derive(Serialize)]
+struct BaselineRow {
+    setup_ms: f64,
+    nnz: usize,
+    frame_ms: f64,
+    speedup: f64,
+    max_position_difference: f64,
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n == 0 {
+        return f64::NAN;
+    }
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+fn now() -> std::time::Instant {
+    std::time::Instant::now()
+}
+
+/// The benchmark's user deformation: squash and twist along z, moving every node.
+fn user_lattice(mesh: &TriMesh, dims: usize) -> Result<Lattice> {
+    let (lo, hi) = mesh
+        .bounds()
+        .ok_or_else(|| Error::InvalidMesh("empty mesh".into()))?;
+    let mut options = LatticeOptions::default();
+    options.dims = [dims; 3];
+    let mut l = Lattice::fit(lo, hi, &options)?;
+    presets::squash(&mut l, Axis::W, 0.7);
+    presets::twist(&mut l, Axis::W, 60.0);
+    Ok(l)
+}
+
+fn sum_stage(r: &Report, f: impl Fn(&isovol::volume::PassTimes) -> f64) -> f64 {
+    r.times.passes.iter().map(f).sum()
+}
+
+fn bench_case(name: String, mesh: &TriMesh, args: &BenchArgs) -> Result<Row> {
+    let lattice = user_lattice(mesh, args.dims)?;
+    let t = now();
+    let mut deformer = Deformer::new(mesh, &lattice)?;
+    let setup_ms = t.elapsed().as_secs_f64() * 1e3;
+    let correction = Correction::default();
+    let mut reports = Vec::new();
+    let mut last = None;
+    for _ in 0..args.frames.max(1) + 1 {
+        let s = deformer.solve(&lattice, &correction)?;
+        reports.push(s.report.clone());
+        last = Some(s);
+    }
+    reports.remove(0); // warm-up
+    let last = last.ok_or_else(|| Error::Internal("no frame ran".into()))?;
+    let m = |f: &dyn Fn(&Report) -> f64| median(reports.iter().map(f).collect());
+    let ffd_ms = m(&|r| r.times.ffd_ms);
+    let gradient_ms = m(&|r| sum_stage(r, |p| p.gradient_ms));
+    let alpha_ms = m(&|r| sum_stage(r, |p| p.alpha_ms));
+    let solve_ms = m(&|r| sum_stage(r, |p| p.solve_ms));
+    let update_ms = m(&|r| sum_stage(r, |p| p.update_ms));
+    let frame_ms = m(&|r| {
+        r.times.ffd_ms
+            + r.times
+                .passes
+                .iter()
+                .map(|p| p.gradient_ms + p.alpha_ms + p.solve_ms + p.update_ms)
+                .sum::<f64>()
+    });
+    let baseline = if args.no_baseline {
+        None
+    } else {
+        Some(baseline_case(
+            mesh,
+            &lattice,
+            &last.positions,
+            frame_ms,
+            args.frames,
+        )?)
+    };
+    Ok(Row {
+        name,
+        vertices: mesh.vertex_count(),
+        faces: mesh.face_count(),
+        setup_ms,
+        bytes_per_vertex: deformer.embedding().bytes_per_point(),
+        ffd_ms,
+        gradient_ms,
+        alpha_ms,
+        solve_ms,
+        update_ms,
+        measure_ms: m(&|r| r.times.measure_ms),
+        frame_ms,
+        total_ms: m(&|r| r.times.total_ms),
+        relative_error: last.report.relative_error,
+        plain_change: last.report.plain_volume / last.report.reference_volume - 1.0,
+        baseline,
+    })
+}
+
+fn baseline_case(
+    mesh: &TriMesh,
+    lattice: &Lattice,
+    fast_positions: &[DVec3],
+    fast_frame_ms: f64,
+    frames: usize,
+) -> Result<BaselineRow> {
+    use isovol::baseline::PaperBaseline;
+    let t = now();
+    let mut b = PaperBaseline::new(mesh, lattice)?;
+    let setup_ms = t.elapsed().as_secs_f64() * 1e3;
+    let mut times = Vec::new();
+    let mut positions = Vec::new();
+    for _ in 0..frames.clamp(1, 3) + 1 {
+        let t = now();
+        let r = b.solve(lattice, &Axis::ALL)?;
+        times.push(t.elapsed().as_secs_f64() * 1e3);
+        positions = r.positions;
+    }
+    times.remove(0);
+    let frame_ms = median(times);
+    let max_position_difference = positions
+        .iter()
+        .zip(fast_positions)
+        .map(|(p, q)| p.distance(*q))
+        .fold(0.0, f64::max);
+    Ok(BaselineRow {
+        setup_ms,
+        nnz: b.nnz(),
+        frame_ms,
+        speedup: frame_ms / fast_frame_ms,
+        max_position_difference,
+    })
+}
+
+pub fn run(args: BenchArgs) -> Result<()> {
+    let mut cases: Vec<(String, TriMesh)> = Vec::new();
+    for part in args
+        .vertices
+        .split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+    {
+        let n: usize = part.parse().map_err(|_| Error::InvalidArgument {
+            name: "--vertices".into(),
+            message: format!("`{part}` is not a vertex count"),
+        })?;
+        let f = icosphere_frequency_for(n);
+        cases.push((format!("icosphere f{f}"), icosphere(f, 1.0, DVec3::ZERO)));
+    }
+    let mut meshes = args.mesh.clone();
+    let default_real = PathBuf::from("data/meshes/armadillo.off");
+    if meshes.is_empty() && default_real.exists() {
+        meshes.push(default_real);
+    }
+    if meshes.is_empty() {
+        cases.push((
+            "bunny (embedded)".into(),
+            read_mesh_bytes(BUNNY_OFF, MeshFormat::Off)?,
+        ));
+    }
+    for path in &meshes {
+        let name = path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        cases.push((name, read_mesh(path)?));
+    }
+
+    println!(
+        "isovol bench: lattice {0}x{0}x{0} uniform cubic B-spline, squash 0.7 + twist 60 deg, full xyz correction, median of {1} frames, 1 thread\n",
+        args.dims, args.frames
+    );
+    println!(
+        "| mesh | vertices | faces | setup ms | ffd | gradient ×3 | alpha ×3 | solve ×3 | update ×3 | **frame ms** | rel. error | paper CSR frame ms | nnz(B) | speedup |"
+    );
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    let mut rows = Vec::new();
+    for (name, mesh) in cases {
+        let row = bench_case(name, &mesh, &args)?;
+        let (b_ms, nnz, speedup) = match &row.baseline {
+            Some(b) => (
+                format!("{:.1}", b.frame_ms),
+                b.nnz.to_string(),
+                format!("{:.1}×", b.speedup),
+            ),
+            None => ("–".into(), "–".into(), "–".into()),
+        };
+        println!(
+            "| {} | {} | {} | {:.1} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | **{:.2}** | {:.1e} | {} | {} | {} |",
+            row.name,
+            row.vertices,
+            row.faces,
+            row.setup_ms,
+            row.ffd_ms,
+            row.gradient_ms,
+            row.alpha_ms,
+            row.solve_ms,
+            row.update_ms,
+            row.frame_ms,
+            row.relative_error,
+            b_ms,
+            nnz,
+            speedup
+        );
+        rows.push(row);
+    }
+    if let Some(path) = &args.json {
+        let text = serde_json::to_string_pretty(&rows).unwrap_or_default();
+        std::fs::write(path, text).map_err(|source| Error::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        println!("\nwrote {}", path.display());
+    }
+    Ok(())
+}

@@ -1,0 +1,274 @@
+//! `isovol deform` and `isovol demo`.
+
+use std::path::PathBuf;
+
+use clap::{Args, ValueEnum};
+use isovol::ffd::{Lattice, LatticeOptions, json, presets};
+use isovol::mesh::TriMesh;
+use isovol::mesh::io::{MeshFormat, read_mesh, read_mesh_bytes, write_mesh};
+use isovol::spline::{BasisKind, KnotKind};
+use isovol::volume::{
+    Correction, Deformer, NodeWeights, PointConstraint, SurfacePoint, parse_axes,
+};
+use isovol::{Axis, Error, Result};
+
+use crate::parse;
+use crate::report::print_text;
+
+#[derive(Clone, Copy, ValueEnum)]
+pub enum BasisArg {
+    /// B-spline (degree from --degree, knots from --knots).
+    Bspline,
+    /// Bernstein / Bézier (degree = points - 1).
+    Bernstein,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+pub enum KnotsArg {
+    Uniform,
+    Clamped,
+}
+
+#[derive(Clone, Copy, ValueEnum, PartialEq)]
+pub enum ReportArg {
+    Text,
+    Json,
+}
+
+#[derive(Args)]
+pub struct DeformArgs {
+    /// Input mesh (.glb .gltf .obj .stl .ply .off).
+    pub input: PathBuf,
+    /// Output mesh; the format follows the extension.
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Start from this lattice (.lattice.json) instead of a fitted rest lattice.
+    #[arg(long)]
+    pub lattice: Option<PathBuf>,
+    /// Twist by this many degrees about the box axis given by --axis.
+    #[arg(long, allow_negative_numbers = true)]
+    pub twist: Option<f64>,
+    /// Bend the box along --axis by this many degrees.
+    #[arg(long, allow_negative_numbers = true)]
+    pub bend: Option<f64>,
+    /// Taper the cross-section along --axis to this factor at the far end.
+    #[arg(long)]
+    pub taper: Option<f64>,
+    /// Squash (< 1) or stretch (> 1) along --axis by this factor.
+    #[arg(long)]
+    pub squash: Option<f64>,
+    /// Box axis the presets act along.
+    #[arg(long, default_value = "z")]
+    pub axis: String,
+    /// Control points per axis: N or NU,NV,NW (for a fitted lattice).
+    #[arg(long, default_value = "10")]
+    pub dims: String,
+    /// Basis of a fitted lattice.
+    #[arg(long, value_enum, default_value = "bspline")]
+    pub basis: BasisArg,
+    /// B-spline degree: D or DU,DV,DW.
+    #[arg(long, default_value = "3")]
+    pub degree: String,
+    /// B-spline knot layout.
+    #[arg(long, value_enum, default_value = "uniform")]
+    pub knots: KnotsArg,
+    /// Margin of a fitted lattice box around the mesh, as a fraction of its largest extent.
+    #[arg(long, default_value_t = 0.05)]
+    pub margin: f64,
+    /// Axes of the volume-correcting passes, in order: xyz, xy, z, zx, ... or none.
+    #[arg(long, default_value = "xyz")]
+    pub preserve: String,
+    /// Move the surface point nearest to the first point to the second: "x,y,z->x,y,z".
+    /// Repeatable.
+    #[arg(long)]
+    pub drag: Vec<String>,
+    /// Local correction: falloff:RADIUS[@x,y,z] (centre defaults to the first drag's source).
+    #[arg(long)]
+    pub weights: Option<String>,
+    /// Volume to keep (default: the input mesh's volume).
+    #[arg(long)]
+    pub reference_volume: Option<f64>,
+    /// Write the corrected lattice (the one that produces the output) as .lattice.json.
+    #[arg(long)]
+    pub save_lattice: Option<PathBuf>,
+    /// Report format.
+    #[arg(long, value_enum, default_value = "text")]
+    pub report: ReportArg,
+}
+
+impl DeformArgs {
+    pub fn report_json(&self) -> bool {
+        self.report == ReportArg::Json
+    }
+}
+
+fn axis_arg(text: &str) -> Result<Axis> {
+    let mut chars = text.trim().chars();
+    match (chars.next().and_then(Axis::from_char), chars.next()) {
+        (Some(a), None) => Ok(a),
+        _ => Err(Error::InvalidArgument {
+            name: "--axis".into(),
+            message: format!("`{text}` is not x, y or z"),
+        }),
+    }
+}
+
+fn fitted_lattice(mesh: &TriMesh, args: &DeformArgs) -> Result<Lattice> {
+    let (lo, hi) = mesh
+        .bounds()
+        .ok_or_else(|| Error::InvalidMesh("the mesh has no vertices".into()))?;
+    let mut options = LatticeOptions::default();
+    options.dims = parse::triple(&args.dims, "--dims")?;
+    options.degree = parse::triple(&args.degree, "--degree")?;
+    options.margin = args.margin;
+    options.basis = match args.basis {
+        BasisArg::Bernstein => BasisKind::Bernstein,
+        BasisArg::Bspline => BasisKind::BSpline(match args.knots {
+            KnotsArg::Uniform => KnotKind::Uniform,
+            KnotsArg::Clamped => KnotKind::Clamped,
+        }),
+    };
+    Lattice::fit(lo, hi, &options)
+}
+
+fn read_file(path: &PathBuf) -> Result<String> {
+    std::fs::read_to_string(path).map_err(|source| Error::Io {
+        path: path.display().to_string(),
+        source,
+    })
+}
+
+pub fn run(args: DeformArgs) -> Result<()> {
+    let mesh = read_mesh(&args.input)?;
+    let mut lattice = match &args.lattice {
+        Some(path) => json::from_json(&read_file(path)?)?,
+        None => fitted_lattice(&mesh, &args)?,
+    };
+    let axis = axis_arg(&args.axis)?;
+    for (flag, v) in [
+        ("--twist", args.twist),
+        ("--bend", args.bend),
+        ("--taper", args.taper),
+        ("--squash", args.squash),
+    ] {
+        if let Some(v) = v
+            && !v.is_finite()
+        {
+            return Err(Error::InvalidArgument {
+                name: flag.into(),
+                message: format!("{v} is not finite"),
+            });
+        }
+    }
+    if let Some(f) = args.squash {
+        presets::squash(&mut lattice, axis, f);
+    }
+    if let Some(f) = args.taper {
+        presets::taper(&mut lattice, axis, f);
+    }
+    if let Some(d) = args.twist {
+        presets::twist(&mut lattice, axis, d);
+    }
+    if let Some(d) = args.bend {
+        presets::bend(&mut lattice, axis, d);
+    }
+
+    let mut correction = Correction::default();
+    correction.axes = parse_axes(&args.preserve)?;
+    correction.reference_volume = args.reference_volume;
+    let mut drag_sources = Vec::new();
+    for text in &args.drag {
+        let (from, to) = parse::drag(text)?;
+        let source = SurfacePoint::closest(&mesh, from)?;
+        drag_sources.push(source.position(&mesh, &mesh.positions)?);
+        correction
+            .constraints
+            .push(PointConstraint { source, target: to });
+    }
+    if let Some(w) = &args.weights {
+        let (radius, center) = parse::falloff(w)?;
+        let center =
+            center
+                .or(drag_sources.first().copied())
+                .ok_or_else(|| Error::InvalidArgument {
+                    name: "--weights".into(),
+                    message: "falloff needs a centre: give falloff:RADIUS@x,y,z or a --drag".into(),
+                })?;
+        correction.weights = Some(NodeWeights::falloff(&lattice, center, radius)?);
+    }
+
+    let mut deformer = Deformer::new(&mesh, &lattice)?;
+    let solution = deformer.solve(&lattice, &correction)?;
+    let out = TriMesh {
+        positions: solution.positions,
+        triangles: mesh.triangles.clone(),
+    };
+    write_mesh(&out, &args.output)?;
+    if let Some(path) = &args.save_lattice {
+        std::fs::write(path, json::to_json(&solution.lattice)).map_err(|source| Error::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+    }
+    let r = &solution.report;
+    if args.report_json() {
+        let mut v = serde_json::to_value(r).unwrap_or_default();
+        v["vertices"] = mesh.vertex_count().into();
+        v["faces"] = mesh.face_count().into();
+        v["output"] = args.output.display().to_string().into();
+        v["drag_sources"] = drag_sources
+            .iter()
+            .map(|p| p.to_array().to_vec())
+            .collect::<Vec<_>>()
+            .into();
+        println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
+    } else {
+        print_text(r, mesh.vertex_count(), mesh.face_count());
+        println!("wrote       {}", args.output.display());
+    }
+    Ok(())
+}
+
+/// The embedded default mesh: the Stanford bunny (public domain, npm `bunny@1.0.1`).
+pub const BUNNY_OFF: &[u8] = include_bytes!("../../../assets/bunny.off");
+
+#[derive(Args)]
+pub struct DemoArgs {
+    /// Also write the corrected mesh here (format from the extension).
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+}
+
+pub fn demo(args: DemoArgs) -> Result<()> {
+    let mesh = read_mesh_bytes(BUNNY_OFF, MeshFormat::Off)?;
+    let (lo, hi) = mesh
+        .bounds()
+        .ok_or_else(|| Error::Internal("empty bunny".into()))?;
+    let mut lattice = Lattice::fit(lo, hi, &LatticeOptions::default())?;
+    presets::squash(&mut lattice, Axis::V, 0.6);
+    presets::twist(&mut lattice, Axis::V, 90.0);
+    let mut deformer = Deformer::new(&mesh, &lattice)?;
+    println!(
+        "isovol demo: Stanford bunny, 10x10x10 uniform cubic B-spline lattice, squash 0.6 + twist 90 deg about y\n"
+    );
+    for axes in ["xyz", "xz", "none"] {
+        let correction = Correction::default().with_axes(axes)?;
+        let s = deformer.solve(&lattice, &correction)?;
+        println!("--preserve {axes}");
+        print_text(&s.report, mesh.vertex_count(), mesh.face_count());
+        println!();
+        if axes == "xyz"
+            && let Some(path) = &args.output
+        {
+            write_mesh(
+                &TriMesh {
+                    positions: s.positions,
+                    triangles: mesh.triangles.clone(),
+                },
+                path,
+            )?;
+            println!("wrote {}\n", path.display());
+        }
+    }
+    Ok(())
+}

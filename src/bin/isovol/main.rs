@@ -1,0 +1,62 @@
+//! `isovol`: volume-preserving free-form deformation from the command line.
+
+mod bench;
+mod deform;
+mod info;
+mod parse;
+mod report;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(
+    name = "isovol",
+    version,
+    about = "Exact volume-preserving free-form deformation of triangle meshes"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Print mesh statistics and validation (closed? manifold? oriented? volume).
+    Info(info::InfoArgs),
+    /// Deform a mesh with a lattice (from a file or presets) and keep its volume.
+    Deform(Box<deform::DeformArgs>),
+    /// Deform the embedded Stanford bunny (twist, squash) with and without volume correction.
+    Demo(deform::DemoArgs),
+    /// Benchmark the corrector against the paper's own scheme on icospheres and real meshes.
+    Bench(bench::BenchArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let (result, json) = match cli.command {
+        Command::Info(a) => {
+            let json = a.json;
+            (info::run(a), json)
+        }
+        Command::Deform(a) => {
+            let json = a.report_json();
+            (deform::run(*a), json)
+        }
+        Command::Demo(a) => (deform::demo(a), false),
+        Command::Bench(a) => (bench::run(a), false),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            if json {
+                let v = serde_json::json!({"error": {"code": e.code(), "message": e.to_string()}});
+                println!("{v}");
+            } else {
+                eprintln!("error [{}]: {e}", e.code());
+            }
+            ExitCode::from(2)
+        }
+    }
+}

@@ -1,0 +1,43 @@
+//! Human-readable report of a solve.
+
+use isovol::volume::Report;
+
+pub fn print_text(r: &Report, vertices: usize, faces: usize) {
+    println!(
+        "mesh        {vertices} vertices, {faces} faces ({} inside the lattice)",
+        r.inside_vertices
+    );
+    println!("volume      rest       {:.15e}", r.rest_volume);
+    println!("            reference  {:.15e}", r.reference_volume);
+    println!(
+        "            plain FFD  {:.15e}  ({:+.3}%)",
+        r.plain_volume,
+        100.0 * (r.plain_volume / r.reference_volume - 1.0)
+    );
+    println!("            corrected  {:.15e}", r.corrected_volume);
+    println!("            relative error {:.3e}", r.relative_error);
+    if r.constraint_residual > 0.0
+        || r.passes
+            .iter()
+            .any(|p| p.multipliers.len() > usize::from(p.volume))
+    {
+        println!("drags       max residual {:.3e}", r.constraint_residual);
+    }
+    println!("time        ffd {:.3} ms", r.times.ffd_ms);
+    for (p, t) in r.passes.iter().zip(&r.times.passes) {
+        println!(
+            "            pass {} ({}): gradient {:.3} ms, alpha {:.3} ms, solve {:.3} ms, update {:.3} ms; |delta| {:.3e}",
+            p.axis,
+            if p.volume { "volume" } else { "drags" },
+            t.gradient_ms,
+            t.alpha_ms,
+            t.solve_ms,
+            t.update_ms,
+            p.offset_norm
+        );
+    }
+    println!(
+        "            measure {:.3} ms, output {:.3} ms, total {:.3} ms",
+        r.times.measure_ms, r.times.output_ms, r.times.total_ms
+    );
+}
