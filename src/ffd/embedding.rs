@@ -103,6 +103,12 @@ impl Embedding {
         }
     }
 
+    /// Per inside point: the index of its first influencing node (the cell's corner). Points
+    /// with equal values share all their nodes.
+    pub fn base(&self) -> &[u32] {
+        &self.base
+    }
+
     /// Number of lattice nodes.
     pub fn node_count(&self) -> usize {
         self.dims[0] * self.dims[1] * self.dims[2]
@@ -127,10 +133,13 @@ impl Embedding {
     /// `out[n] += Σ_p value(p) · B_n(u_p)` over the inside points, `p` indexing `inside()`.
     pub fn scatter(&self, value: impl Fn(usize) -> f64, out: &mut [f64]) {
         #[cfg(target_arch = "x86_64")]
-        if self.orders == [4, 4, 4] && simd::has_avx2_fma() && out.len() >= self.node_count() {
-            // SAFETY: the CPU supports AVX2 and FMA, and `out` holds every node (checked above).
-            unsafe { simd::scatter_444(self, value, out) };
-            return;
+        if self.orders == [4, 4, 4] && out.len() >= self.node_count() {
+            // SAFETY: the CPU has the kernel's features, and `out` holds every node (checked).
+            match simd::level() {
+                2 => return unsafe { simd::avx512::scatter_444(self, value, out) },
+                1 => return unsafe { simd::avx2::scatter_444(self, value, out) },
+                _ => {}
+            }
         }
         match self.orders {
             [4, 4, 4] => self.scatter_impl::<4, 4, 4>(value, out),
@@ -143,10 +152,13 @@ impl Embedding {
     /// `apply(p, Σ_n node[n] · B_n(u_p))` for every inside point `p` (indexing `inside()`).
     pub fn gather(&self, node: &[f64], apply: impl FnMut(usize, f64)) {
         #[cfg(target_arch = "x86_64")]
-        if self.orders == [4, 4, 4] && simd::has_avx2_fma() && node.len() >= self.node_count() {
+        if self.orders == [4, 4, 4] && node.len() >= self.node_count() {
             // SAFETY: as in `scatter`.
-            unsafe { simd::gather_444(self, node, apply) };
-            return;
+            match simd::level() {
+                2 => return unsafe { simd::avx512::gather_444(self, node, apply) },
+                1 => return unsafe { simd::avx2::gather_444(self, node, apply) },
+                _ => {}
+            }
         }
         match self.orders {
             [4, 4, 4] => self.gather_impl::<4, 4, 4>(node, apply),
@@ -160,13 +172,13 @@ impl Embedding {
     /// pass, shared weight products).
     pub fn gather3(&self, node: [&[f64]; 3], apply: impl FnMut(usize, DVec3)) {
         #[cfg(target_arch = "x86_64")]
-        if self.orders == [4, 4, 4]
-            && simd::has_avx2_fma()
-            && node.iter().all(|n| n.len() >= self.node_count())
-        {
+        if self.orders == [4, 4, 4] && node.iter().all(|n| n.len() >= self.node_count()) {
             // SAFETY: as in `scatter`.
-            unsafe { simd::gather3_444(self, node, apply) };
-            return;
+            match simd::level() {
+                2 => return unsafe { simd::avx512::gather3_444(self, node, apply) },
+                1 => return unsafe { simd::avx2::gather3_444(self, node, apply) },
+                _ => {}
+            }
         }
         match self.orders {
             [4, 4, 4] => self.gather3_impl::<4, 4, 4>(node, apply),
@@ -337,193 +349,322 @@ impl Embedding {
     }
 }
 
-/// Explicit AVX2 + FMA kernels for the cubic case (4 weights per axis): one lattice row of four
-/// nodes is one 256-bit vector, and uniform cubic weights are recomputed from the local span
-/// parameter by Horner's rule on the paper's basis matrix. The compiler does not vectorise the
-/// portable kernels this way by itself; `ISOVOL_NO_SIMD=1` switches to them for comparison.
+/// Explicit SIMD kernels for the cubic case (4 weights per axis): one lattice row of four nodes is
+/// one 256-bit vector, and uniform cubic weights are recomputed from the local span parameter by
+/// Horner's rule on the paper's basis matrix. The same source is compiled twice: for AVX2 + FMA,
+/// and with AVX-512VL on top, whose 32 vector registers hold the scatter's 16 accumulators
+/// without spilling. The compiler does not vectorise the portable kernels this way by itself;
+/// `ISOVOL_NO_SIMD=1` switches to them for comparison.
 #[cfg(target_arch = "x86_64")]
 mod simd {
-    use std::arch::x86_64::*;
     use std::sync::OnceLock;
 
-    use glam::DVec3;
-
-    use super::Embedding;
-
-    /// Whether this CPU runs the AVX2 + FMA kernels (checked once).
-    pub fn has_avx2_fma() -> bool {
-        static HAS: OnceLock<bool> = OnceLock::new();
-        *HAS.get_or_init(|| {
-            std::env::var_os("ISOVOL_NO_SIMD").is_none()
-                && std::arch::is_x86_feature_detected!("avx2")
-                && std::arch::is_x86_feature_detected!("fma")
+    /// Best SIMD level of this CPU: 0 none, 1 AVX2 + FMA, 2 AVX-512VL (checked once).
+    pub fn level() -> u8 {
+        static LEVEL: OnceLock<u8> = OnceLock::new();
+        *LEVEL.get_or_init(|| {
+            use std::arch::is_x86_feature_detected as has;
+            if std::env::var_os("ISOVOL_NO_SIMD").is_some() || !(has!("avx2") && has!("fma")) {
+                0
+            } else if std::env::var_os("ISOVOL_NO_AVX512").is_none()
+                && has!("avx512f")
+                && has!("avx512vl")
+            {
+                2
+            } else {
+                1
+            }
         })
     }
 
-    #[inline(always)]
-    fn load4(s: &[f64]) -> __m256d {
-        let s: &[f64; 4] = s[..4].try_into().unwrap();
-        // SAFETY: `s` has four readable f64 (checked by the conversion above).
-        unsafe { _mm256_loadu_pd(s.as_ptr()) }
-    }
+    macro_rules! kernels {
+        ($features:literal) => {
+            use std::arch::x86_64::*;
 
-    #[inline(always)]
-    fn store4(d: &mut [f64], v: __m256d) {
-        let d: &mut [f64; 4] = (&mut d[..4]).try_into().unwrap();
-        // SAFETY: `d` has four writable f64.
-        unsafe { _mm256_storeu_pd(d.as_mut_ptr(), v) }
-    }
+            use glam::DVec3;
 
-    #[target_feature(enable = "avx2,fma")]
-    fn hsum(v: __m256d) -> f64 {
-        let lo = _mm256_castpd256_pd128(v);
-        let hi = _mm256_extractf128_pd::<1>(v);
-        let s = _mm_add_pd(lo, hi);
-        _mm_cvtsd_f64(_mm_add_sd(s, _mm_unpackhi_pd(s, s)))
-    }
+            use crate::ffd::Embedding;
 
-    /// The four uniform cubic weights at local parameter `s`: `M · [1, s, s², s³]`, by Horner.
-    #[target_feature(enable = "avx2,fma")]
-    fn cubic(s: f64) -> __m256d {
-        let c0 = _mm256_setr_pd(1.0 / 6.0, 4.0 / 6.0, 1.0 / 6.0, 0.0);
-        let c1 = _mm256_setr_pd(-3.0 / 6.0, 0.0, 3.0 / 6.0, 0.0);
-        let c2 = _mm256_setr_pd(3.0 / 6.0, -6.0 / 6.0, 3.0 / 6.0, 0.0);
-        let c3 = _mm256_setr_pd(-1.0 / 6.0, 3.0 / 6.0, -3.0 / 6.0, 1.0 / 6.0);
-        let s = _mm256_set1_pd(s);
-        _mm256_fmadd_pd(_mm256_fmadd_pd(_mm256_fmadd_pd(c3, s, c2), s, c1), s, c0)
-    }
+            #[inline(always)]
+            fn load4(s: &[f64]) -> __m256d {
+                let s: &[f64; 4] = s[..4].try_into().unwrap();
+                // SAFETY: `s` has four readable f64 (checked by the conversion above).
+                unsafe { _mm256_loadu_pd(s.as_ptr()) }
+            }
 
-    /// The weights of point `p` on axis `a` as a vector.
-    #[target_feature(enable = "avx2,fma")]
-    fn weights(e: &Embedding, a: usize, p: usize) -> __m256d {
-        if e.weights[a].is_empty() {
-            cubic(e.local[a][p])
-        } else {
-            load4(&e.weights[a][p * 4..])
-        }
-    }
+            #[inline(always)]
+            fn store4(d: &mut [f64], v: __m256d) {
+                let d: &mut [f64; 4] = (&mut d[..4]).try_into().unwrap();
+                // SAFETY: `d` has four writable f64.
+                unsafe { _mm256_storeu_pd(d.as_mut_ptr(), v) }
+            }
 
-    /// The weights of point `p` on axis `a` as scalars.
-    #[target_feature(enable = "avx2,fma")]
-    fn weights_array(e: &Embedding, a: usize, p: usize) -> [f64; 4] {
-        let mut out = [0.0; 4];
-        store4(&mut out, weights(e, a, p));
-        out
-    }
+            #[target_feature(enable = $features)]
+            fn hsum(v: __m256d) -> f64 {
+                let lo = _mm256_castpd256_pd128(v);
+                let hi = _mm256_extractf128_pd::<1>(v);
+                let s = _mm_add_pd(lo, hi);
+                _mm_cvtsd_f64(_mm_add_sd(s, _mm_unpackhi_pd(s, s)))
+            }
 
-    /// # Safety
-    /// `out` must hold the lattice's nodes (checked by the caller): every point's 4×4×4 block
-    /// of nodes then lies inside it by construction of `base`.
-    #[target_feature(enable = "avx2,fma")]
-    pub unsafe fn scatter_444(e: &Embedding, value: impl Fn(usize) -> f64, out: &mut [f64]) {
-        let (nu, nuv) = (e.dims[0], e.dims[0] * e.dims[1]);
-        let nodes = e.node_count();
-        // Neighbouring vertices usually share a cell, so adding each into the same 64 nodes
-        // would chain every row's load → FMA → store through store-to-load forwarding.
-        // Rotating over a few private copies breaks the chains; they are summed at the end.
-        let copies = (e.base.len() / nodes.max(1)).clamp(1, 4);
-        let mut acc = vec![0.0; copies * nodes];
-        let acc_ptr = acc.as_mut_ptr();
-        for (p, &b) in e.base.iter().enumerate() {
-            let g = value(p);
-            let wu = weights(e, 0, p);
-            let wv = weights_array(e, 1, p);
-            let ww = weights_array(e, 2, p);
-            // SAFETY: copy `p % copies` lies inside `acc`.
-            let copy = unsafe { acc_ptr.add((p % copies) * nodes) };
-            for (k, &wk) in ww.iter().enumerate() {
-                let gk = g * wk;
-                for (j, &wj) in wv.iter().enumerate() {
-                    // SAFETY: see the function's contract (each copy has `nodes` entries).
-                    unsafe {
-                        let dst = copy.add(b as usize + j * nu + k * nuv);
-                        let v = _mm256_fmadd_pd(_mm256_set1_pd(gk * wj), wu, _mm256_loadu_pd(dst));
-                        _mm256_storeu_pd(dst, v);
+            /// The four uniform cubic weights at local parameter `s`: `M · [1, s, s², s³]`, by Horner.
+            #[target_feature(enable = $features)]
+            fn cubic(s: f64) -> __m256d {
+                let c0 = _mm256_setr_pd(1.0 / 6.0, 4.0 / 6.0, 1.0 / 6.0, 0.0);
+                let c1 = _mm256_setr_pd(-3.0 / 6.0, 0.0, 3.0 / 6.0, 0.0);
+                let c2 = _mm256_setr_pd(3.0 / 6.0, -6.0 / 6.0, 3.0 / 6.0, 0.0);
+                let c3 = _mm256_setr_pd(-1.0 / 6.0, 3.0 / 6.0, -3.0 / 6.0, 1.0 / 6.0);
+                let s = _mm256_set1_pd(s);
+                _mm256_fmadd_pd(_mm256_fmadd_pd(_mm256_fmadd_pd(c3, s, c2), s, c1), s, c0)
+            }
+
+            /// The weights of point `p` on axis `a` as a vector.
+            #[target_feature(enable = $features)]
+            fn weights(e: &Embedding, a: usize, p: usize) -> __m256d {
+                if e.weights[a].is_empty() {
+                    cubic(e.local[a][p])
+                } else {
+                    load4(&e.weights[a][p * 4..])
+                }
+            }
+
+            /// The weights of point `p` on axis `a` as scalars.
+            #[target_feature(enable = $features)]
+            fn weights_array(e: &Embedding, a: usize, p: usize) -> [f64; 4] {
+                let mut out = [0.0; 4];
+                store4(&mut out, weights(e, a, p));
+                out
+            }
+
+            /// # Safety
+            /// `out` must hold the lattice's nodes (checked by the caller): every point's 4×4×4 block
+            /// of nodes then lies inside it by construction of `base`.
+            #[target_feature(enable = $features)]
+            pub unsafe fn scatter_444(
+                e: &Embedding,
+                value: impl Fn(usize) -> f64,
+                out: &mut [f64],
+            ) {
+                let (nu, nuv) = (e.dims[0], e.dims[0] * e.dims[1]);
+                let out = out.as_mut_ptr();
+                let n = e.base.len();
+                let mut p = 0;
+                // Points come sorted by cell (the deformer orders its vertices so): a run of points in
+                // one cell adds into the same 64 nodes, which stay in registers for the whole run.
+                while p < n {
+                    let b = e.base[p];
+                    let mut acc = [_mm256_setzero_pd(); 16];
+                    while p < n && e.base[p] == b {
+                        // acc[k][j] += wv_j · (g·ww_k · wu): the i axis is the vector lane.
+                        let g = _mm256_set1_pd(value(p));
+                        let wu = weights(e, 0, p);
+                        let wv = weights(e, 1, p);
+                        let gw = _mm256_mul_pd(g, weights(e, 2, p));
+                        let h = [
+                            _mm256_mul_pd(_mm256_permute4x64_pd::<0x00>(gw), wu),
+                            _mm256_mul_pd(_mm256_permute4x64_pd::<0x55>(gw), wu),
+                            _mm256_mul_pd(_mm256_permute4x64_pd::<0xAA>(gw), wu),
+                            _mm256_mul_pd(_mm256_permute4x64_pd::<0xFF>(gw), wu),
+                        ];
+                        let v = [
+                            _mm256_permute4x64_pd::<0x00>(wv),
+                            _mm256_permute4x64_pd::<0x55>(wv),
+                            _mm256_permute4x64_pd::<0xAA>(wv),
+                            _mm256_permute4x64_pd::<0xFF>(wv),
+                        ];
+                        for k in 0..4 {
+                            for j in 0..4 {
+                                acc[4 * k + j] = _mm256_fmadd_pd(v[j], h[k], acc[4 * k + j]);
+                            }
+                        }
+                        p += 1;
+                    }
+                    for k in 0..4 {
+                        for j in 0..4 {
+                            // SAFETY: see the function's contract.
+                            unsafe {
+                                let dst = out.add(b as usize + j * nu + k * nuv);
+                                _mm256_storeu_pd(
+                                    dst,
+                                    _mm256_add_pd(_mm256_loadu_pd(dst), acc[4 * k + j]),
+                                );
+                            }
+                        }
                     }
                 }
             }
-        }
-        for c in acc.chunks_exact(nodes) {
-            for (o, a) in out.iter_mut().zip(c) {
-                *o += a;
-            }
-        }
-    }
 
-    /// # Safety
-    /// `node` must hold the lattice's nodes (checked by the caller).
-    #[target_feature(enable = "avx2,fma")]
-    pub unsafe fn gather_444(e: &Embedding, node: &[f64], mut apply: impl FnMut(usize, f64)) {
-        let (nu, nuv) = (e.dims[0], e.dims[0] * e.dims[1]);
-        let node = node.as_ptr();
-        for (p, &b) in e.base.iter().enumerate() {
-            let wu = weights(e, 0, p);
-            let wv = weights_array(e, 1, p);
-            let ww = weights_array(e, 2, p);
-            let mut lanes = _mm256_setzero_pd();
-            for (k, &wk) in ww.iter().enumerate() {
-                // One accumulator per k keeps the FMA dependency chains short.
-                let mut acc = _mm256_setzero_pd();
-                for (j, &wj) in wv.iter().enumerate() {
-                    // SAFETY: see the function's contract.
-                    let r = unsafe { _mm256_loadu_pd(node.add(b as usize + j * nu + k * nuv)) };
-                    acc = _mm256_fmadd_pd(_mm256_set1_pd(wj), r, acc);
+            /// # Safety
+            /// `node` must hold the lattice's nodes (checked by the caller).
+            #[target_feature(enable = $features)]
+            pub unsafe fn gather_444(
+                e: &Embedding,
+                node: &[f64],
+                mut apply: impl FnMut(usize, f64),
+            ) {
+                let (nu, nuv) = (e.dims[0], e.dims[0] * e.dims[1]);
+                let node = node.as_ptr();
+                for (p, &b) in e.base.iter().enumerate() {
+                    let wu = weights(e, 0, p);
+                    let wv = weights_array(e, 1, p);
+                    let ww = weights_array(e, 2, p);
+                    let mut lanes = _mm256_setzero_pd();
+                    for (k, &wk) in ww.iter().enumerate() {
+                        // One accumulator per k keeps the FMA dependency chains short.
+                        let mut acc = _mm256_setzero_pd();
+                        for (j, &wj) in wv.iter().enumerate() {
+                            // SAFETY: see the function's contract.
+                            let r =
+                                unsafe { _mm256_loadu_pd(node.add(b as usize + j * nu + k * nuv)) };
+                            acc = _mm256_fmadd_pd(_mm256_set1_pd(wj), r, acc);
+                        }
+                        lanes = _mm256_fmadd_pd(_mm256_set1_pd(wk), acc, lanes);
+                    }
+                    apply(p, hsum(_mm256_mul_pd(lanes, wu)));
                 }
-                lanes = _mm256_fmadd_pd(_mm256_set1_pd(wk), acc, lanes);
             }
-            apply(p, hsum(_mm256_mul_pd(lanes, wu)));
-        }
+
+            /// # Safety
+            /// Each of `node` must hold the lattice's nodes (checked by the caller).
+            #[target_feature(enable = $features)]
+            pub unsafe fn gather3_444(
+                e: &Embedding,
+                node: [&[f64]; 3],
+                mut apply: impl FnMut(usize, DVec3),
+            ) {
+                let (nu, nuv) = (e.dims[0], e.dims[0] * e.dims[1]);
+                let [nx, ny, nz] = node.map(|n| n.as_ptr());
+                for (p, &b) in e.base.iter().enumerate() {
+                    let wu = weights(e, 0, p);
+                    let wv = weights_array(e, 1, p);
+                    let ww = weights_array(e, 2, p);
+                    let (mut lx, mut ly, mut lz) = (
+                        _mm256_setzero_pd(),
+                        _mm256_setzero_pd(),
+                        _mm256_setzero_pd(),
+                    );
+                    for (k, &wk) in ww.iter().enumerate() {
+                        let (mut ax, mut ay, mut az) = (
+                            _mm256_setzero_pd(),
+                            _mm256_setzero_pd(),
+                            _mm256_setzero_pd(),
+                        );
+                        for (j, &wj) in wv.iter().enumerate() {
+                            let row = b as usize + j * nu + k * nuv;
+                            let c = _mm256_set1_pd(wj);
+                            // SAFETY: see the function's contract.
+                            let (rx, ry, rz) = unsafe {
+                                (
+                                    _mm256_loadu_pd(nx.add(row)),
+                                    _mm256_loadu_pd(ny.add(row)),
+                                    _mm256_loadu_pd(nz.add(row)),
+                                )
+                            };
+                            ax = _mm256_fmadd_pd(c, rx, ax);
+                            ay = _mm256_fmadd_pd(c, ry, ay);
+                            az = _mm256_fmadd_pd(c, rz, az);
+                        }
+                        let c = _mm256_set1_pd(wk);
+                        lx = _mm256_fmadd_pd(c, ax, lx);
+                        ly = _mm256_fmadd_pd(c, ay, ly);
+                        lz = _mm256_fmadd_pd(c, az, lz);
+                    }
+                    let x = hsum(_mm256_mul_pd(lx, wu));
+                    let y = hsum(_mm256_mul_pd(ly, wu));
+                    let z = hsum(_mm256_mul_pd(lz, wu));
+                    apply(p, DVec3::new(x, y, z));
+                }
+            }
+        };
     }
 
-    /// # Safety
-    /// Each of `node` must hold the lattice's nodes (checked by the caller).
-    #[target_feature(enable = "avx2,fma")]
-    pub unsafe fn gather3_444(
-        e: &Embedding,
-        node: [&[f64]; 3],
-        mut apply: impl FnMut(usize, DVec3),
-    ) {
-        let (nu, nuv) = (e.dims[0], e.dims[0] * e.dims[1]);
-        let [nx, ny, nz] = node.map(|n| n.as_ptr());
-        for (p, &b) in e.base.iter().enumerate() {
-            let wu = weights(e, 0, p);
-            let wv = weights_array(e, 1, p);
-            let ww = weights_array(e, 2, p);
-            let (mut lx, mut ly, mut lz) = (
-                _mm256_setzero_pd(),
-                _mm256_setzero_pd(),
-                _mm256_setzero_pd(),
-            );
-            for (k, &wk) in ww.iter().enumerate() {
-                let (mut ax, mut ay, mut az) = (
-                    _mm256_setzero_pd(),
-                    _mm256_setzero_pd(),
-                    _mm256_setzero_pd(),
+    pub mod avx2 {
+        kernels!("avx2,fma");
+    }
+
+    pub mod avx512 {
+        kernels!("avx2,fma,avx512f,avx512vl");
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ffd::LatticeOptions;
+    use crate::mesh::primitives::icosphere;
+
+    /// The SIMD kernels compute the same sums as the portable ones, on sorted and unsorted
+    /// points, for stored weights (clamped) and recomputed ones (uniform).
+    #[test]
+    fn simd_kernels_match_portable_kernels() {
+        let mesh = icosphere(9, 1.0, glam::DVec3::new(0.1, 0.2, -0.3));
+        let (lo, hi) = mesh.bounds().unwrap();
+        for kind in [
+            crate::spline::BasisKind::BSpline(crate::spline::KnotKind::Uniform),
+            crate::spline::BasisKind::BSpline(crate::spline::KnotKind::Clamped),
+        ] {
+            let mut o = LatticeOptions::default();
+            o.dims = [6, 7, 8];
+            o.basis = kind;
+            let lattice = Lattice::fit(lo, hi, &o).unwrap();
+            let e = Embedding::new(&lattice, &mesh.positions);
+            let n = lattice.node_count();
+            let values: Vec<f64> = (0..e.inside().len())
+                .map(|p| ((p * 7919) % 101) as f64 - 50.0)
+                .collect();
+            let node: Vec<f64> = (0..n)
+                .map(|i| ((i * 31) % 17) as f64 * 0.25 - 2.0)
+                .collect();
+            let node2: Vec<f64> = node.iter().map(|x| x * -0.5 + 1.0).collect();
+            let node3: Vec<f64> = node.iter().map(|x| x * x).collect();
+
+            let mut reference = vec![0.0; n];
+            e.scatter_impl::<4, 4, 4>(|p| values[p], &mut reference);
+            let mut gathered = vec![0.0; e.inside().len()];
+            e.gather_impl::<4, 4, 4>(&node, |p, v| gathered[p] = v);
+            let mut gathered3 = vec![DVec3::ZERO; e.inside().len()];
+            e.gather3_impl::<4, 4, 4>([&node, &node2, &node3], |p, v| gathered3[p] = v);
+
+            let scale = reference.iter().map(|x| x.abs()).fold(1.0, f64::max);
+            let mut out = vec![0.0; n];
+            e.scatter(|p| values[p], &mut out);
+            for (a, b) in out.iter().zip(&reference) {
+                assert!(
+                    (a - b).abs() <= 1e-12 * scale,
+                    "{kind:?} scatter {a} vs {b}"
                 );
-                for (j, &wj) in wv.iter().enumerate() {
-                    let row = b as usize + j * nu + k * nuv;
-                    let c = _mm256_set1_pd(wj);
-                    // SAFETY: see the function's contract.
-                    let (rx, ry, rz) = unsafe {
-                        (
-                            _mm256_loadu_pd(nx.add(row)),
-                            _mm256_loadu_pd(ny.add(row)),
-                            _mm256_loadu_pd(nz.add(row)),
-                        )
-                    };
-                    ax = _mm256_fmadd_pd(c, rx, ax);
-                    ay = _mm256_fmadd_pd(c, ry, ay);
-                    az = _mm256_fmadd_pd(c, rz, az);
-                }
-                let c = _mm256_set1_pd(wk);
-                lx = _mm256_fmadd_pd(c, ax, lx);
-                ly = _mm256_fmadd_pd(c, ay, ly);
-                lz = _mm256_fmadd_pd(c, az, lz);
             }
-            let x = hsum(_mm256_mul_pd(lx, wu));
-            let y = hsum(_mm256_mul_pd(ly, wu));
-            let z = hsum(_mm256_mul_pd(lz, wu));
-            apply(p, DVec3::new(x, y, z));
+            let mut g = vec![0.0; e.inside().len()];
+            e.gather(&node, |p, v| g[p] = v);
+            let mut g3 = vec![DVec3::ZERO; e.inside().len()];
+            e.gather3([&node, &node2, &node3], |p, v| g3[p] = v);
+            for p in 0..g.len() {
+                assert!((g[p] - gathered[p]).abs() <= 1e-13, "{kind:?} gather");
+                assert!(
+                    (g3[p] - gathered3[p]).abs().max_element() <= 1e-13,
+                    "{kind:?} gather3"
+                );
+            }
+            #[cfg(target_arch = "x86_64")]
+            {
+                use std::arch::is_x86_feature_detected as has;
+                if has!("avx2") && has!("fma") {
+                    let mut o2 = vec![0.0; n];
+                    // SAFETY: features checked; `o2` holds every node.
+                    unsafe { simd::avx2::scatter_444(&e, |p| values[p], &mut o2) };
+                    for (a, b) in o2.iter().zip(&reference) {
+                        assert!((a - b).abs() <= 1e-12 * scale, "avx2 scatter");
+                    }
+                }
+                if has!("avx512f") && has!("avx512vl") {
+                    let mut o3 = vec![0.0; n];
+                    // SAFETY: as above.
+                    unsafe { simd::avx512::scatter_444(&e, |p| values[p], &mut o3) };
+                    for (a, b) in o3.iter().zip(&reference) {
+                        assert!((a - b).abs() <= 1e-12 * scale, "avx512 scatter");
+                    }
+                }
+            }
         }
     }
 }

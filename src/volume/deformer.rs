@@ -193,6 +193,13 @@ pub struct Solution {
 #[derive(Debug, Clone)]
 pub struct Deformer {
     mesh: TriMesh,
+    /// Working vertex order: inside vertices sorted by lattice cell (so the kernels see runs of
+    /// vertices sharing their 64 nodes, and faces touch nearby memory), then the outside ones.
+    /// `order[working] = original`, `rank[original] = working`.
+    order: Vec<u32>,
+    rank: Vec<u32>,
+    /// The triangles in working indices.
+    triangles: Vec<[u32; 3]>,
     validation: Validation,
     frame: Frame,
     structure: ([usize; 3], BasisKind, [usize; 3]),
@@ -214,8 +221,32 @@ impl Deformer {
     pub fn new(mesh: &TriMesh, lattice: &Lattice) -> Result<Self> {
         mesh.check()?;
         let frame = *lattice.frame();
-        let embedding = Embedding::new(lattice, &mesh.positions);
-        let local: Vec<DVec3> = mesh.positions.iter().map(|&p| frame.to_local(p)).collect();
+        let first = Embedding::new(lattice, &mesh.positions);
+        let mut keyed: Vec<(u32, u32)> = first
+            .base()
+            .iter()
+            .copied()
+            .zip(first.inside().iter().copied())
+            .collect();
+        keyed.sort_unstable();
+        let mut order: Vec<u32> = keyed.into_iter().map(|(_, v)| v).collect();
+        let mut is_inside = vec![false; mesh.vertex_count()];
+        for &v in first.inside() {
+            is_inside[v as usize] = true;
+        }
+        order.extend((0..mesh.vertex_count() as u32).filter(|&v| !is_inside[v as usize]));
+        let mut rank = vec![0u32; mesh.vertex_count()];
+        for (w, &o) in order.iter().enumerate() {
+            rank[o as usize] = w as u32;
+        }
+        let positions: Vec<DVec3> = order.iter().map(|&o| mesh.positions[o as usize]).collect();
+        let triangles: Vec<[u32; 3]> = mesh
+            .triangles
+            .iter()
+            .map(|t| t.map(|i| rank[i as usize]))
+            .collect();
+        let embedding = Embedding::new(lattice, &positions);
+        let local: Vec<DVec3> = positions.iter().map(|&p| frame.to_local(p)).collect();
         let center = if local.is_empty() {
             DVec3::ZERO
         } else {
@@ -226,6 +257,9 @@ impl Deformer {
         let validation = validate(mesh);
         let mut d = Deformer {
             mesh: mesh.clone(),
+            order,
+            rank,
+            triangles,
             validation,
             frame,
             structure: (lattice.dims(), lattice.kind(), lattice.degree()),
@@ -238,7 +272,7 @@ impl Deformer {
             g: vec![0.0; mesh.vertex_count()],
             alpha: vec![0.0; lattice.node_count()],
         };
-        d.rest_volume = volume_of(&d.mesh.triangles, &d.rest);
+        d.rest_volume = volume_of(&d.triangles, &d.rest);
         Ok(d)
     }
 
@@ -257,7 +291,7 @@ impl Deformer {
         self.rest_volume
     }
 
-    /// The embedding (per-vertex set-up data).
+    /// The embedding (per-vertex set-up data), in the deformer's working vertex order.
     pub fn embedding(&self) -> &Embedding {
         &self.embedding
     }
@@ -288,27 +322,25 @@ impl Deformer {
         for a in 0..3 {
             self.x[a].copy_from_slice(&self.rest[a]);
         }
-        let inside = self.embedding.inside();
+        // Inside vertices come first in working order, so point p is vertex p.
         let [x0, x1, x2] = &mut self.x;
         self.embedding
             .gather3([&coords[0], &coords[1], &coords[2]], |p, d| {
-                let v = inside[p] as usize;
-                x0[v] += d.x;
-                x1[v] += d.y;
-                x2[v] += d.z;
+                x0[p] += d.x;
+                x1[p] += d.y;
+                x2[p] += d.z;
             });
     }
 
     fn world_positions(&self) -> Vec<DVec3> {
         let mut out = self.mesh.positions.clone();
-        for &v in self.embedding.inside() {
-            let v = v as usize;
+        for w in 0..self.embedding.inside().len() {
             let d = DVec3::new(
-                self.x[0][v] - self.rest[0][v],
-                self.x[1][v] - self.rest[1][v],
-                self.x[2][v] - self.rest[2][v],
+                self.x[0][w] - self.rest[0][w],
+                self.x[1][w] - self.rest[1][w],
+                self.x[2][w] - self.rest[2][w],
             );
-            out[v] += self.rotation * d;
+            out[self.order[w] as usize] += self.rotation * d;
         }
         out
     }
@@ -319,7 +351,7 @@ impl Deformer {
         let (xb, xc) = (&self.x[b], &self.x[c]);
         let g = &mut self.g;
         g.fill(0.0);
-        for t in &self.mesh.triangles {
+        for t in &self.triangles {
             let [l, m, n] = t.map(|i| i as usize);
             let (e1b, e1c) = (xb[m] - xb[l], xc[m] - xc[l]);
             let (e2b, e2c) = (xb[n] - xb[l], xc[n] - xc[l]);
@@ -447,13 +479,7 @@ impl Deformer {
             if is_volume {
                 self.alpha.fill(0.0);
                 let g = &self.g;
-                if self.embedding.all_inside() {
-                    self.embedding.scatter(|p| g[p], &mut self.alpha);
-                } else {
-                    let inside = self.embedding.inside();
-                    self.embedding
-                        .scatter(|p| g[inside[p] as usize], &mut self.alpha);
-                }
+                self.embedding.scatter(|p| g[p], &mut self.alpha);
                 for al in &mut self.alpha {
                     *al /= 6.0;
                 }
@@ -475,7 +501,7 @@ impl Deformer {
             for (k, row) in rows.iter().enumerate() {
                 let current: f64 = sources[k]
                     .iter()
-                    .map(|&(v, w)| w * self.x[a][v as usize])
+                    .map(|&(v, w)| w * self.x[a][self.rank[v as usize] as usize])
                     .sum();
                 constraint_rows.push(row);
                 rhs.push(targets[k][a] - current);
@@ -517,9 +543,7 @@ impl Deformer {
 
             let t = now_ms();
             let xa = &mut self.x[a];
-            let inside = self.embedding.inside();
-            self.embedding
-                .gather(&delta, |p, d| xa[inside[p] as usize] += d);
+            self.embedding.gather(&delta, |p, d| xa[p] += d);
             pt.update_ms = now_ms() - t;
 
             reports.push(PassReport {
@@ -536,14 +560,14 @@ impl Deformer {
         }
 
         let t = now_ms();
-        let corrected_volume = volume_of(&self.mesh.triangles, &self.x);
+        let corrected_volume = volume_of(&self.triangles, &self.x);
         let plain_volume = match plain_volume {
             Some(v) => v,
             // No volume pass measured the plain FFD: recompute it from the plain lattice.
             None => {
                 let saved = self.x.clone();
                 self.plain_ffd(lattice);
-                let v = volume_of(&self.mesh.triangles, &self.x);
+                let v = volume_of(&self.triangles, &self.x);
                 self.x = saved;
                 v
             }
