@@ -603,9 +603,11 @@ mod tests {
             crate::spline::BasisKind::BSpline(crate::spline::KnotKind::Uniform),
             crate::spline::BasisKind::BSpline(crate::spline::KnotKind::Clamped),
         ] {
-            let mut o = LatticeOptions::default();
-            o.dims = [6, 7, 8];
-            o.basis = kind;
+            let o = LatticeOptions {
+                dims: [6, 7, 8],
+                basis: kind,
+                ..Default::default()
+            };
             let lattice = Lattice::fit(lo, hi, &o).unwrap();
             let e = Embedding::new(&lattice, &mesh.positions);
             let n = lattice.node_count();
