@@ -172,6 +172,32 @@ pub fn unit_cube() -> TriMesh {
     cuboid(DVec3::ZERO, DVec3::ONE)
 }
 
+/// Midpoint (1-to-4) subdivision: every edge gets one new vertex at its midpoint, every face
+/// becomes four. The surface, and so the volume, is unchanged; vertex count grows about 4×.
+/// Shared edges get one shared midpoint, so a closed mesh stays closed.
+pub fn subdivide_midpoint(mesh: &TriMesh) -> TriMesh {
+    let mut positions = mesh.positions.clone();
+    let mut midpoints: HashMap<(u32, u32), u32> = HashMap::with_capacity(mesh.face_count() * 3 / 2);
+    let mut mid = |a: u32, b: u32, positions: &mut Vec<DVec3>| -> u32 {
+        let key = (a.min(b), a.max(b));
+        *midpoints.entry(key).or_insert_with(|| {
+            positions.push((positions[a as usize] + positions[b as usize]) * 0.5);
+            (positions.len() - 1) as u32
+        })
+    };
+    let mut triangles = Vec::with_capacity(mesh.face_count() * 4);
+    for &[a, b, c] in &mesh.triangles {
+        let ab = mid(a, b, &mut positions);
+        let bc = mid(b, c, &mut positions);
+        let ca = mid(c, a, &mut positions);
+        triangles.extend([[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]]);
+    }
+    TriMesh {
+        positions,
+        triangles,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -191,6 +217,10 @@ mod tests {
         let v = icosphere(1, 1.0, DVec3::ZERO).signed_volume();
         assert!((v - exact).abs() < 1e-14, "{v} vs {exact}");
         assert!((unit_cube().signed_volume() - 1.0).abs() < 1e-15);
+        let s = subdivide_midpoint(&torus(2.0, 0.5, 12, 8));
+        assert_eq!(s.face_count(), 4 * 2 * 12 * 8);
+        assert!((s.signed_volume() / torus(2.0, 0.5, 12, 8).signed_volume() - 1.0).abs() < 1e-14);
+        assert!(crate::mesh::validate(&s).closed);
         let t = torus(2.0, 0.5, 128, 64).signed_volume();
         let exact_t = 2.0 * std::f64::consts::PI.powi(2) * 2.0 * 0.25;
         assert!((t - exact_t).abs() / exact_t < 5e-3, "{t} vs {exact_t}");

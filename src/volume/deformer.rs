@@ -222,14 +222,16 @@ impl Deformer {
         mesh.check()?;
         let frame = *lattice.frame();
         let first = Embedding::new(lattice, &mesh.positions);
-        let mut keyed: Vec<(u32, u32)> = first
+        // Sort key: the cell, then a Morton code of the position, so that vertices and (below)
+        // faces that are close in space are close in memory whatever the input order.
+        let mut keyed: Vec<(u32, u32, u32)> = first
             .base()
             .iter()
-            .copied()
-            .zip(first.inside().iter().copied())
+            .zip(first.inside())
+            .map(|(&b, &v)| (b, morton(frame.param(mesh.positions[v as usize])), v))
             .collect();
         keyed.sort_unstable();
-        let mut order: Vec<u32> = keyed.into_iter().map(|(_, v)| v).collect();
+        let mut order: Vec<u32> = keyed.into_iter().map(|(_, _, v)| v).collect();
         let mut is_inside = vec![false; mesh.vertex_count()];
         for &v in first.inside() {
             is_inside[v as usize] = true;
@@ -240,11 +242,12 @@ impl Deformer {
             rank[o as usize] = w as u32;
         }
         let positions: Vec<DVec3> = order.iter().map(|&o| mesh.positions[o as usize]).collect();
-        let triangles: Vec<[u32; 3]> = mesh
+        let mut triangles: Vec<[u32; 3]> = mesh
             .triangles
             .iter()
             .map(|t| t.map(|i| rank[i as usize]))
             .collect();
+        triangles.sort_unstable_by_key(|t| t[0].min(t[1]).min(t[2]));
         let embedding = Embedding::new(lattice, &positions);
         let local: Vec<DVec3> = positions.iter().map(|&p| frame.to_local(p)).collect();
         let center = if local.is_empty() {
@@ -613,6 +616,18 @@ impl Deformer {
             },
         })
     }
+}
+
+/// 30-bit Morton (Z-order) code of a lattice parameter in `[0, 1]³` (10 bits per axis).
+fn morton(u: DVec3) -> u32 {
+    fn spread(x: f64) -> u32 {
+        let mut v = (x.clamp(0.0, 1.0) * 1023.0) as u32;
+        v = (v | (v << 16)) & 0x0300_00ff;
+        v = (v | (v << 8)) & 0x0300_f00f;
+        v = (v | (v << 4)) & 0x030c_30c3;
+        (v | (v << 2)) & 0x0924_9249
+    }
+    spread(u.x) | (spread(u.y) << 1) | (spread(u.z) << 2)
 }
 
 /// Volume of the triangles over coordinate arrays (already centred), compensated.

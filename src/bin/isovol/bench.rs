@@ -7,7 +7,7 @@ use clap::Args;
 use isovol::ffd::{Lattice, LatticeOptions, presets};
 use isovol::mesh::TriMesh;
 use isovol::mesh::io::{MeshFormat, read_mesh, read_mesh_bytes};
-use isovol::mesh::primitives::{icosphere, icosphere_frequency_for};
+use isovol::mesh::primitives::{icosphere, icosphere_frequency_for, subdivide_midpoint};
 use isovol::volume::{Correction, Deformer, Report};
 use isovol::{Axis, DVec3, Error, Result};
 use serde::Serialize;
@@ -28,6 +28,10 @@ pub struct BenchArgs {
     /// Timed frames per case (the median is reported).
     #[arg(long, default_value_t = 7)]
     pub frames: usize,
+    /// Also bench each real mesh after this many midpoint (1-to-4) subdivisions (same surface,
+    /// ~4× the vertices each time; 2 turns the 26K armadillo into ~416K).
+    #[arg(long, default_value_t = 2)]
+    pub subdivide: u32,
     /// Skip the paper's scheme (baseline).
     #[arg(long)]
     pub no_baseline: bool,
@@ -227,7 +231,17 @@ pub fn run(args: BenchArgs) -> Result<()> {
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_default();
-        cases.push((name, read_mesh(path)?));
+        let mesh = read_mesh(path)?;
+        if args.subdivide > 0 {
+            let mut fine = subdivide_midpoint(&mesh);
+            for _ in 1..args.subdivide {
+                fine = subdivide_midpoint(&fine);
+            }
+            cases.push((name.clone(), mesh));
+            cases.push((format!("{name} subdivided ×{}", args.subdivide), fine));
+        } else {
+            cases.push((name, mesh));
+        }
     }
 
     println!(
