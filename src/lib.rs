@@ -5,6 +5,28 @@
 //! (Hahmann, Bonneau, Barbier, Elber, Hagen: *Volume preserving FFD for programmable graphics
 //! hardware*, The Visual Computer 2011).
 //!
+//! ## Example
+//!
+//! ```
+//! use isovol::ffd::{Lattice, LatticeOptions, presets};
+//! use isovol::mesh::primitives::icosphere;
+//! use isovol::volume::{Correction, Deformer};
+//! use isovol::{Axis, DVec3};
+//!
+//! let mesh = icosphere(8, 1.0, DVec3::ZERO);
+//! let (lo, hi) = mesh.bounds().unwrap();
+//! // A 10³ uniform cubic B-spline lattice around the mesh, squashed to 60% along z.
+//! let mut lattice = Lattice::fit(lo, hi, &LatticeOptions::default())?;
+//! presets::squash(&mut lattice, Axis::W, 0.6);
+//!
+//! let mut deformer = Deformer::new(&mesh, &lattice)?;
+//! let solution = deformer.solve(&lattice, &Correction::default().with_axes("xy")?)?;
+//! let r = &solution.report;
+//! assert!((r.plain_volume / r.rest_volume - 0.6).abs() < 0.01); // plain FFD loses 40%
+//! assert!(r.relative_error < 1e-12); // the correction gives it back, exactly
+//! # Ok::<(), isovol::Error>(())
+//! ```
+//!
 //! ## Conventions
 //!
 //! - **Units and precision**: everything on the CPU is `f64` ([`glam::DVec3`]).
