@@ -65,6 +65,12 @@ pub mod volume;
 
 pub use error::{DegenerateKind, Error, Result};
 pub use glam::DVec3;
+pub use mesh::TriMesh;
+
+/// The README's code blocks, compiled as doctests so they stay true.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;
 
 /// One of the lattice frame's three axes (`U`, `V`, `W`; world x, y, z for an axis-aligned
 /// lattice).

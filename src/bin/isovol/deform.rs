@@ -224,6 +224,14 @@ pub fn run(args: DeformArgs) -> Result<()> {
         println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
     } else {
         print_text(r, mesh.vertex_count(), mesh.face_count());
+        for (k, (text, source)) in args.drag.iter().zip(&drag_sources).enumerate() {
+            let (from, _) = parse::drag(text)?;
+            println!(
+                "drag {k}      source on the surface {:?} ({:.3e} from the given point)",
+                source.to_array(),
+                source.distance(from)
+            );
+        }
         println!("wrote       {}", args.output.display());
     }
     Ok(())

@@ -55,6 +55,9 @@ fn main() -> ExitCode {
                 println!("{v}");
             } else {
                 eprintln!("error [{}]: {e}", e.code());
+                if let isovol::Error::NotClosed { .. } = e {
+                    eprintln!("hint: `--preserve none` deforms it without volume preservation");
+                }
             }
             ExitCode::from(2)
         }

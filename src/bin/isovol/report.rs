@@ -7,14 +7,14 @@ pub fn print_text(r: &Report, vertices: usize, faces: usize) {
         "mesh        {vertices} vertices, {faces} faces ({} inside the lattice)",
         r.inside_vertices
     );
-    println!("volume      rest       {:.15e}", r.rest_volume);
-    println!("            reference  {:.15e}", r.reference_volume);
+    println!("volume      rest       {}", r.rest_volume);
+    println!("            reference  {}", r.reference_volume);
     println!(
-        "            plain FFD  {:.15e}  ({:+.3}%)",
+        "            plain FFD  {}  ({:+.3}%)",
         r.plain_volume,
         100.0 * (r.plain_volume / r.reference_volume - 1.0)
     );
-    println!("            corrected  {:.15e}", r.corrected_volume);
+    println!("            corrected  {}", r.corrected_volume);
     println!("            relative error {:.3e}", r.relative_error);
     if r.constraint_residual > 0.0
         || r.passes
