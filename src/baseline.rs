@@ -168,14 +168,7 @@ impl PaperBaseline {
             return Err(Error::arg("lattice", "too many nodes for u32 indices"));
         }
         let frame = *lattice.frame();
-        let local: Vec<DVec3> = mesh.positions.iter().map(|&p| frame.to_local(p)).collect();
-        let center = if local.is_empty() {
-            DVec3::ZERO
-        } else {
-            local.iter().copied().sum::<DVec3>() / local.len() as f64
-        };
-        let rest: [Vec<f64>; 3] =
-            std::array::from_fn(|a| local.iter().map(|q| q[a] - center[a]).collect());
+        let (_, rest) = frame.centred_local(&mesh.positions);
 
         // Per-vertex non-zero B_ijk(u_s), ascending by node.
         let v_count = mesh.vertex_count();

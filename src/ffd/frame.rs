@@ -127,6 +127,16 @@ impl Frame {
         self.from_local(u * self.size)
     }
 
+    /// Local coordinates of `points` relative to their local centroid, one array per axis,
+    /// and that centroid: the working coordinates of the correctors (no precision lost to a
+    /// far-away origin; translation does not change a volume).
+    pub fn centred_local(&self, points: &[DVec3]) -> (DVec3, [Vec<f64>; 3]) {
+        let local: Vec<DVec3> = points.iter().map(|&p| self.to_local(p)).collect();
+        let center = crate::mesh::centroid(&local);
+        let coords = std::array::from_fn(|a| local.iter().map(|q| q[a] - center[a]).collect());
+        (center, coords)
+    }
+
     /// Centre of the box.
     pub fn center(&self) -> DVec3 {
         self.point_at(DVec3::splat(0.5))

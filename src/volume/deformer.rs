@@ -249,14 +249,7 @@ impl Deformer {
             .collect();
         triangles.sort_unstable_by_key(|t| t[0].min(t[1]).min(t[2]));
         let embedding = Embedding::new(lattice, &positions);
-        let local: Vec<DVec3> = positions.iter().map(|&p| frame.to_local(p)).collect();
-        let center = if local.is_empty() {
-            DVec3::ZERO
-        } else {
-            local.iter().copied().sum::<DVec3>() / local.len() as f64
-        };
-        let rest: [Vec<f64>; 3] =
-            std::array::from_fn(|a| local.iter().map(|q| q[a] - center[a]).collect());
+        let (center, rest) = frame.centred_local(&positions);
         let validation = validate(mesh);
         let mut d = Deformer {
             mesh: mesh.clone(),
