@@ -534,4 +534,10 @@ fn mismatched_lattice_and_bad_arguments_are_errors() {
         d.solve(&lattice, &c),
         Err(Error::InvalidArgument { .. })
     ));
+    let mut bad = lattice.clone();
+    bad.points_mut()[7].y = f64::NAN;
+    match d.solve(&bad, &Correction::default()) {
+        Err(Error::Lattice { field, .. }) => assert_eq!(field, "points[7]"),
+        other => panic!("{other:?}"),
+    }
 }

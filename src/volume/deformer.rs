@@ -301,6 +301,12 @@ impl Deformer {
                  with; build a new Deformer for it",
             ));
         }
+        if let Some(n) = lattice.points().iter().position(|p| !p.is_finite()) {
+            return Err(Error::lattice(
+                format!("points[{n}]"),
+                "coordinate is not finite",
+            ));
+        }
         Ok(())
     }
 

@@ -54,6 +54,9 @@ pub fn run(args: InfoArgs) -> Result<()> {
         Some(vol) => println!("  signed volume         {vol:.12e}"),
         None => println!("  signed volume         (undefined: non-finite coordinates)"),
     }
+    if v.closed && v.signed_volume.is_some_and(|vol| vol < 0.0) {
+        println!("  note                  negative volume: the faces point inward");
+    }
     println!(
         "  closed                {}",
         if v.closed {
