@@ -99,3 +99,119 @@ pub fn mesh_with(rest: &TriMesh, positions: Vec<DVec3>) -> TriMesh {
         triangles: rest.triangles.clone(),
     }
 }
+
+/// A fresh, unique directory under the system temp dir, removed (best effort) on drop.
+pub struct TempDir(pub std::path::PathBuf);
+
+impl TempDir {
+    pub fn new(tag: &str) -> TempDir {
+        use std::sync::atomic::{AtomicUsize, Ordering};
+        static COUNTER: AtomicUsize = AtomicUsize::new(0);
+        let nanos = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_nanos());
+        let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+        let dir =
+            std::env::temp_dir().join(format!("isovol-{tag}-{}-{nanos}-{n}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        TempDir(dir)
+    }
+
+    pub fn path(&self, name: &str) -> std::path::PathBuf {
+        self.0.join(name)
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// A small deterministic pseudo-random generator (64-bit LCG, top bits), for reproducible
+/// "random-ish" test data.
+pub struct Lcg(pub u64);
+
+impl Lcg {
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        self.0 >> 11
+    }
+
+    /// Uniform in `[0, 1)`.
+    pub fn unit(&mut self) -> f64 {
+        self.next_u64() as f64 / (1u64 << 53) as f64
+    }
+
+    /// Uniform in `[-1, 1)`.
+    pub fn signed(&mut self) -> f64 {
+        2.0 * self.unit() - 1.0
+    }
+
+    /// Uniform in `0..n`.
+    pub fn below(&mut self, n: usize) -> usize {
+        (self.next_u64() % n as u64) as usize
+    }
+}
+
+/// The minimal-norm (KKT) check of `tests/volume.rs`, shared: solves `correction` on `lattice`,
+/// then replays the passes; before each, α from the paper's face formula (eq. 10) on the
+/// positions the previous passes left. Every pass's offsets must lie in the span of `ω⁻¹α` and
+/// the weighted drag rows (the stationarity condition of the minimal weighted-norm problem), and
+/// replaying them must give the corrected lattice.
+pub fn check_kkt_minimal_norm(
+    mesh: &TriMesh,
+    lattice: &Lattice,
+    correction: &isovol::volume::Correction,
+    name: &str,
+) {
+    let mut d = isovol::volume::Deformer::new(mesh, lattice).unwrap();
+    let s = d.solve(lattice, correction).unwrap();
+    let inv: Vec<f64> = match &correction.weights {
+        Some(w) => w.inverse().to_vec(),
+        None => vec![1.0; lattice.node_count()],
+    };
+    let mut current = lattice.clone();
+    for pass in &s.report.passes {
+        let a = pass.axis.index();
+        let positions = d.deform(&current).unwrap();
+        let mut span = Vec::new();
+        if pass.volume {
+            let alpha = paper_alpha(&current, mesh, &positions, a);
+            span.push(
+                alpha
+                    .iter()
+                    .zip(&inv)
+                    .map(|(x, w)| x * w)
+                    .collect::<Vec<_>>(),
+            );
+        }
+        for c in &correction.constraints {
+            let mut row = vec![0.0; lattice.node_count()];
+            for (v, w) in c.source.vertex_weights(mesh).unwrap() {
+                let u = lattice.frame().param(mesh.positions[v as usize]);
+                for (n, b) in lattice.basis_row(u) {
+                    row[n] += w * b * inv[n];
+                }
+            }
+            span.push(row);
+        }
+        let dist = relative_distance_from_span(&pass.offsets, &span);
+        assert!(
+            dist < 1e-10,
+            "{name} pass {}: offsets off the KKT span by {dist:e}",
+            pass.axis
+        );
+        let axis = lattice.frame().axes[a];
+        for (p, o) in current.points_mut().iter_mut().zip(&pass.offsets) {
+            *p += axis * *o;
+        }
+    }
+    let scale = lattice.frame().size.max_element();
+    for (p, q) in current.points().iter().zip(s.lattice.points()) {
+        assert!(p.distance(*q) < 1e-12 * scale.max(1.0), "{name}");
+    }
+}
