@@ -18,6 +18,12 @@ pub enum DegenerateKind {
         /// Index of the constraint in the order they were given.
         constraint: usize,
     },
+    /// The passes ran but missed the volume by `relative_error` (far above rounding): the
+    /// system was numerically singular. The result is refused rather than returned.
+    IllConditioned {
+        /// The relative volume error the passes reached.
+        relative_error: f64,
+    },
     /// The constraint rows (volume gradient and drag points) are linearly dependent, e.g. two
     /// drags of the same point, or a drag whose basis row is parallel to the volume gradient.
     DependentConstraints {
@@ -32,11 +38,16 @@ impl std::fmt::Display for DegenerateKind {
         match self {
             DegenerateKind::ZeroVolumeGradient => write!(
                 f,
-                "sum of alpha^2 is zero: no free lattice node along this axis changes the volume"
+                "sum of alpha^2 is zero or rounding noise: no free lattice node along this axis changes the volume (is the mesh flat along it, or are all its nodes fixed?)"
             ),
             DegenerateKind::UnreachableConstraint { constraint } => write!(
                 f,
                 "drag constraint {constraint} lies where no free lattice node can move it"
+            ),
+            DegenerateKind::IllConditioned { relative_error } => write!(
+                f,
+                "the system is numerically singular (the volume was missed by {relative_error:.1e} \
+                 relative); try other axes or a less extreme lattice"
             ),
             DegenerateKind::DependentConstraints { row } => {
                 if *row == 0 {
@@ -163,10 +174,37 @@ impl Error {
         }
     }
 
+    /// A parse error whose message is one short line: crates' messages can span lines and
+    /// quote a whole (possibly huge) offending line or token.
     pub(crate) fn parse(format: &'static str, message: impl Into<String>) -> Self {
         Error::Parse {
             format,
-            message: message.into(),
+            message: one_line(&message.into(), MAX_MESSAGE_CHARS),
         }
+    }
+}
+
+/// Longest error message kept from a parser, in characters.
+const MAX_MESSAGE_CHARS: usize = 300;
+
+/// `text` with runs of whitespace (newlines, tabs) collapsed to one space, cut to `max` chars.
+fn one_line(text: &str, max: usize) -> String {
+    let collapsed = text.split_whitespace().collect::<Vec<_>>().join(" ");
+    if collapsed.chars().count() <= max {
+        return collapsed;
+    }
+    let cut: String = collapsed.chars().take(max).collect();
+    format!("{cut}…")
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn parse_messages_are_one_short_line() {
+        let e = super::Error::parse("PLY", format!("bad\n\tline {}", "x".repeat(10_000)));
+        let text = e.to_string();
+        assert!(!text.contains('\n') && !text.contains('\t'));
+        assert!(text.chars().count() < 340, "{}", text.len());
+        assert!(text.starts_with("PLY parse error: bad line xxx"));
     }
 }

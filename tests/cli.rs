@@ -857,8 +857,6 @@ fn bernstein_takes_its_degree_from_the_dims() {
 /// `ZeroVolumeGradient` (`degenerate`) error or a sane exact result is acceptable; garbage with
 /// exit 0 is not.
 #[test]
-#[ignore = "bug: a near-zero (rounding-noise) volume gradient is not detected as degenerate; \
-            --squash 0 moves the lattice by ~1e16 and exits 0"]
 fn squash_to_zero_is_degenerate_not_garbage() {
     let env = Env::new("squash0");
     let r = env.deform(
@@ -884,8 +882,6 @@ fn squash_to_zero_is_degenerate_not_garbage() {
 /// "unexpected argument '-0'" and a clap usage message instead of deforming; only the
 /// `--drag=-0.5,...` spelling works. `--drag` needs `allow_hyphen_values`.
 #[test]
-#[ignore = "bug: `--drag -0.5,0,1->...` (negative first coordinate) is rejected by clap as an \
-            unknown flag; needs allow_hyphen_values"]
 fn drag_from_a_negative_coordinate() {
     let env = Env::new("drag-neg");
     let value = "-0.5,-0.2,0.1->-0.6,-0.2,0.1";
@@ -961,8 +957,6 @@ fn bench_prints_a_markdown_row() {
 /// quote the offending line or token whole, so a 100 kB garbage line gives a 100 kB message
 /// (OBJ truncates its quote).
 #[test]
-#[ignore = "bug: PLY parse errors span several stderr lines, and OFF/PLY errors echo an \
-            unbounded amount of the input"]
 fn parse_errors_are_one_short_line() {
     let env = Env::new("long-errors");
     let long = "9".repeat(100_000);

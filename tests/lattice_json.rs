@@ -542,7 +542,7 @@ fn cli_saved_lattice_loads_back_and_reproduces_the_output() {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Bugs found (ignored until fixed in src/).
+// Bugs found by these tests, fixed in src/; kept as named regression tests.
 
 /// A left-handed lattice frame (orthonormal, so `from_json` and `Frame::check` accept it):
 /// the deformer measures volumes in the mirrored frame-local coordinates, so every volume in the
@@ -550,9 +550,6 @@ fn cli_saved_lattice_loads_back_and_reproduces_the_output() {
 /// sign: asking for 1.2× the volume turns the mesh inside out (world signed volume -1.2×) while
 /// the report claims a relative error of 0.
 #[test]
-#[ignore = "bug: a left-handed frame flips the sign of every reported volume and of reference_volume \
-            (the mesh ends inside out); Frame::check should refuse it or the deformer should use \
-            det(R)"]
 fn left_handed_frame_keeps_world_volumes() {
     let mesh = sphere();
     let text = with(|v| {
@@ -599,8 +596,6 @@ fn left_handed_frame_keeps_world_volumes() {
 /// `Lattice::new` in that frame (points = rest points) is written by `to_json` with `null`
 /// coordinates, which `from_json` refuses.
 #[test]
-#[ignore = "bug: from_json/Lattice::new accept a frame whose box overflows f64 (rest points \
-            infinite); should be a Lattice error on frame.size/frame.origin"]
 fn frame_whose_box_overflows_is_refused() {
     let text = with(|v| {
         v["frame"]["origin"] = json!([1.6e308, 0.0, 0.0]);

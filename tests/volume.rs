@@ -541,3 +541,30 @@ fn mismatched_lattice_and_bad_arguments_are_errors() {
         other => panic!("{other:?}"),
     }
 }
+
+#[test]
+fn a_lattice_squashed_flat_is_degenerate_across_but_fine_along() {
+    let mesh = sphere();
+    let lattice = deformed(&mesh, &LatticeOptions::default(), "squash");
+    let mut flat = fit(&mesh, &LatticeOptions::default());
+    presets::squash(&mut flat, Axis::W, 0.0);
+    let mut d = Deformer::new(&mesh, &lattice).unwrap();
+    // Along x and y the flat mesh has no volume gradient (only rounding noise).
+    match d.solve(&flat, &Correction::default()) {
+        Err(Error::Degenerate {
+            axis: Axis::U,
+            kind: DegenerateKind::ZeroVolumeGradient,
+        }) => {}
+        other => panic!("{:?}", other.map(|s| s.report)),
+    }
+    // Along z the correction un-flattens it and restores the volume exactly.
+    let s = d
+        .solve(&flat, &Correction::default().with_axes("z").unwrap())
+        .unwrap();
+    assert!(
+        s.report.relative_error <= 1e-12,
+        "{}",
+        s.report.relative_error
+    );
+    assert!(s.report.plain_volume.abs() < 1e-12 * s.report.reference_volume);
+}

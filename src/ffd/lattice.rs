@@ -88,6 +88,12 @@ impl Lattice {
                 }
             }
         }
+        if rest.iter().any(|p| !p.is_finite()) {
+            return Err(Error::lattice(
+                "frame",
+                "the box's control points overflow f64 (origin + size too large)",
+            ));
+        }
         let points = rest.clone();
         Ok(Lattice {
             frame,

@@ -26,7 +26,7 @@ use crate::ffd::{Embedding, Frame, Lattice};
 use crate::mesh::{NeumaierSum, TriMesh, Validation, validate};
 use crate::spline::BasisKind;
 use crate::time::now_ms;
-use crate::{Axis, Error, Result};
+use crate::{Axis, DegenerateKind, Error, Result};
 
 /// What to correct and how.
 #[derive(Debug, Clone, PartialEq)]
@@ -209,7 +209,11 @@ pub struct Deformer {
     center: DVec3,
     /// Rest positions, local and centred, per axis.
     rest: [Vec<f64>; 3],
+    /// World volume of the rest mesh.
     rest_volume: f64,
+    /// `det(axes)` = ±1: local coordinates of a left-handed frame are mirrored, so volumes
+    /// measured in them carry this sign relative to world volumes.
+    orientation: f64,
     // Scratch.
     x: [Vec<f64>; 3],
     g: Vec<f64>,
@@ -265,10 +269,15 @@ impl Deformer {
             x: rest.clone(),
             rest,
             rest_volume: 0.0,
+            orientation: if frame.rotation().determinant() < 0.0 {
+                -1.0
+            } else {
+                1.0
+            },
             g: vec![0.0; mesh.vertex_count()],
             alpha: vec![0.0; lattice.node_count()],
         };
-        d.rest_volume = volume_of(&d.triangles, &d.rest);
+        d.rest_volume = d.orientation * volume_of(&d.triangles, &d.rest);
         Ok(d)
     }
 
@@ -348,11 +357,15 @@ impl Deformer {
     }
 
     /// Face loop for axis `a`: `g_v = Σ_{f∋v} N_{f,a}`; returns the volume `Σ x_{v,a} g_v / 6`.
-    fn gradient(&mut self, a: usize) -> f64 {
+    /// With `scale`, also returns `Σ_f ‖N_f‖₁`: the size against which a gradient is judged to
+    /// be rounding noise (e.g. a lattice squashed flat along the pass axis) — computed in the
+    /// same loop, on the first pass only, because it needs all three coordinates.
+    fn gradient(&mut self, a: usize, scale: bool) -> (f64, f64) {
         let (b, c) = ((a + 1) % 3, (a + 2) % 3);
-        let (xb, xc) = (&self.x[b], &self.x[c]);
+        let (xa, xb, xc) = (&self.x[a], &self.x[b], &self.x[c]);
         let g = &mut self.g;
         g.fill(0.0);
+        let mut norm = 0.0;
         for t in &self.triangles {
             let [l, m, n] = t.map(|i| i as usize);
             let (e1b, e1c) = (xb[m] - xb[l], xc[m] - xc[l]);
@@ -361,8 +374,13 @@ impl Deformer {
             g[l] += normal;
             g[m] += normal;
             g[n] += normal;
+            if scale {
+                let (e1a, e2a) = (xa[m] - xa[l], xa[n] - xa[l]);
+                norm +=
+                    normal.abs() + (e1c * e2a - e1a * e2c).abs() + (e1a * e2b - e1b * e2a).abs();
+            }
         }
-        self.measured_volume(a)
+        (self.measured_volume(a), norm)
     }
 
     /// `Σ x_{v,a} g_v / 6` with the current `g` (valid for axis `a`'s gradient).
@@ -466,14 +484,27 @@ impl Deformer {
         let mut delta = vec![0.0; nodes];
         let mut reports = Vec::with_capacity(passes.len());
         let mut plain_volume = None;
+        let mut area_scale = None;
         for (axis, is_volume) in passes {
             let a = axis.index();
             let mut pt = PassTimes::default();
             let t = now_ms();
             let mut volume_before = f64::NAN;
             if is_volume {
-                volume_before = self.gradient(a);
+                let (volume, norm) = self.gradient(a, area_scale.is_none());
+                volume_before = self.orientation * volume;
                 plain_volume.get_or_insert(volume_before);
+                let scale = *area_scale.get_or_insert(norm);
+                let inside = self.embedding.inside().len();
+                let gradient: f64 = self.g[..inside].iter().map(|g| g.abs()).sum();
+                // Each face adds its normal to three vertices: Σ|g| ≤ 3 Σ‖N‖₁. A gradient this
+                // far below it is cancellation noise, whose "solution" would be garbage.
+                if gradient <= GRADIENT_NOISE * 3.0 * scale {
+                    return Err(Error::Degenerate {
+                        axis,
+                        kind: DegenerateKind::ZeroVolumeGradient,
+                    });
+                }
             }
             pt.gradient_ms = now_ms() - t;
 
@@ -495,7 +526,8 @@ impl Deformer {
                 let change = (reference - volume_before) / volume_passes_left as f64;
                 volume_passes_left -= 1;
                 constraint_rows.push(&self.alpha);
-                rhs.push(change);
+                // α is the gradient of the local-coordinate volume.
+                rhs.push(self.orientation * change);
                 change
             } else {
                 0.0
@@ -562,14 +594,14 @@ impl Deformer {
         }
 
         let t = now_ms();
-        let corrected_volume = volume_of(&self.triangles, &self.x);
+        let corrected_volume = self.orientation * volume_of(&self.triangles, &self.x);
         let plain_volume = match plain_volume {
             Some(v) => v,
             // No volume pass measured the plain FFD: recompute it from the plain lattice.
             None => {
                 let saved = self.x.clone();
                 self.plain_ffd(lattice);
-                let v = volume_of(&self.triangles, &self.x);
+                let v = self.orientation * volume_of(&self.triangles, &self.x);
                 self.x = saved;
                 v
             }
@@ -599,6 +631,16 @@ impl Deformer {
         } else {
             (corrected_volume - reference).abs()
         };
+        // The passes are exact up to rounding; a result this far off means the system was
+        // numerically singular in a way the checks above did not catch. Never return it.
+        if let Some(&axis) = volume_axes.last()
+            && !(relative_error <= ILL_CONDITIONED)
+        {
+            return Err(Error::Degenerate {
+                axis,
+                kind: DegenerateKind::IllConditioned { relative_error },
+            });
+        }
         Ok(Solution {
             positions,
             lattice: corrected,
@@ -616,6 +658,13 @@ impl Deformer {
         })
     }
 }
+
+/// A pass's summed |gradient| below this fraction of its scale is treated as zero.
+const GRADIENT_NOISE: f64 = 1e-10;
+
+/// A corrected relative volume error above this is refused as ill-conditioned (exact passes
+/// reach ~1e-15).
+const ILL_CONDITIONED: f64 = 1e-8;
 
 /// 30-bit Morton (Z-order) code of a lattice parameter in `[0, 1]³` (10 bits per axis).
 fn morton(u: DVec3) -> u32 {

@@ -80,7 +80,7 @@ pub struct DeformArgs {
     pub preserve: String,
     /// Move the surface point nearest to the first point to the second: "x,y,z->x,y,z".
     /// Repeatable.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub drag: Vec<String>,
     /// Local correction: falloff:RADIUS[@x,y,z] (centre defaults to the first drag's source).
     #[arg(long)]

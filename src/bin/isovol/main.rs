@@ -54,10 +54,14 @@ fn main() -> ExitCode {
                 let v = serde_json::json!({"error": {"code": e.code(), "message": e.to_string()}});
                 println!("{v}");
             } else {
-                eprintln!("error [{}]: {e}", e.code());
-                if let isovol::Error::NotClosed { .. } = e {
-                    eprintln!("hint: `--preserve none` deforms it without volume preservation");
-                }
+                // One line, so scripts can grep it; an open mesh gets the way out appended.
+                let hint = match e {
+                    isovol::Error::NotClosed { .. } => {
+                        " (`--preserve none` deforms it without volume preservation)"
+                    }
+                    _ => "",
+                };
+                eprintln!("error [{}]: {e}{hint}", e.code());
             }
             ExitCode::from(2)
         }
