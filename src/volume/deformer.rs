@@ -634,7 +634,7 @@ impl Deformer {
         // The passes are exact up to rounding; a result this far off means the system was
         // numerically singular in a way the checks above did not catch. Never return it.
         if let Some(&axis) = volume_axes.last()
-            && !(relative_error <= ILL_CONDITIONED)
+            && (relative_error.is_nan() || relative_error > ILL_CONDITIONED)
         {
             return Err(Error::Degenerate {
                 axis,
