@@ -118,6 +118,21 @@ impl Embedding {
         !self.local[0].is_empty() || (self.weights[0].is_empty() && !self.base.is_empty())
     }
 
+    /// Number of weights per axis (`degree + 1`).
+    pub fn orders(&self) -> [usize; 3] {
+        self.orders
+    }
+
+    /// The weights of inside point `p` on axis `a` into `out[..orders()[a]]`.
+    pub fn point_weights(&self, a: usize, p: usize, out: &mut [f64]) {
+        let o = self.orders[a];
+        if self.weights[a].is_empty() {
+            uniform_cubic(self.local[a][p], &mut out[..4]);
+        } else {
+            out[..o].copy_from_slice(&self.weights[a][p * o..p * o + o]);
+        }
+    }
+
     /// The `O` weights of inside point `p` on axis `a`.
     #[inline(always)]
     fn w<const O: usize>(&self, a: usize, p: usize) -> [f64; O] {

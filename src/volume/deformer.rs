@@ -188,36 +188,54 @@ pub struct Solution {
     pub report: Report,
 }
 
+/// A solve's checked inputs, shared by the CPU and GPU backends (see [`Deformer::prepare`]).
+#[derive(Debug, Clone)]
+pub(crate) struct Prepared {
+    pub nodes: usize,
+    /// Reference volume (world).
+    pub reference: f64,
+    /// Inverse weights per node (0 = fixed).
+    pub inv_w: Vec<f64>,
+    /// Drag rows, dense over nodes.
+    pub rows: Vec<Vec<f64>>,
+    /// Drag sources: (working vertex, weight).
+    pub sources: Vec<Vec<(u32, f64)>>,
+    /// Drag targets, local and centred.
+    pub targets: Vec<DVec3>,
+    /// (axis, carries the volume constraint), in order.
+    pub passes: Vec<(Axis, bool)>,
+}
+
 /// A mesh embedded in a lattice, ready to be deformed any number of times by lattices with the
 /// same frame, dims and basis. Holds scratch buffers, so solves allocate little.
 #[derive(Debug, Clone)]
 pub struct Deformer {
-    mesh: TriMesh,
+    pub(crate) mesh: TriMesh,
     /// Working vertex order: inside vertices sorted by lattice cell (so the kernels see runs of
     /// vertices sharing their 64 nodes, and faces touch nearby memory), then the outside ones.
     /// `order[working] = original`, `rank[original] = working`.
-    order: Vec<u32>,
-    rank: Vec<u32>,
+    pub(crate) order: Vec<u32>,
+    pub(crate) rank: Vec<u32>,
     /// The triangles in working indices.
-    triangles: Vec<[u32; 3]>,
-    validation: Validation,
-    frame: Frame,
-    structure: ([usize; 3], BasisKind, [usize; 3]),
-    rotation: DMat3,
-    embedding: Embedding,
+    pub(crate) triangles: Vec<[u32; 3]>,
+    pub(crate) validation: Validation,
+    pub(crate) frame: Frame,
+    pub(crate) structure: ([usize; 3], BasisKind, [usize; 3]),
+    pub(crate) rotation: DMat3,
+    pub(crate) embedding: Embedding,
     /// Rest centroid in local coordinates; every working coordinate is relative to it.
-    center: DVec3,
+    pub(crate) center: DVec3,
     /// Rest positions, local and centred, per axis.
-    rest: [Vec<f64>; 3],
+    pub(crate) rest: [Vec<f64>; 3],
     /// World volume of the rest mesh.
-    rest_volume: f64,
+    pub(crate) rest_volume: f64,
     /// `det(axes)` = ±1: local coordinates of a left-handed frame are mirrored, so volumes
     /// measured in them carry this sign relative to world volumes.
-    orientation: f64,
+    pub(crate) orientation: f64,
     // Scratch.
-    x: [Vec<f64>; 3],
-    g: Vec<f64>,
-    alpha: Vec<f64>,
+    pub(crate) x: [Vec<f64>; 3],
+    pub(crate) g: Vec<f64>,
+    pub(crate) alpha: Vec<f64>,
 }
 
 impl Deformer {
@@ -392,9 +410,12 @@ impl Deformer {
         s.value() / 6.0
     }
 
-    /// Deforms by `lattice`, then corrects per `correction`.
-    pub fn solve(&mut self, lattice: &Lattice, correction: &Correction) -> Result<Solution> {
-        let t_start = now_ms();
+    /// Checks a solve's inputs and builds what every backend needs: inverse weights, drag rows
+    /// `b_k = Σ_i w_i B(u_{v_i})` (dense over nodes), drag sources in working vertex order and
+    /// targets in local centred coordinates, and the pass plan. Drag-only passes run first on
+    /// the axes without volume correction, then the volume passes, so the volume is the last
+    /// thing fixed and both hold exactly at the end.
+    pub(crate) fn prepare(&self, lattice: &Lattice, correction: &Correction) -> Result<Prepared> {
         self.check_lattice(lattice)?;
         let nodes = lattice.node_count();
         let volume_axes = &correction.axes;
@@ -420,7 +441,6 @@ impl Deformer {
                 format!("must be finite, got {reference}"),
             ));
         }
-        let uniform;
         let inv_w = match &correction.weights {
             Some(w) if w.len() != nodes => {
                 return Err(Error::arg(
@@ -428,11 +448,8 @@ impl Deformer {
                     format!("{} weights for a lattice of {nodes} nodes", w.len()),
                 ));
             }
-            Some(w) => w.inverse(),
-            None => {
-                uniform = vec![1.0; nodes];
-                &uniform
-            }
+            Some(w) => w.inverse().to_vec(),
+            None => vec![1.0; nodes],
         };
 
         // Drag rows b_k = Σ_i w_i B(u_{v_i}) (dense over nodes) and targets in local coordinates.
@@ -455,19 +472,16 @@ impl Deformer {
                 }
             }
             rows.push(row);
-            sources.push(weights);
+            // In working vertex order.
+            sources.push(
+                weights
+                    .into_iter()
+                    .map(|(v, w)| (self.rank[v as usize], w))
+                    .collect(),
+            );
             targets.push(self.frame.to_local(c.target) - self.center);
         }
 
-        let t0 = now_ms();
-        self.plain_ffd(lattice);
-        let mut times = Timings {
-            ffd_ms: now_ms() - t0,
-            ..Default::default()
-        };
-
-        // Drag-only passes first on the axes without volume correction, then the volume passes,
-        // so the volume is the last thing fixed and both hold exactly at the end.
         let mut passes: Vec<(Axis, bool)> = Vec::new();
         if !correction.constraints.is_empty() {
             passes.extend(
@@ -478,6 +492,42 @@ impl Deformer {
             );
         }
         passes.extend(volume_axes.iter().map(|&a| (a, true)));
+        Ok(Prepared {
+            nodes,
+            reference,
+            inv_w,
+            rows,
+            sources,
+            targets,
+            passes,
+        })
+    }
+
+    /// Deforms by `lattice`, then corrects per `correction`.
+    pub fn solve(&mut self, lattice: &Lattice, correction: &Correction) -> Result<Solution> {
+        let t_start = now_ms();
+        let prepared = self.prepare(lattice, correction)?;
+        let Prepared {
+            nodes,
+            reference,
+            inv_w,
+            rows,
+            sources,
+            targets,
+            passes,
+        } = prepared;
+        let inv_w = &inv_w;
+        let volume_axes = &correction.axes;
+
+        let t0 = now_ms();
+        self.plain_ffd(lattice);
+        let mut times = Timings {
+            ffd_ms: now_ms() - t0,
+            ..Default::default()
+        };
+
+        // Drag-only passes first on the axes without volume correction, then the volume passes,
+        // so the volume is the last thing fixed and both hold exactly at the end.
         let mut volume_passes_left = volume_axes.len();
 
         let mut offsets = vec![DVec3::ZERO; nodes];
@@ -535,7 +585,7 @@ impl Deformer {
             for (k, row) in rows.iter().enumerate() {
                 let current: f64 = sources[k]
                     .iter()
-                    .map(|&(v, w)| w * self.x[a][self.rank[v as usize] as usize])
+                    .map(|&(v, w)| w * self.x[a][v as usize])
                     .sum();
                 constraint_rows.push(row);
                 rhs.push(targets[k][a] - current);
@@ -619,7 +669,10 @@ impl Deformer {
             .iter()
             .zip(&sources)
             .map(|(c, s)| {
-                let p: DVec3 = s.iter().map(|&(v, w)| positions[v as usize] * w).sum();
+                let p: DVec3 = s
+                    .iter()
+                    .map(|&(v, w)| positions[self.order[v as usize] as usize] * w)
+                    .sum();
                 p.distance(c.target)
             })
             .fold(0.0, f64::max);
