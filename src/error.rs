@@ -135,6 +135,23 @@ pub enum Error {
         /// Which degeneracy.
         kind: DegenerateKind,
     },
+    /// No usable GPU adapter or device (or a GPU operation failed to start).
+    #[error("GPU unavailable: {0}")]
+    GpuUnavailable(String),
+    /// The mesh or lattice needs more than the GPU adapter allows.
+    #[error("GPU limit exceeded: {what} needs {needed}, the adapter allows {limit}")]
+    GpuLimit {
+        /// What needed it (e.g. `vertex positions (16 bytes per vertex)` or `drag constraints`).
+        what: String,
+        /// How much it needs.
+        needed: u64,
+        /// The adapter's limit (e.g. `max_storage_buffer_binding_size`).
+        limit: u64,
+    },
+    /// The GPU device was lost or reported an error; the CPU path still works and nothing of
+    /// the caller's state (mesh, lattice) is lost.
+    #[error("GPU device lost: {0}")]
+    DeviceLost(String),
     /// A bug in isovol (an invariant it should have kept). Please report it.
     #[error("internal error (a bug in isovol, please report): {0}")]
     Internal(String),
@@ -156,6 +173,9 @@ impl Error {
             Error::Lattice { .. } => "invalid_lattice",
             Error::InvalidArgument { .. } => "invalid_argument",
             Error::Degenerate { .. } => "degenerate",
+            Error::GpuUnavailable(_) => "gpu_unavailable",
+            Error::GpuLimit { .. } => "gpu_limit",
+            Error::DeviceLost(_) => "device_lost",
             Error::Internal(_) => "internal",
         }
     }

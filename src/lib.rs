@@ -58,6 +58,8 @@
 pub mod baseline;
 pub mod error;
 pub mod ffd;
+#[cfg(feature = "gpu")]
+pub mod gpu;
 pub mod mesh;
 pub mod spline;
 mod time;

@@ -1,0 +1,39 @@
+// Shared by every kernel (prepended to each file at load time): the per-dispatch parameters
+// and index helpers. Mirrors `gpu::layout::Params` field for field.
+
+struct Params {
+    axis: u32,          // pass axis (0, 1, 2)
+    volume: u32,        // 1 when the pass carries the volume constraint
+    passes_left: u32,   // volume passes left including this one
+    drags: u32,         // number of drag constraints (<= MAX_DRAGS)
+    inside: u32,        // vertices inside the lattice box (they come first)
+    vertices: u32,
+    faces: u32,
+    nodes: u32,
+    chunks: u32,
+    ou: u32,
+    ov: u32,
+    ow: u32,
+    nu: u32,
+    nv: u32,
+    slots: u32,         // ou * ov * ow
+    mode: u32,          // 0: correction pass; 1: measure the final volume; 2: the plain one
+    first_volume: u32,  // 1 on the first volume pass (records the plain-FFD volume)
+    pass_index: u32,
+    _pad0: u32,
+    _pad1: u32,
+}
+
+const MAX_DRAGS: u32 = 8u;
+const MAX_ROWS: u32 = 9u;
+const WG: u32 = 64u;
+
+// Linear invocation index of a 1-D grid dispatched as 2-D when it exceeds the per-dimension
+// workgroup limit.
+fn linear_id(gid: vec3<u32>, nwg: vec3<u32>) -> u32 {
+    return gid.x + gid.y * nwg.x * WG;
+}
+
+fn weight_stride(p: Params) -> u32 {
+    return p.ou + p.ov + p.ow;
+}

@@ -1,0 +1,38 @@
+// Plain FFD of the inside vertices: x = rest + Σ D_ijk B_i B_j B_k (displacement form, local
+// centred coordinates).
+
+@group(0) @binding(0) var<uniform> params: Params;
+@group(0) @binding(1) var<storage, read> rest: array<vec4<f32>>;
+@group(0) @binding(2) var<storage, read_write> x: array<vec4<f32>>;
+@group(0) @binding(3) var<storage, read> vbase: array<u32>;
+@group(0) @binding(4) var<storage, read> vweights: array<f32>;
+@group(0) @binding(5) var<storage, read> disp: array<vec4<f32>>;
+
+@compute @workgroup_size(64)
+fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let v = linear_id(gid, nwg);
+    if (v >= params.vertices) {
+        return;
+    }
+    if (v >= params.inside) {
+        x[v] = rest[v];
+        return;
+    }
+    let stride = weight_stride(params);
+    let w0 = v * stride;
+    let b = vbase[v];
+    var sum = vec3<f32>(0.0);
+    for (var k = 0u; k < params.ow; k++) {
+        let wk = vweights[w0 + params.ou + params.ov + k];
+        for (var j = 0u; j < params.ov; j++) {
+            let c = wk * vweights[w0 + params.ou + j];
+            let row = b + j * params.nu + k * params.nu * params.nv;
+            var r = vec3<f32>(0.0);
+            for (var i = 0u; i < params.ou; i++) {
+                r += disp[row + i].xyz * vweights[w0 + i];
+            }
+            sum += r * c;
+        }
+    }
+    x[v] = vec4<f32>(rest[v].xyz + sum, 0.0);
+}

@@ -1,0 +1,790 @@
+//! The GPU volume pipeline: the whole frame (plain FFD, per-pass face terms, the α reduction,
+//! the closed-form solve, lattice and vertex updates, the final volume, vertex normals) runs as
+//! compute kernels on buffers that stay on the device. The CPU only uploads the user's lattice
+//! and constraints, and reads results back when asked.
+//!
+//! Set-up reuses the CPU [`Deformer`]: its working vertex order (inside vertices sorted by
+//! lattice cell) turns `α = Bᵀ g` into a segmented reduction — a workgroup per chunk of ≤ 64
+//! same-cell vertices writes one partial per node of its cell, and a second kernel sums each
+//! node's partials through a precomputed list. No float atomics; results are deterministic.
+
+use std::sync::{Arc, Mutex};
+
+use glam::DVec3;
+use wgpu::util::DeviceExt;
+
+use super::layout::{MAX_DRAGS, MAX_ORDER, Params, State};
+use super::readback::read_buffers;
+use super::shaders;
+use crate::ffd::Lattice;
+use crate::mesh::TriMesh;
+use crate::volume::{Correction, Deformer};
+use crate::{Axis, DegenerateKind, Error, Result};
+
+/// Vertices per chunk of the α reduction (the kernels' workgroup size).
+const CHUNK: usize = 64;
+/// Parameter slots: one per pass (at most 3 drag-only + 3 volume), one for the final
+/// measurement, one for measuring the plain FFD when no pass does.
+const SLOTS: usize = 8;
+const FINAL_SLOT: usize = 6;
+const PLAIN_SLOT: usize = 7;
+
+/// Kernel indices (order of [`shaders::KERNELS`]).
+#[derive(Clone, Copy)]
+enum K {
+    Ffd = 0,
+    Gradient = 1,
+    AlphaPartial = 2,
+    AlphaReduce = 3,
+    Solve = 4,
+    Offsets = 5,
+    Update = 6,
+    Normals = 7,
+}
+
+/// What a GPU solve did.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[non_exhaustive]
+pub struct GpuReport {
+    /// Volume of the rest mesh (f64, from set-up).
+    pub rest_volume: f64,
+    /// Volume the correction aimed for.
+    pub reference_volume: f64,
+    /// Volume after the plain FFD, as the GPU measured it (f32).
+    pub plain_volume: f64,
+    /// Volume after correction as the GPU measured it (f32).
+    pub gpu_volume: f64,
+    /// Volume of the read-back positions, measured on the CPU in f64.
+    pub corrected_volume: f64,
+    /// `|corrected - reference| / |reference|` (f64 measurement).
+    pub relative_error: f64,
+    /// Largest distance between a drag's surface point and its target (f64 measurement).
+    pub constraint_residual: f64,
+    /// `Σ α²/ω` of each volume pass (f32).
+    pub sum_alpha2: Vec<f64>,
+    /// Per-kernel GPU time in milliseconds, summed over the frame, from timestamp queries;
+    /// empty where the adapter has none.
+    pub stage_ms: Vec<(String, f64)>,
+}
+
+/// The result of [`GpuDeformer::solve`].
+#[derive(Debug, Clone)]
+pub struct GpuSolution {
+    /// Deformed vertex positions (world, original vertex order).
+    pub positions: Vec<DVec3>,
+    /// The corrected lattice.
+    pub lattice: Lattice,
+    /// Volumes, residuals, GPU stage times.
+    pub report: GpuReport,
+}
+
+struct Buffers {
+    rest: wgpu::Buffer,
+    x: wgpu::Buffer,
+    vbase: wgpu::Buffer,
+    vweights: wgpu::Buffer,
+    disp: wgpu::Buffer,
+    tri: wgpu::Buffer,
+    inc_offset: wgpu::Buffer,
+    inc_face: wgpu::Buffer,
+    g: wgpu::Buffer,
+    chunks: wgpu::Buffer,
+    partial: wgpu::Buffer,
+    vol_partial: wgpu::Buffer,
+    node_offset: wgpu::Buffer,
+    node_source: wgpu::Buffer,
+    alpha: wgpu::Buffer,
+    winv: wgpu::Buffer,
+    drag_rows: wgpu::Buffer,
+    drag_info: wgpu::Buffer,
+    state: wgpu::Buffer,
+    delta: wgpu::Buffer,
+    normals: wgpu::Buffer,
+    params: Vec<wgpu::Buffer>,
+}
+
+struct Timer {
+    queries: wgpu::QuerySet,
+    resolve: wgpu::Buffer,
+    capacity: u32,
+    period_ns: f64,
+}
+
+/// A mesh and lattice on the GPU. Work functions take the device and queue it was built with
+/// (tests, the CLI and the browser share this one code path).
+pub struct GpuDeformer {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    cpu: Deformer,
+    lost: Arc<Mutex<Option<String>>>,
+    pipelines: Vec<wgpu::ComputePipeline>,
+    /// `bind_groups[slot][kernel]`.
+    bind_groups: Vec<Vec<wgpu::BindGroup>>,
+    b: Buffers,
+    base: Params,
+    /// f32 rest coordinates as uploaded (for exact displacements at read-back).
+    rest32: Vec<[f32; 4]>,
+    timer: Option<Timer>,
+    max_groups: u32,
+}
+
+fn storage(device: &wgpu::Device, label: &str, bytes: &[u8]) -> wgpu::Buffer {
+    // Empty bindings are not allowed: pad to one word.
+    let padded;
+    let contents = if bytes.is_empty() {
+        padded = [0u8; 16];
+        &padded[..]
+    } else {
+        bytes
+    };
+    device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some(label),
+        contents,
+        usage: wgpu::BufferUsages::STORAGE
+            | wgpu::BufferUsages::COPY_DST
+            | wgpu::BufferUsages::COPY_SRC,
+    })
+}
+
+impl GpuDeformer {
+    /// Uploads `mesh` embedded in `lattice`'s box. Checks every buffer against the adapter's
+    /// limits before allocating; refuses what cannot fit with [`Error::GpuLimit`].
+    pub fn new(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        mesh: &TriMesh,
+        lattice: &Lattice,
+    ) -> Result<Self> {
+        let cpu = Deformer::new(mesh, lattice)?;
+        let orders = cpu.embedding.orders();
+        if let Some(&o) = orders.iter().find(|&&o| o > MAX_ORDER) {
+            return Err(Error::GpuLimit {
+                what: "weights per lattice axis (degree + 1)".into(),
+                needed: o as u64,
+                limit: MAX_ORDER as u64,
+            });
+        }
+        let dims = lattice.dims();
+        let nodes = lattice.node_count();
+        let vertices = mesh.vertex_count();
+        let faces = mesh.face_count();
+        let inside = cpu.embedding.inside().len();
+        let slots = orders[0] * orders[1] * orders[2];
+
+        // Chunks: runs of same-cell vertices, at most CHUNK long.
+        let bases = cpu.embedding.base();
+        let mut chunks: Vec<[u32; 2]> = Vec::new();
+        let mut chunk_base: Vec<u32> = Vec::new();
+        let mut p = 0;
+        while p < inside {
+            let mut q = p + 1;
+            while q < inside && bases[q] == bases[p] && q - p < CHUNK {
+                q += 1;
+            }
+            chunks.push([p as u32, (q - p) as u32]);
+            chunk_base.push(bases[p]);
+            p = q;
+        }
+        // Node → partials list (counting sort by node).
+        let (nu, nv) = (dims[0], dims[1]);
+        let slot_node = |b: u32, s: usize| {
+            let (i, j, k) = (
+                s % orders[0],
+                (s / orders[0]) % orders[1],
+                s / (orders[0] * orders[1]),
+            );
+            b as usize + i + j * nu + k * nu * nv
+        };
+        let mut node_offset = vec![0u32; nodes + 1];
+        for &b in &chunk_base {
+            for s in 0..slots {
+                node_offset[slot_node(b, s) + 1] += 1;
+            }
+        }
+        for n in 0..nodes {
+            node_offset[n + 1] += node_offset[n];
+        }
+        let mut fill = node_offset.clone();
+        let mut node_source = vec![0u32; chunks.len() * slots];
+        for (c, &b) in chunk_base.iter().enumerate() {
+            for s in 0..slots {
+                let n = slot_node(b, s);
+                node_source[fill[n] as usize] = (c * slots + s) as u32;
+                fill[n] += 1;
+            }
+        }
+        // Vertex → incident faces.
+        let mut inc_offset = vec![0u32; vertices + 1];
+        for t in &cpu.triangles {
+            for &v in t {
+                inc_offset[v as usize + 1] += 1;
+            }
+        }
+        for v in 0..vertices {
+            inc_offset[v + 1] += inc_offset[v];
+        }
+        let mut fill = inc_offset.clone();
+        let mut inc_face = vec![0u32; faces * 3];
+        for (f, t) in cpu.triangles.iter().enumerate() {
+            for &v in t {
+                inc_face[fill[v as usize] as usize] = f as u32;
+                fill[v as usize] += 1;
+            }
+        }
+
+        // Limits, before any allocation.
+        let limits = device.limits();
+        let max_binding = limits
+            .max_storage_buffer_binding_size
+            .min(limits.max_buffer_size);
+        let stride = orders.iter().sum::<usize>() as u64;
+        for (what, bytes) in [
+            (
+                "vertex positions (16 bytes per vertex)",
+                16 * vertices as u64,
+            ),
+            (
+                "vertex weights (4 bytes per weight)",
+                4 * stride * inside as u64,
+            ),
+            ("triangles (12 bytes per face)", 12 * faces as u64),
+            (
+                "α partials (4 bytes per chunk and node)",
+                4 * (chunks.len() * slots) as u64,
+            ),
+            (
+                "drag rows (4 bytes per node and drag)",
+                4 * (MAX_DRAGS * nodes) as u64,
+            ),
+        ] {
+            if bytes > max_binding {
+                return Err(Error::GpuLimit {
+                    what: format!("{what}, max_storage_buffer_binding_size"),
+                    needed: bytes,
+                    limit: max_binding,
+                });
+            }
+        }
+
+        let lost = Arc::new(Mutex::new(None));
+        {
+            let l = lost.clone();
+            device.set_device_lost_callback(move |reason, message| {
+                if let Ok(mut slot) = l.lock() {
+                    *slot = Some(format!("{reason:?}: {message}"));
+                }
+            });
+            let l = lost.clone();
+            device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
+                if let Ok(mut slot) = l.lock() {
+                    slot.get_or_insert_with(|| format!("GPU error: {e}"));
+                }
+            }));
+        }
+
+        let rest32: Vec<[f32; 4]> = (0..vertices)
+            .map(|w| {
+                [
+                    cpu.rest[0][w] as f32,
+                    cpu.rest[1][w] as f32,
+                    cpu.rest[2][w] as f32,
+                    0.0,
+                ]
+            })
+            .collect();
+        let mut weights = Vec::with_capacity(inside * stride as usize);
+        let mut scratch = [0.0f64; 64];
+        for p in 0..inside {
+            for a in 0..3 {
+                cpu.embedding.point_weights(a, p, &mut scratch);
+                weights.extend(scratch[..orders[a]].iter().map(|&w| w as f32));
+            }
+        }
+        let tri: Vec<u32> = cpu.triangles.iter().flatten().copied().collect();
+        let zeros = |n: usize| vec![0u8; 4 * n.max(1)];
+        let b = Buffers {
+            rest: storage(device, "rest", bytemuck::cast_slice(&rest32)),
+            x: storage(device, "x", bytemuck::cast_slice(&rest32)),
+            vbase: storage(device, "vbase", bytemuck::cast_slice(&bases[..inside])),
+            vweights: storage(device, "vweights", bytemuck::cast_slice(&weights)),
+            disp: storage(device, "disp", &zeros(4 * nodes)),
+            tri: storage(device, "tri", bytemuck::cast_slice(&tri)),
+            inc_offset: storage(device, "inc_offset", bytemuck::cast_slice(&inc_offset)),
+            inc_face: storage(device, "inc_face", bytemuck::cast_slice(&inc_face)),
+            g: storage(device, "g", &zeros(vertices)),
+            chunks: storage(device, "chunks", bytemuck::cast_slice(&chunks)),
+            partial: storage(device, "partial", &zeros(chunks.len() * slots)),
+            vol_partial: storage(device, "vol_partial", &zeros(chunks.len())),
+            node_offset: storage(device, "node_offset", bytemuck::cast_slice(&node_offset)),
+            node_source: storage(device, "node_source", bytemuck::cast_slice(&node_source)),
+            alpha: storage(device, "alpha", &zeros(nodes)),
+            winv: storage(device, "winv", &zeros(nodes)),
+            drag_rows: storage(device, "drag_rows", &zeros(MAX_DRAGS * nodes)),
+            drag_info: storage(device, "drag_info", &zeros(4 * 3 * MAX_DRAGS)),
+            state: storage(device, "state", bytemuck::bytes_of(&State::default())),
+            delta: storage(device, "delta", &zeros(nodes)),
+            normals: storage(device, "normals", &zeros(4 * vertices)),
+            params: (0..SLOTS)
+                .map(|_| {
+                    device.create_buffer(&wgpu::BufferDescriptor {
+                        label: Some("params"),
+                        size: std::mem::size_of::<Params>() as u64,
+                        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                        mapped_at_creation: false,
+                    })
+                })
+                .collect(),
+        };
+
+        let pipelines: Vec<wgpu::ComputePipeline> = shaders::KERNELS
+            .iter()
+            .map(|(name, _, _)| {
+                let source = shaders::source(name).unwrap_or_default();
+                let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                    label: Some(name),
+                    source: wgpu::ShaderSource::Wgsl(source.into()),
+                });
+                device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some(name),
+                    layout: None,
+                    module: &module,
+                    entry_point: Some("main"),
+                    compilation_options: Default::default(),
+                    cache: None,
+                })
+            })
+            .collect();
+        let bind_groups = (0..SLOTS)
+            .map(|slot| {
+                let kernel_buffers: [Vec<&wgpu::Buffer>; 8] = [
+                    vec![&b.rest, &b.x, &b.vbase, &b.vweights, &b.disp],
+                    vec![&b.x, &b.tri, &b.inc_offset, &b.inc_face, &b.g],
+                    vec![
+                        &b.chunks,
+                        &b.vweights,
+                        &b.g,
+                        &b.x,
+                        &b.partial,
+                        &b.vol_partial,
+                    ],
+                    vec![&b.node_offset, &b.node_source, &b.partial, &b.alpha],
+                    vec![
+                        &b.vol_partial,
+                        &b.alpha,
+                        &b.winv,
+                        &b.drag_rows,
+                        &b.drag_info,
+                        &b.x,
+                        &b.state,
+                    ],
+                    vec![&b.alpha, &b.drag_rows, &b.winv, &b.state, &b.delta, &b.disp],
+                    vec![&b.vbase, &b.vweights, &b.delta, &b.x],
+                    vec![&b.x, &b.tri, &b.inc_offset, &b.inc_face, &b.normals],
+                ];
+                kernel_buffers
+                    .iter()
+                    .enumerate()
+                    .map(|(k, bufs)| {
+                        let mut entries = vec![wgpu::BindGroupEntry {
+                            binding: 0,
+                            resource: b.params[slot].as_entire_binding(),
+                        }];
+                        entries.extend(bufs.iter().enumerate().map(|(i, buf)| {
+                            wgpu::BindGroupEntry {
+                                binding: i as u32 + 1,
+                                resource: buf.as_entire_binding(),
+                            }
+                        }));
+                        device.create_bind_group(&wgpu::BindGroupDescriptor {
+                            label: Some(shaders::KERNELS[k].0),
+                            layout: &pipelines[k].get_bind_group_layout(0),
+                            entries: &entries,
+                        })
+                    })
+                    .collect()
+            })
+            .collect();
+
+        let timer = device
+            .features()
+            .contains(wgpu::Features::TIMESTAMP_QUERY)
+            .then(|| {
+                let capacity = 128;
+                Timer {
+                    queries: device.create_query_set(&wgpu::QuerySetDescriptor {
+                        label: Some("stage timestamps"),
+                        ty: wgpu::QueryType::Timestamp,
+                        count: capacity,
+                    }),
+                    resolve: device.create_buffer(&wgpu::BufferDescriptor {
+                        label: Some("timestamp resolve"),
+                        size: 8 * u64::from(capacity),
+                        usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+                        mapped_at_creation: false,
+                    }),
+                    capacity,
+                    period_ns: f64::from(queue.get_timestamp_period()),
+                }
+            });
+
+        let base = Params {
+            inside: inside as u32,
+            vertices: vertices as u32,
+            faces: faces as u32,
+            nodes: nodes as u32,
+            chunks: chunks.len() as u32,
+            ou: orders[0] as u32,
+            ov: orders[1] as u32,
+            ow: orders[2] as u32,
+            nu: nu as u32,
+            nv: nv as u32,
+            slots: slots as u32,
+            ..Default::default()
+        };
+        let gpu = GpuDeformer {
+            device: device.clone(),
+            queue: queue.clone(),
+            cpu,
+            lost,
+            pipelines,
+            bind_groups,
+            b,
+            base,
+            rest32,
+            timer,
+            max_groups: limits.max_compute_workgroups_per_dimension,
+        };
+        gpu.check_lost()?;
+        Ok(gpu)
+    }
+
+    /// The CPU deformer built at set-up (the f64 reference; same mesh, lattice and order).
+    pub fn cpu(&self) -> &Deformer {
+        &self.cpu
+    }
+
+    /// The device's current positions (local, centred, working order; `vec4<f32>`), for
+    /// rendering straight from the GPU.
+    pub fn positions_buffer(&self) -> &wgpu::Buffer {
+        &self.b.x
+    }
+
+    /// Unit vertex normals (working order; `vec4<f32>`), for rendering.
+    pub fn normals_buffer(&self) -> &wgpu::Buffer {
+        &self.b.normals
+    }
+
+    fn check_lost(&self) -> Result<()> {
+        match self.lost.lock().ok().and_then(|s| s.clone()) {
+            Some(message) => Err(Error::DeviceLost(message)),
+            None => Ok(()),
+        }
+    }
+
+    /// `(x, y)` workgroup counts for `groups` workgroups within the per-dimension limit.
+    fn grid(&self, groups: u32) -> (u32, u32) {
+        let groups = groups.max(1);
+        if groups <= self.max_groups {
+            (groups, 1)
+        } else {
+            (self.max_groups, groups.div_ceil(self.max_groups))
+        }
+    }
+
+    /// Uploads the user's lattice and the correction, and runs the whole frame on the GPU
+    /// without reading anything back. Returns the stage labels written to the timer.
+    pub fn submit(
+        &mut self,
+        lattice: &Lattice,
+        correction: &Correction,
+    ) -> Result<Vec<&'static str>> {
+        self.check_lost()?;
+        let prepared = self.cpu.prepare(lattice, correction)?;
+        if prepared.rows.len() > MAX_DRAGS {
+            return Err(Error::GpuLimit {
+                what: "drag constraints per solve".into(),
+                needed: prepared.rows.len() as u64,
+                limit: MAX_DRAGS as u64,
+            });
+        }
+        let nodes = prepared.nodes;
+        let disp: Vec<[f32; 4]> = lattice
+            .local_displacements()
+            .iter()
+            .map(|d| [d.x as f32, d.y as f32, d.z as f32, 0.0])
+            .collect();
+        let winv: Vec<f32> = prepared.inv_w.iter().map(|&w| w as f32).collect();
+        let mut rows = vec![0f32; MAX_DRAGS * nodes];
+        for (k, r) in prepared.rows.iter().enumerate() {
+            for (d, &v) in rows[k * nodes..(k + 1) * nodes].iter_mut().zip(r) {
+                *d = v as f32;
+            }
+        }
+        let mut info = vec![[0f32; 4]; 3 * MAX_DRAGS];
+        for (k, (src, t)) in prepared.sources.iter().zip(&prepared.targets).enumerate() {
+            info[3 * k] = [t.x as f32, t.y as f32, t.z as f32, 0.0];
+            let mut ids = [0u32; 4];
+            for (q, &(v, w)) in src.iter().take(3).enumerate() {
+                info[3 * k + 1][q] = w as f32;
+                ids[q] = v;
+            }
+            ids[3] = src.len().min(3) as u32;
+            info[3 * k + 2] = ids.map(f32::from_bits);
+        }
+        let state = State {
+            v_ref: (self.cpu.orientation * prepared.reference) as f32,
+            ..Default::default()
+        };
+        let q = &self.queue;
+        q.write_buffer(&self.b.disp, 0, bytemuck::cast_slice(&disp));
+        q.write_buffer(&self.b.winv, 0, bytemuck::cast_slice(&winv));
+        q.write_buffer(&self.b.drag_rows, 0, bytemuck::cast_slice(&rows));
+        q.write_buffer(&self.b.drag_info, 0, bytemuck::cast_slice(&info));
+        q.write_buffer(&self.b.state, 0, bytemuck::bytes_of(&state));
+
+        // The plan: (slot, params) per pass, then the final measurement.
+        let drags = prepared.rows.len() as u32;
+        let volume_passes = prepared.passes.iter().filter(|p| p.1).count() as u32;
+        let mut left = volume_passes;
+        let mut first = true;
+        let mut plan = Vec::new();
+        for (i, &(axis, volume)) in prepared.passes.iter().enumerate() {
+            let p = Params {
+                axis: axis.index() as u32,
+                volume: u32::from(volume),
+                passes_left: left.max(1),
+                drags,
+                first_volume: u32::from(volume && first),
+                pass_index: i as u32,
+                ..self.base
+            };
+            if volume {
+                left -= 1;
+                first = false;
+            }
+            plan.push((i, p, volume));
+        }
+        let last_volume_axis = prepared.passes.iter().rev().find(|p| p.1).map(|p| p.0);
+        let measure_axis = last_volume_axis.unwrap_or(Axis::W);
+        let measure = Params {
+            axis: measure_axis.index() as u32,
+            mode: 1,
+            ..self.base
+        };
+        let plain = Params {
+            axis: measure_axis.index() as u32,
+            mode: 2,
+            ..self.base
+        };
+        q.write_buffer(&self.b.params[PLAIN_SLOT], 0, bytemuck::bytes_of(&plain));
+        for (slot, p, _) in &plan {
+            q.write_buffer(&self.b.params[*slot], 0, bytemuck::bytes_of(p));
+        }
+        q.write_buffer(&self.b.params[FINAL_SLOT], 0, bytemuck::bytes_of(&measure));
+
+        let mut encoder = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("isovol frame"),
+            });
+        let mut labels = Vec::new();
+        let vgroups = (self.base.vertices as usize).div_ceil(64) as u32;
+        let igroups = (self.base.inside as usize).div_ceil(64) as u32;
+        let ngroups = (self.base.nodes as usize).div_ceil(64) as u32;
+        let cgroups = self.base.chunks;
+        self.dispatch(&mut encoder, &mut labels, K::Ffd, 0, vgroups);
+        if last_volume_axis.is_none() && self.base.faces > 0 {
+            // No volume pass will measure the plain FFD's volume: measure it here.
+            self.dispatch(&mut encoder, &mut labels, K::Gradient, PLAIN_SLOT, igroups);
+            self.dispatch(
+                &mut encoder,
+                &mut labels,
+                K::AlphaPartial,
+                PLAIN_SLOT,
+                cgroups,
+            );
+            self.dispatch(&mut encoder, &mut labels, K::Solve, PLAIN_SLOT, 1);
+        }
+        for &(slot, _, volume) in &plan {
+            if volume {
+                self.dispatch(&mut encoder, &mut labels, K::Gradient, slot, igroups);
+                self.dispatch(&mut encoder, &mut labels, K::AlphaPartial, slot, cgroups);
+                self.dispatch(&mut encoder, &mut labels, K::AlphaReduce, slot, ngroups);
+            }
+            self.dispatch(&mut encoder, &mut labels, K::Solve, slot, 1);
+            self.dispatch(&mut encoder, &mut labels, K::Offsets, slot, ngroups);
+            self.dispatch(&mut encoder, &mut labels, K::Update, slot, igroups);
+        }
+        // The last volume pass' g does not depend on its own axis, so after the update the
+        // chunk kernel measures the final volume with it; without volume passes, recompute it.
+        if last_volume_axis.is_none() && self.base.faces > 0 {
+            self.dispatch(&mut encoder, &mut labels, K::Gradient, FINAL_SLOT, igroups);
+        }
+        self.dispatch(
+            &mut encoder,
+            &mut labels,
+            K::AlphaPartial,
+            FINAL_SLOT,
+            cgroups,
+        );
+        self.dispatch(&mut encoder, &mut labels, K::Solve, FINAL_SLOT, 1);
+        self.dispatch(&mut encoder, &mut labels, K::Normals, 0, vgroups);
+        if let Some(t) = &self.timer {
+            let n = (2 * labels.len() as u32).min(t.capacity);
+            if n > 0 {
+                encoder.resolve_query_set(&t.queries, 0..n, &t.resolve, 0);
+            }
+        }
+        self.queue.submit([encoder.finish()]);
+        self.check_lost()?;
+        Ok(labels)
+    }
+
+    fn dispatch(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        labels: &mut Vec<&'static str>,
+        kernel: K,
+        slot: usize,
+        groups: u32,
+    ) {
+        let name = shaders::KERNELS[kernel as usize].0;
+        let index = labels.len() as u32;
+        let timestamp_writes = self.timer.as_ref().and_then(|t| {
+            (2 * index + 1 < t.capacity).then_some(wgpu::ComputePassTimestampWrites {
+                query_set: &t.queries,
+                beginning_of_pass_write_index: Some(2 * index),
+                end_of_pass_write_index: Some(2 * index + 1),
+            })
+        });
+        labels.push(name);
+        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            label: Some(name),
+            timestamp_writes,
+        });
+        pass.set_pipeline(&self.pipelines[kernel as usize]);
+        pass.set_bind_group(0, &self.bind_groups[slot][kernel as usize], &[]);
+        let (x, y) = self.grid(groups);
+        pass.dispatch_workgroups(x, y, 1);
+    }
+
+    /// The GPU's own measurement of the current volume (f32, world orientation), read back
+    /// asynchronously — for display, without touching positions.
+    pub async fn read_volume(&self) -> Result<f64> {
+        let bytes = read_buffers(&self.device, &self.queue, &[(&self.b.state, 144)]).await?;
+        self.check_lost()?;
+        let state: State = bytemuck::pod_read_unaligned(&bytes[0]);
+        Ok(self.cpu.orientation * f64::from(state.v_final))
+    }
+
+    /// Runs a frame ([`GpuDeformer::submit`]) and reads the results back: world positions, the
+    /// corrected lattice, and a report whose corrected volume is measured on the CPU in f64.
+    pub async fn solve(
+        &mut self,
+        lattice: &Lattice,
+        correction: &Correction,
+    ) -> Result<GpuSolution> {
+        let labels = self.submit(lattice, correction)?;
+        let vertices = self.base.vertices as u64;
+        let nodes = self.base.nodes as u64;
+        let mut sources = vec![
+            (&self.b.x, 16 * vertices),
+            (&self.b.state, 144),
+            (&self.b.disp, 16 * nodes),
+        ];
+        if let Some(t) = &self.timer {
+            sources.push((
+                &t.resolve,
+                8 * u64::from((2 * labels.len() as u32).min(t.capacity)),
+            ));
+        }
+        let bytes = read_buffers(&self.device, &self.queue, &sources).await?;
+        self.check_lost()?;
+        let state: State = bytemuck::pod_read_unaligned(&bytes[1]);
+        let prepared_passes = self.cpu.prepare(lattice, correction)?.passes;
+        if state.status != 0 {
+            let pass = state.status_pass as usize;
+            let axis = prepared_passes.get(pass).map(|p| p.0).unwrap_or(Axis::U);
+            let volume = prepared_passes.get(pass).is_some_and(|p| p.1);
+            let row = state.status_row as usize;
+            let kind = match state.status {
+                1 => DegenerateKind::ZeroVolumeGradient,
+                2 => DegenerateKind::UnreachableConstraint {
+                    constraint: row - usize::from(volume),
+                },
+                _ => DegenerateKind::DependentConstraints {
+                    row: row + usize::from(!volume),
+                },
+            };
+            return Err(Error::Degenerate { axis, kind });
+        }
+        let x: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&bytes[0]);
+        let disp: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&bytes[2]);
+        let r = self.cpu.rotation;
+        let mut positions = self.cpu.mesh.positions.clone();
+        let inside = self.base.inside as usize;
+        for w in 0..inside {
+            let d = DVec3::new(
+                f64::from(x[w][0] - self.rest32[w][0]),
+                f64::from(x[w][1] - self.rest32[w][1]),
+                f64::from(x[w][2] - self.rest32[w][2]),
+            );
+            positions[self.cpu.order[w] as usize] += r * d;
+        }
+        let user = lattice.local_displacements();
+        let mut corrected = lattice.clone();
+        for ((p, d), u) in corrected.points_mut().iter_mut().zip(&disp).zip(&user) {
+            let offset = DVec3::new(
+                f64::from(d[0]) - f64::from(u.x as f32),
+                f64::from(d[1]) - f64::from(u.y as f32),
+                f64::from(d[2]) - f64::from(u.z as f32),
+            );
+            *p += r * offset;
+        }
+        let mesh = &self.cpu.mesh;
+        let corrected_volume =
+            crate::mesh::signed_volume(&positions, &mesh.triangles, mesh.centroid());
+        let reference = correction.reference_volume.unwrap_or(self.cpu.rest_volume);
+        let relative_error =
+            (corrected_volume - reference).abs() / reference.abs().max(f64::MIN_POSITIVE);
+        let mut constraint_residual: f64 = 0.0;
+        for c in &correction.constraints {
+            let p = c.source.position(mesh, &positions)?;
+            constraint_residual = constraint_residual.max(p.distance(c.target));
+        }
+        let mut stage_ms: Vec<(String, f64)> = Vec::new();
+        if let (Some(t), Some(raw)) = (&self.timer, bytes.get(3)) {
+            let ticks: Vec<u64> = bytemuck::pod_collect_to_vec(raw);
+            for (i, name) in labels.iter().enumerate() {
+                if let (Some(&a), Some(&b)) = (ticks.get(2 * i), ticks.get(2 * i + 1)) {
+                    let ms = b.saturating_sub(a) as f64 * t.period_ns / 1e6;
+                    match stage_ms.iter_mut().find(|(n, _)| n == name) {
+                        Some(e) => e.1 += ms,
+                        None => stage_ms.push((name.to_string(), ms)),
+                    }
+                }
+            }
+        }
+        let sum_alpha2 = prepared_passes
+            .iter()
+            .enumerate()
+            .filter(|(_, p)| p.1)
+            .map(|(i, _)| f64::from(state.sum_alpha2[i.min(7)]))
+            .collect();
+        Ok(GpuSolution {
+            positions,
+            lattice: corrected,
+            report: GpuReport {
+                rest_volume: self.cpu.rest_volume,
+                reference_volume: reference,
+                plain_volume: self.cpu.orientation * f64::from(state.v_plain),
+                gpu_volume: self.cpu.orientation * f64::from(state.v_final),
+                corrected_volume,
+                relative_error,
+                constraint_residual,
+                sum_alpha2,
+                stage_ms,
+            },
+        })
+    }
+}

@@ -1,0 +1,55 @@
+//! `#[repr(C)]` mirrors of the WGSL structs in `shaders/common.wgsl` and `shaders/state.wgsl`,
+//! field for field, with explicit padding to WGSL's 16-byte uniform alignment.
+
+use bytemuck::{Pod, Zeroable};
+
+/// Most drag constraints the GPU solve takes at once.
+pub const MAX_DRAGS: usize = 8;
+/// Most weights per axis on the GPU (`degree + 1`; the alpha kernel's workgroup memory).
+pub const MAX_ORDER: usize = 8;
+
+/// Per-dispatch parameters (`Params` in WGSL).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct Params {
+    pub axis: u32,
+    pub volume: u32,
+    pub passes_left: u32,
+    pub drags: u32,
+    pub inside: u32,
+    pub vertices: u32,
+    pub faces: u32,
+    pub nodes: u32,
+    pub chunks: u32,
+    pub ou: u32,
+    pub ov: u32,
+    pub ow: u32,
+    pub nu: u32,
+    pub nv: u32,
+    pub slots: u32,
+    pub mode: u32,
+    pub first_volume: u32,
+    pub pass_index: u32,
+    pub _pad0: u32,
+    pub _pad1: u32,
+}
+
+/// The frame state kept on the GPU (`State` in WGSL).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct State {
+    pub v_ref: f32,
+    pub v_now: f32,
+    pub v_plain: f32,
+    pub v_final: f32,
+    pub status: u32,
+    pub status_row: u32,
+    pub status_pass: u32,
+    pub _pad: u32,
+    pub lambda: [f32; 12],
+    pub pass_volume: [f32; 8],
+    pub sum_alpha2: [f32; 8],
+}
+
+const _: () = assert!(std::mem::size_of::<Params>() == 80);
+const _: () = assert!(std::mem::size_of::<State>() == 144);

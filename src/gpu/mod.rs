@@ -1,0 +1,59 @@
+//! The volume pipeline as WebGPU compute shaders, through `wgpu` (Vulkan, Metal, DX12 natively;
+//! WebGPU in the browser). Same answers as [`crate::volume`] within f32.
+//!
+//! - [`GpuDeformer`] owns the device buffers of one mesh and lattice; [`GpuDeformer::solve`]
+//!   runs a frame and reads the result back, [`GpuDeformer::submit`] runs one without reading.
+//! - [`request_device`] finds an adapter and opens a device with timestamp queries where the
+//!   adapter has them; callers with their own device pass it in instead.
+//! - Kernels live in `shaders/`, one file per kernel ([`shaders::KERNELS`]).
+
+mod deformer;
+pub mod layout;
+mod readback;
+pub mod shaders;
+
+pub use deformer::{GpuDeformer, GpuReport, GpuSolution};
+
+use crate::{Error, Result};
+
+/// An opened device: the adapter's description, device and queue.
+pub struct GpuContext {
+    /// Adapter name, backend and type, for reports.
+    pub adapter: wgpu::AdapterInfo,
+    /// The device.
+    pub device: wgpu::Device,
+    /// Its queue.
+    pub queue: wgpu::Queue,
+}
+
+/// Opens the default adapter (high performance preferred) with its full limits, and timestamp
+/// queries where supported. Fails with [`Error::GpuUnavailable`] where there is no adapter.
+pub async fn request_device() -> Result<GpuContext> {
+    let instance =
+        wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+    let adapter = instance
+        .request_adapter(&wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::HighPerformance,
+            force_fallback_adapter: false,
+            compatible_surface: None,
+            apply_limit_buckets: false,
+        })
+        .await
+        .map_err(|e| Error::GpuUnavailable(format!("no GPU adapter: {e}")))?;
+    let info = adapter.get_info();
+    let features = adapter.features() & wgpu::Features::TIMESTAMP_QUERY;
+    let (device, queue) = adapter
+        .request_device(&wgpu::DeviceDescriptor {
+            label: Some("isovol"),
+            required_features: features,
+            required_limits: adapter.limits(),
+            ..Default::default()
+        })
+        .await
+        .map_err(|e| Error::GpuUnavailable(format!("{} refused a device: {e}", info.name)))?;
+    Ok(GpuContext {
+        adapter: info,
+        device,
+        queue,
+    })
+}
