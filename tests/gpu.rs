@@ -1,6 +1,6 @@
 //! The GPU pipeline on a real adapter (lavapipe in CI): parity with the f64 CPU corrector.
 //! Without an adapter the tests fail, unless ISOVOL_ALLOW_NO_GPU=1 says skipping is fine.
-#![cfg(feature = "gpu")]
+#![cfg(all(feature = "gpu", not(target_arch = "wasm32")))]
 
 mod common;
 
@@ -217,4 +217,57 @@ fn every_shader_validates_with_naga() {
         .validate(&module)
         .unwrap_or_else(|e| panic!("{name}: {e:?}"));
     }
+}
+
+#[test]
+fn gpu_matches_cpu_on_real_meshes() {
+    let Some(ctx) = context() else { return };
+    let dir = std::path::Path::new("data/meshes");
+    if !dir.exists() {
+        if std::env::var_os("ISOVOL_SKIP_REAL_MESHES").is_some() {
+            return;
+        }
+        panic!("data/meshes is missing: run scripts/fetch-meshes.sh");
+    }
+    for name in [
+        "armadillo.off",
+        "bunny00.off",
+        "refined_elephant.off",
+        "knot1.off",
+    ] {
+        let mesh = isovol::mesh::io::read_mesh(&dir.join(name)).unwrap();
+        for preset in ["twist", "mixed"] {
+            parity(
+                &ctx,
+                &mesh,
+                &LatticeOptions::default(),
+                preset,
+                &Correction::default(),
+            );
+        }
+    }
+}
+
+#[test]
+fn device_loss_is_an_error_the_caller_recovers_from() {
+    let Some(ctx) = context() else { return };
+    let mesh = icosphere(8, 1.0, DVec3::ZERO);
+    let mut lattice = fit(&mesh, &LatticeOptions::default());
+    presets::squash(&mut lattice, Axis::W, 0.7);
+    let mut gpu = GpuDeformer::new(&ctx.device, &ctx.queue, &mesh, &lattice).unwrap();
+    assert!(pollster::block_on(gpu.solve(&lattice, &Correction::default())).is_ok());
+    ctx.device.destroy();
+    match pollster::block_on(gpu.solve(&lattice, &Correction::default())) {
+        Err(Error::DeviceLost(message)) => eprintln!("device lost, as expected: {message}"),
+        other => panic!("expected DeviceLost, got {:?}", other.map(|s| s.report)),
+    }
+    // Nothing the caller made is lost: the CPU path continues with the same lattice.
+    let mut cpu = Deformer::new(&mesh, &lattice).unwrap();
+    assert!(
+        cpu.solve(&lattice, &Correction::default())
+            .unwrap()
+            .report
+            .relative_error
+            < 1e-12
+    );
 }

@@ -38,6 +38,10 @@ pub struct BenchArgs {
     /// Write all results as JSON to this file.
     #[arg(long)]
     pub json: Option<PathBuf>,
+    /// Which corrector to time: the CPU one (with the paper's scheme as baseline) or the GPU
+    /// pipeline (with the CPU one as baseline, in the same run).
+    #[arg(long, value_enum, default_value = "cpu")]
+    pub backend: crate::Backend,
 }
 
 /// Medians of one case.
@@ -71,7 +75,7 @@ struct BaselineRow {
     max_position_difference: f64,
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
+pub fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     let n = v.len();
     if n == 0 {
@@ -89,7 +93,7 @@ fn now() -> std::time::Instant {
 }
 
 /// The benchmark's user deformation: squash and twist along z, moving every node.
-fn user_lattice(mesh: &TriMesh, dims: usize) -> Result<Lattice> {
+pub fn user_lattice(mesh: &TriMesh, dims: usize) -> Result<Lattice> {
     let (lo, hi) = mesh
         .bounds()
         .ok_or_else(|| Error::InvalidMesh("empty mesh".into()))?;
@@ -200,7 +204,9 @@ fn baseline_case(
     })
 }
 
-pub fn run(args: BenchArgs) -> Result<()> {
+/// The meshes a bench run covers: icospheres of the requested sizes, then real meshes (and
+/// their subdivisions).
+pub fn cases(args: &BenchArgs) -> Result<Vec<(String, TriMesh)>> {
     let mut cases: Vec<(String, TriMesh)> = Vec::new();
     for part in args
         .vertices
@@ -244,6 +250,14 @@ pub fn run(args: BenchArgs) -> Result<()> {
         }
     }
 
+    Ok(cases)
+}
+
+pub fn run(args: BenchArgs) -> Result<()> {
+    let cases = cases(&args)?;
+    if args.backend == crate::Backend::Gpu {
+        return crate::bench_gpu::run(cases, &args);
+    }
     println!(
         "isovol bench: lattice {0}x{0}x{0} uniform cubic B-spline, squash 0.7 + twist 60 deg, full xyz correction, median of {1} frames, 1 thread\n",
         args.dims, args.frames

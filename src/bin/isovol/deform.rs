@@ -94,6 +94,9 @@ pub struct DeformArgs {
     /// Report format.
     #[arg(long, value_enum, default_value = "text")]
     pub report: ReportArg,
+    /// Where the pipeline runs: the f64 CPU corrector, or the wgpu compute pipeline (f32).
+    #[arg(long, value_enum, default_value = "cpu")]
+    pub backend: crate::Backend,
 }
 
 impl DeformArgs {
@@ -197,6 +200,9 @@ pub fn run(args: DeformArgs) -> Result<()> {
         correction.weights = Some(NodeWeights::falloff(&lattice, center, radius)?);
     }
 
+    if args.backend == crate::Backend::Gpu {
+        return run_gpu(&args, &mesh, &lattice, &correction);
+    }
     let mut deformer = Deformer::new(&mesh, &lattice)?;
     let solution = deformer.solve(&lattice, &correction)?;
     let out = TriMesh {
@@ -231,6 +237,74 @@ pub fn run(args: DeformArgs) -> Result<()> {
                 source.to_array(),
                 source.distance(from)
             );
+        }
+        println!("wrote       {}", args.output.display());
+    }
+    Ok(())
+}
+
+/// `deform --backend gpu`: the same job on the wgpu pipeline; the report's corrected volume is
+/// measured on the CPU in f64 from the read-back positions.
+fn run_gpu(
+    args: &DeformArgs,
+    mesh: &TriMesh,
+    lattice: &Lattice,
+    correction: &Correction,
+) -> Result<()> {
+    let ctx = pollster::block_on(isovol::gpu::request_device())?;
+    let mut gpu = isovol::gpu::GpuDeformer::new(&ctx.device, &ctx.queue, mesh, lattice)?;
+    let solution = pollster::block_on(gpu.solve(lattice, correction))?;
+    write_mesh(
+        &TriMesh {
+            positions: solution.positions,
+            triangles: mesh.triangles.clone(),
+        },
+        &args.output,
+    )?;
+    if let Some(path) = &args.save_lattice {
+        std::fs::write(path, json::to_json(&solution.lattice)).map_err(|source| Error::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+    }
+    let r = &solution.report;
+    let adapter = format!(
+        "{} ({:?}, {:?})",
+        ctx.adapter.name, ctx.adapter.backend, ctx.adapter.device_type
+    );
+    if args.report_json() {
+        let mut v = serde_json::to_value(r).unwrap_or_default();
+        v["backend"] = "gpu".into();
+        v["adapter"] = adapter.into();
+        v["vertices"] = mesh.vertex_count().into();
+        v["faces"] = mesh.face_count().into();
+        v["output"] = args.output.display().to_string().into();
+        println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
+    } else {
+        println!("backend     gpu: {adapter}");
+        println!(
+            "mesh        {} vertices, {} faces",
+            mesh.vertex_count(),
+            mesh.face_count()
+        );
+        println!("volume      rest       {}", r.rest_volume);
+        println!("            reference  {}", r.reference_volume);
+        println!("            plain FFD  {}  (GPU, f32)", r.plain_volume);
+        println!(
+            "            corrected  {}  (read back, measured in f64)",
+            r.corrected_volume
+        );
+        println!("            relative error {:.3e}", r.relative_error);
+        if !correction.constraints.is_empty() {
+            println!("drags       max residual {:.3e}", r.constraint_residual);
+        }
+        if !r.stage_ms.is_empty() {
+            let stages: Vec<String> = r
+                .stage_ms
+                .iter()
+                .map(|(n, ms)| format!("{n} {ms:.3}"))
+                .collect();
+            println!("GPU time    {} ms", stages.join(", "));
         }
         println!("wrote       {}", args.output.display());
     }

@@ -1,6 +1,7 @@
 //! `isovol`: volume-preserving free-form deformation from the command line.
 
 mod bench;
+mod bench_gpu;
 mod deform;
 mod info;
 mod parse;
@@ -9,6 +10,15 @@ mod report;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
+
+/// Where the volume pipeline runs.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Backend {
+    /// The f64 CPU corrector.
+    Cpu,
+    /// The wgpu compute pipeline (Vulkan/Metal/DX12 natively), f32.
+    Gpu,
+}
 
 #[derive(Parser)]
 #[command(
