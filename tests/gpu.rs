@@ -271,3 +271,38 @@ fn device_loss_is_an_error_the_caller_recovers_from() {
             < 1e-12
     );
 }
+
+#[test]
+fn meshes_past_the_binding_limit_are_refused_by_name() {
+    let Some(ctx) = context() else { return };
+    drop(ctx);
+    // A device whose storage bindings hold 64 KiB: a 10K-vertex mesh (160 KiB of positions)
+    // must be refused before anything is allocated.
+    let instance =
+        wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+    let adapter =
+        pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions::default()))
+            .unwrap();
+    let limits = wgpu::Limits {
+        max_storage_buffer_binding_size: 1 << 16,
+        ..adapter.limits()
+    };
+    let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+        required_limits: limits,
+        ..Default::default()
+    }))
+    .unwrap();
+    let mesh = icosphere(32, 1.0, DVec3::ZERO);
+    let lattice = fit(&mesh, &LatticeOptions::default());
+    match GpuDeformer::new(&device, &queue, &mesh, &lattice) {
+        Err(e @ Error::GpuLimit { .. }) => {
+            let text = e.to_string();
+            assert!(
+                text.contains("max_storage_buffer_binding_size") && text.contains("65536"),
+                "{text}"
+            );
+        }
+        Err(e) => panic!("{e}"),
+        Ok(_) => panic!("accepted a mesh past the binding limit"),
+    }
+}
