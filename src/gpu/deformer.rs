@@ -72,6 +72,8 @@ pub struct GpuReport {
 pub struct GpuSolution {
     /// Deformed vertex positions (world, original vertex order).
     pub positions: Vec<DVec3>,
+    /// Unit vertex normals computed on the GPU (world, original vertex order).
+    pub normals: Vec<DVec3>,
     /// The corrected lattice.
     pub lattice: Lattice,
     /// Volumes, residuals, GPU stage times.
@@ -458,6 +460,11 @@ impl GpuDeformer {
         Ok(gpu)
     }
 
+    /// The device and queue this deformer runs on.
+    pub fn device_queue(&self) -> (wgpu::Device, wgpu::Queue) {
+        (self.device.clone(), self.queue.clone())
+    }
+
     /// The CPU deformer built at set-up (the f64 reference; same mesh, lattice and order).
     pub fn cpu(&self) -> &Deformer {
         &self.cpu
@@ -691,6 +698,7 @@ impl GpuDeformer {
             (&self.b.x, 16 * vertices),
             (&self.b.state, 144),
             (&self.b.disp, 16 * nodes),
+            (&self.b.normals, 16 * vertices),
         ];
         if let Some(t) = &self.timer {
             sources.push((
@@ -753,7 +761,14 @@ impl GpuDeformer {
             constraint_residual = constraint_residual.max(p.distance(c.target));
         }
         let mut stage_ms: Vec<(String, f64)> = Vec::new();
-        if let (Some(t), Some(raw)) = (&self.timer, bytes.get(3)) {
+        let gpu_normals: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&bytes[3]);
+        let mut normals = vec![DVec3::Z; positions.len()];
+        for (w, n) in gpu_normals.iter().enumerate() {
+            let local = DVec3::new(f64::from(n[0]), f64::from(n[1]), f64::from(n[2]));
+            // A mirrored frame mirrors normals too; outward stays outward after the rotation.
+            normals[self.cpu.order[w] as usize] = r * (local * self.cpu.orientation);
+        }
+        if let (Some(t), Some(raw)) = (&self.timer, bytes.get(4)) {
             let ticks: Vec<u64> = bytemuck::pod_collect_to_vec(raw);
             for (i, name) in labels.iter().enumerate() {
                 if let (Some(&a), Some(&b)) = (ticks.get(2 * i), ticks.get(2 * i + 1)) {
@@ -773,6 +788,7 @@ impl GpuDeformer {
             .collect();
         Ok(GpuSolution {
             positions,
+            normals,
             lattice: corrected,
             report: GpuReport {
                 rest_volume: self.cpu.rest_volume,

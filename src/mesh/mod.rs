@@ -118,6 +118,22 @@ pub fn signed_volume(positions: &[DVec3], triangles: &[[u32; 3]], center: DVec3)
     sum.value() / 6.0
 }
 
+/// Unit vertex normals: the normalised sum of the incident faces' area-weighted normals (`+z`
+/// for a vertex with no faces or a zero sum).
+pub fn vertex_normals(positions: &[DVec3], triangles: &[[u32; 3]]) -> Vec<DVec3> {
+    let mut n = vec![DVec3::ZERO; positions.len()];
+    for t in triangles {
+        let [a, b, c] = t.map(|i| positions[i as usize]);
+        let f = (b - a).cross(c - a);
+        for &i in t {
+            n[i as usize] += f;
+        }
+    }
+    n.into_iter()
+        .map(|v| v.try_normalize().unwrap_or(DVec3::Z))
+        .collect()
+}
+
 /// Compensated (Kahan–Babuška–Neumaier) summation.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct NeumaierSum {
