@@ -349,20 +349,39 @@ fn vec3s(flat: &[f64], field: &str) -> Result<Vec<DVec3>, Error> {
         .collect())
 }
 
+impl WasmDeformer {
+    /// [`WasmDeformer::from_bytes`] for Rust callers (the browser tests).
+    pub async fn create_from_bytes(
+        bytes: &[u8],
+        name: Option<&str>,
+        options: &str,
+    ) -> Result<WasmDeformer, JsValue> {
+        let format = MeshFormat::detect(bytes, name).map_err(to_js)?;
+        let mesh = read_mesh_bytes(bytes, format).map_err(to_js)?;
+        create(mesh, options).await.map_err(to_js)
+    }
+}
+
 #[wasm_bindgen]
 impl WasmDeformer {
+    /// Testing hook: destroys the WebGPU device (as a lost GPU would), so the next `update()`
+    /// exercises the fallback to the CPU. No effect on the CPU backend.
+    #[wasm_bindgen(js_name = destroyDeviceForTesting)]
+    pub fn destroy_device_for_testing(&self) {
+        if let Some(g) = &self.inner.borrow().gpu {
+            g.device_queue().0.destroy();
+        }
+    }
+
     /// From file bytes (glb, gltf with embedded buffers, obj, stl, ply, off), the format sniffed
     /// from the content (`name` helps, e.g. `bunny.stl`). `options` is JSON:
     /// `{dims, basis, degree, knots, margin, preserve, backend}`.
     #[wasm_bindgen(js_name = fromBytes)]
     pub fn from_bytes(bytes: Vec<u8>, name: Option<String>, options: String) -> Promise {
         wasm_bindgen_futures::future_to_promise(async move {
-            let format = MeshFormat::detect(&bytes, name.as_deref()).map_err(to_js)?;
-            let mesh = read_mesh_bytes(&bytes, format).map_err(to_js)?;
-            create(mesh, &options)
+            WasmDeformer::create_from_bytes(&bytes, name.as_deref(), &options)
                 .await
                 .map(JsValue::from)
-                .map_err(to_js)
         })
     }
 
