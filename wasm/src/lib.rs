@@ -350,6 +350,25 @@ fn vec3s(flat: &[f64], field: &str) -> Result<Vec<DVec3>, Error> {
 }
 
 impl WasmDeformer {
+    /// [`WasmDeformer::from_arrays`] for Rust callers.
+    pub async fn create_from_arrays(
+        positions: &[f64],
+        indices: &[u32],
+        options: &str,
+    ) -> Result<WasmDeformer, JsValue> {
+        let points = vec3s(positions, "positions").map_err(to_js)?;
+        if !indices.len().is_multiple_of(3) {
+            let message = format!("length {} is not a multiple of 3", indices.len());
+            return Err(to_js(arg("indices", message)));
+        }
+        let triangles = indices
+            .chunks_exact(3)
+            .map(|c| [c[0], c[1], c[2]])
+            .collect();
+        let mesh = TriMesh::new(points, triangles).map_err(to_js)?;
+        create(mesh, options).await.map_err(to_js)
+    }
+
     /// [`WasmDeformer::from_bytes`] for Rust callers (the browser tests).
     pub async fn create_from_bytes(
         bytes: &[u8],
@@ -390,22 +409,9 @@ impl WasmDeformer {
     #[wasm_bindgen(js_name = fromArrays)]
     pub fn from_arrays(positions: Vec<f64>, indices: Vec<u32>, options: String) -> Promise {
         wasm_bindgen_futures::future_to_promise(async move {
-            let points = vec3s(&positions, "positions").map_err(to_js)?;
-            if !indices.len().is_multiple_of(3) {
-                return Err(to_js(arg(
-                    "indices",
-                    format!("length {} is not a multiple of 3", indices.len()),
-                )));
-            }
-            let triangles = indices
-                .chunks_exact(3)
-                .map(|c| [c[0], c[1], c[2]])
-                .collect();
-            let mesh = TriMesh::new(points, triangles).map_err(to_js)?;
-            create(mesh, &options)
+            WasmDeformer::create_from_arrays(&positions, &indices, &options)
                 .await
                 .map(JsValue::from)
-                .map_err(to_js)
         })
     }
 
