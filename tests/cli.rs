@@ -996,3 +996,53 @@ fn parse_errors_are_one_short_line() {
     }
     assert!(failures.is_empty(), "{failures:#?}");
 }
+
+#[test]
+fn fixed_layers_stay_where_the_lattice_put_them() {
+    let env = Env::new("fix");
+    let plain = env.p("plain.json");
+    let fixed = env.p("fixed.json");
+    env.deform(
+        "a.ply",
+        &[
+            "--squash",
+            "0.6",
+            "--preserve",
+            "none",
+            "--save-lattice",
+            &plain,
+        ],
+    )
+    .ok();
+    let j = env
+        .deform(
+            "b.ply",
+            &[
+                "--squash",
+                "0.6",
+                "--fix",
+                "z:0..1",
+                "--save-lattice",
+                &fixed,
+                "--report",
+                "json",
+            ],
+        )
+        .ok()
+        .json();
+    assert!(j["relative_error"].as_f64().unwrap() <= 1e-12);
+    let read =
+        |p: &str| isovol::ffd::json::from_json(&std::fs::read_to_string(p).unwrap()).unwrap();
+    let (a, b) = (read(&plain), read(&fixed));
+    let mut moved = 0;
+    for n in 0..a.node_count() {
+        if a.ijk(n)[2] <= 1 {
+            assert_eq!(a.points()[n], b.points()[n], "fixed node {n} moved");
+        } else if a.points()[n] != b.points()[n] {
+            moved += 1;
+        }
+    }
+    assert!(moved > 0, "the free nodes did the correction");
+    let r = env.deform("c.ply", &["--fix", "z:5..2"]);
+    assert_error(&r, "invalid_argument", &["--fix"]);
+}

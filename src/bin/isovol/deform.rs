@@ -85,6 +85,11 @@ pub struct DeformArgs {
     /// Local correction: falloff:RADIUS[@x,y,z] (centre defaults to the first drag's source).
     #[arg(long)]
     pub weights: Option<String>,
+    /// Fix lattice nodes so the correction leaves them where the lattice put them:
+    /// `AXIS:LO..HI` fixes the node layers with index LO..=HI along AXIS (e.g. `z:0..1`, the two
+    /// bottom layers). Repeatable.
+    #[arg(long)]
+    pub fix: Vec<String>,
     /// Volume to keep (default: the input mesh's volume).
     #[arg(long)]
     pub reference_volume: Option<f64>,
@@ -198,6 +203,21 @@ pub fn run(args: DeformArgs) -> Result<()> {
                     message: "falloff needs a centre: give falloff:RADIUS@x,y,z or a --drag".into(),
                 })?;
         correction.weights = Some(NodeWeights::falloff(&lattice, center, radius)?);
+    }
+    if !args.fix.is_empty() {
+        let mut mask = vec![false; lattice.node_count()];
+        for text in &args.fix {
+            let (axis, lo, hi) = parse::fix_range(text)?;
+            for (n, m) in mask.iter_mut().enumerate() {
+                let index = lattice.ijk(n)[axis.index()];
+                *m |= (lo..=hi).contains(&index);
+            }
+        }
+        let base = correction
+            .weights
+            .take()
+            .unwrap_or_else(|| NodeWeights::uniform(lattice.node_count()));
+        correction.weights = Some(base.with_fixed(&mask)?);
     }
 
     if args.backend == crate::Backend::Gpu {

@@ -79,6 +79,35 @@ pub fn falloff(text: &str) -> Result<(f64, Option<DVec3>)> {
     Ok((radius, center))
 }
 
+/// `AXIS:LO..HI` (or `AXIS:I`) lattice node layers.
+pub fn fix_range(text: &str) -> Result<(isovol::Axis, usize, usize)> {
+    let bad = |m: String| Error::InvalidArgument {
+        name: "--fix".into(),
+        message: m,
+    };
+    let (axis, range) = text
+        .split_once(':')
+        .ok_or_else(|| bad(format!("`{text}` should look like z:0..1")))?;
+    let axis = match axis.trim() {
+        a if a.len() == 1 => a.chars().next().and_then(isovol::Axis::from_char),
+        _ => None,
+    }
+    .ok_or_else(|| bad(format!("`{axis}` is not x, y or z")))?;
+    let index = |p: &str| {
+        p.trim()
+            .parse::<usize>()
+            .map_err(|_| bad(format!("`{p}` is not a node index")))
+    };
+    let (lo, hi) = match range.split_once("..") {
+        Some((a, b)) => (index(a)?, index(b)?),
+        None => (index(range)?, index(range)?),
+    };
+    if lo > hi {
+        return Err(bad(format!("empty range {lo}..{hi}")));
+    }
+    Ok((axis, lo, hi))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -98,5 +127,10 @@ mod tests {
         assert_eq!(falloff("falloff:0.5").unwrap(), (0.5, None));
         assert!(falloff("falloff:-1").is_err());
         assert!(falloff("gauss:1").is_err());
+        assert_eq!(fix_range("z:0..1").unwrap(), (isovol::Axis::W, 0, 1));
+        assert_eq!(fix_range("x:3").unwrap(), (isovol::Axis::U, 3, 3));
+        assert!(
+            fix_range("q:1").is_err() && fix_range("z:2..1").is_err() && fix_range("z").is_err()
+        );
     }
 }
