@@ -6,6 +6,7 @@
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 root=$(cd .. && pwd)
+target=${CARGO_TARGET_DIR:-$root/target}
 
 [[ -d node_modules ]] || npm install --no-audit --no-fund --silent
 
@@ -13,10 +14,19 @@ cargo build --manifest-path "$root/Cargo.toml" -p isovol-wasm --target wasm32-un
   --profile wasm-release --quiet
 rm -rf dist && mkdir -p dist/wasm
 wasm-bindgen --target web --out-dir dist/wasm --out-name isovol \
-  "$root/target/wasm32-unknown-unknown/wasm-release/isovol_wasm.wasm"
+  "$target/wasm32-unknown-unknown/wasm-release/isovol_wasm.wasm"
 node node_modules/binaryen/bin/wasm-opt -Oz --enable-bulk-memory --enable-nontrapping-float-to-int \
   --enable-sign-ext --enable-mutable-globals dist/wasm/isovol_bg.wasm -o dist/wasm/isovol_bg.wasm
-npx tsc -p tsconfig.json
-raw=$(stat -c %s dist/wasm/isovol_bg.wasm)
-gz=$(gzip -9 -c dist/wasm/isovol_bg.wasm | wc -c)
-echo "isovol_bg.wasm: $raw bytes, $gz bytes gzip -9"
+# tsc resolves `./wasm/isovol.js` through rootDirs [src, dist] (the glue's .d.ts is generated).
+node node_modules/typescript/bin/tsc -p tsconfig.json
+
+size() { # label, files...: raw and gzip -9 bytes of the files concatenated
+  local label=$1; shift
+  echo "$label: $(cat "$@" | wc -c) bytes, $(cat "$@" | gzip -9 | wc -c) bytes gzip -9"
+}
+size "isovol_bg.wasm" dist/wasm/isovol_bg.wasm
+size "JS glue (wasm/isovol.js)" dist/wasm/isovol.js
+size "JS API (index.js + errors.js)" dist/index.js dist/errors.js
+size "three adapter (three.js)" dist/three.js
+echo "download (wasm + glue + API, each gzip -9): $(( $(gzip -9 -c dist/wasm/isovol_bg.wasm | wc -c) \
+  + $(gzip -9 -c dist/wasm/isovol.js | wc -c) + $(cat dist/index.js dist/errors.js | gzip -9 | wc -c) )) bytes"

@@ -1,0 +1,121 @@
+/**
+ * Typed errors. Every error the package throws is an {@link IsovolError} with a stable
+ * {@link IsovolErrorCode}; the codes from `io` to `internal` are the Rust crate's
+ * (`isovol::Error::code()`), `disposed` and `busy` are the TypeScript layer's.
+ *
+ * @module
+ */
+
+/**
+ * Stable, machine-readable error codes.
+ *
+ * | code | meaning |
+ * |---|---|
+ * | `io` | reading or writing failed (e.g. the `.wasm` could not be fetched or read) |
+ * | `parse` | a mesh or `.lattice.json` could not be parsed (the message names the format and where) |
+ * | `unsupported_format` | the bytes (or the export format name) match no supported format |
+ * | `invalid_mesh` | inconsistent mesh data (index out of range, no vertices, ...) |
+ * | `not_closed` | volume preservation asked for a mesh that is not closed and consistently oriented (the message counts the bad edges; use `preserve: 'none'`) |
+ * | `invalid_lattice` | a lattice description is invalid (names the field, e.g. `dims[1]`) |
+ * | `invalid_argument` | an argument is invalid (names it, e.g. `positions`, `options.dims`) |
+ * | `degenerate` | the volume correction has no unique solution (e.g. all nodes fixed, dependent drags) |
+ * | `gpu_unavailable` | `backend: 'webgpu'` was asked for and no WebGPU adapter/device is available |
+ * | `gpu_limit` | the mesh or lattice exceeds the adapter's limits |
+ * | `device_lost` | the WebGPU device was lost (with `backend: 'auto'`/`'webgpu'`, `update()` falls back to the CPU instead of throwing this) |
+ * | `internal` | a bug in isovol (a Rust panic: the wasm instance is unusable afterwards) |
+ * | `disposed` | the `Deformer` was disposed |
+ * | `busy` | a structural lattice change (`configure`, `load`) was attempted while an `update()` is in flight |
+ */
+export type IsovolErrorCode =
+  | 'io'
+  | 'parse'
+  | 'unsupported_format'
+  | 'invalid_mesh'
+  | 'not_closed'
+  | 'invalid_lattice'
+  | 'invalid_argument'
+  | 'degenerate'
+  | 'gpu_unavailable'
+  | 'gpu_limit'
+  | 'device_lost'
+  | 'internal'
+  | 'disposed'
+  | 'busy';
+
+/** The one error class of the package: `code` tells what went wrong, `message` names the cause. */
+export class IsovolError extends Error {
+  /** The stable code (see {@link IsovolErrorCode}). */
+  readonly code: IsovolErrorCode;
+
+  constructor(code: IsovolErrorCode, message: string, options?: { cause?: unknown }) {
+    super(message, options);
+    this.name = 'IsovolError';
+    this.code = code;
+  }
+}
+
+/** An `invalid_argument` error naming the argument (same wording as the Rust side). */
+export function invalidArgument(name: string, message: string): IsovolError {
+  return new IsovolError('invalid_argument', `invalid argument \`${name}\`: ${message}`);
+}
+
+const RUST_CODES: ReadonlySet<string> = new Set([
+  'io',
+  'parse',
+  'unsupported_format',
+  'invalid_mesh',
+  'not_closed',
+  'invalid_lattice',
+  'invalid_argument',
+  'degenerate',
+  'gpu_unavailable',
+  'gpu_limit',
+  'device_lost',
+  'internal',
+]);
+
+/** Set once a Rust panic has aborted the wasm instance: every later call is refused. */
+let aborted: string | undefined;
+
+/** The message of the panic that aborted the wasm instance, if one did. */
+export function abortedMessage(): string | undefined {
+  return aborted;
+}
+
+/**
+ * Turns anything thrown by the wasm side into an {@link IsovolError}: a Rust error (a JS `Error`
+ * with a `code`) keeps its code and message; a `WebAssembly.RuntimeError` (a panic aborted the
+ * instance) becomes `internal` with the panic's message from `lastPanic`.
+ */
+export function toIsovolError(e: unknown, lastPanic?: () => string | undefined): IsovolError {
+  if (e instanceof IsovolError) return e;
+  if (typeof WebAssembly !== 'undefined' && e instanceof WebAssembly.RuntimeError) {
+    let panic: string | undefined;
+    try {
+      panic = lastPanic?.();
+    } catch {
+      panic = undefined;
+    }
+    aborted = panic ?? `isovol's WebAssembly instance aborted (${e.message}) without a panic message`;
+    return new IsovolError('internal', aborted, { cause: e });
+  }
+  if (e instanceof Error) {
+    const code = (e as Error & { code?: unknown }).code;
+    if (typeof code === 'string' && RUST_CODES.has(code)) {
+      return new IsovolError(code as IsovolErrorCode, e.message, { cause: e });
+    }
+    return new IsovolError('internal', `unexpected ${e.name}: ${e.message}`, { cause: e });
+  }
+  return new IsovolError('internal', `unexpected exception: ${String(e)}`, { cause: e });
+}
+
+/** Throws `internal` if a panic has aborted the wasm instance earlier. */
+export function checkAborted(): void {
+  if (aborted !== undefined) {
+    throw new IsovolError(
+      'internal',
+      `isovol's WebAssembly instance was aborted by an earlier panic and cannot be used again ` +
+        `(reload the page or process): ${aborted}`,
+    );
+  }
+}

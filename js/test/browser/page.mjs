@@ -1,0 +1,70 @@
+// Runs in headless Chromium (see ../browser.test.mjs): the default wasm URL (fetched next to
+// dist/index.js), backend 'auto' taking WebGPU (SwiftShader), the three adapter on WebGPU, and
+// the fall-back to the CPU when the device is lost mid-session. Results are POSTed back.
+const results = [];
+const check = (name, ok, detail = '') => results.push({ name, ok: Boolean(ok), detail: String(detail) });
+
+// Capture the devices the binding creates, so that the test can destroy one (a "lost GPU").
+const devices = [];
+if (globalThis.GPUAdapter) {
+  const request = GPUAdapter.prototype.requestDevice;
+  GPUAdapter.prototype.requestDevice = async function (...args) {
+    const device = await request.apply(this, args);
+    devices.push(device);
+    return device;
+  };
+}
+
+try {
+  const { init, Deformer, gpuSupported } = await import('isovol');
+  await init();
+  check('init() fetches the default wasm URL', true);
+  const gpu = await gpuSupported();
+  check('gpuSupported() is true (SwiftShader)', gpu === true, gpu);
+  const bunny = new Uint8Array(await (await fetch('/assets/bunny.off')).arrayBuffer());
+
+  const d = await Deformer.create(bunny, { dims: 6 });
+  check("backend 'auto' takes WebGPU", d.backend === 'webgpu', `${d.backend}: ${d.backendReason}`);
+  d.lattice.preset('twist', 'z', 90);
+  const user = d.lattice.userJSON();
+  await d.update();
+  const g = d.report;
+  check('WebGPU update keeps the volume (f32: ≤ 1e-5)', g.backend === 'webgpu' && g.relativeError <= 1e-5, JSON.stringify(g));
+  check('WebGPU report has stage times', Array.isArray(g.stageMs), JSON.stringify(g.stageMs));
+  const gpuPositions = d.positions64();
+
+  // Lose the device: the next update falls back to the CPU with the lattice state intact.
+  check('the binding requested one device', devices.length === 1, devices.length);
+  devices.at(-1).destroy();
+  await new Promise((r) => setTimeout(r, 50));
+  await d.update();
+  check('after device loss, backend is cpu', d.backend === 'cpu', `${d.backend}: ${d.backendReason}`);
+  check('backendReason says the device was lost', /lost/.test(d.backendReason), d.backendReason);
+  check('the CPU frame keeps the volume to 1e-12', d.report.backend === 'cpu' && d.volume.relativeError <= 1e-12, JSON.stringify(d.report));
+  check('the lattice survived the fall-back', d.lattice.userJSON() === user);
+  const cpuPositions = d.positions64();
+  let diff = 0;
+  for (let i = 0; i < cpuPositions.length; i++) diff = Math.max(diff, Math.abs(cpuPositions[i] - gpuPositions[i]));
+  check('CPU and WebGPU outputs agree (≤ 1e-4 of a ~3-unit mesh)', diff <= 1e-4, diff);
+  d.dispose();
+
+  const c = await Deformer.create(bunny, { backend: 'cpu', dims: 6 });
+  c.lattice.preset('twist', 'z', 90);
+  await c.update();
+  check("backend 'cpu' in the browser", c.backend === 'cpu' && c.volume.relativeError <= 1e-12 && c.report.frameMs > 0, JSON.stringify(c.report));
+  c.dispose();
+
+  const THREE = await import('three');
+  const { createDeformer } = await import('isovol/three');
+  const box = new THREE.BoxGeometry(1, 1, 1, 4, 4, 4);
+  const ig = await createDeformer(box, { dims: 5, backend: 'webgpu' });
+  ig.lattice.preset('bend', 'x', 45);
+  const version = box.getAttribute('position').version;
+  await ig.update();
+  check('three adapter on WebGPU', ig.deformer.backend === 'webgpu' && ig.deformer.volume.relativeError <= 1e-5 && box.getAttribute('position').version > version,
+    JSON.stringify(ig.deformer.report));
+  ig.dispose();
+} catch (e) {
+  check('no exception', false, `${e?.name} ${e?.code ?? ''}: ${e?.message}\n${e?.stack}`);
+}
+await fetch('/result', { method: 'POST', body: JSON.stringify(results) });

@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# `npm run test:pack`: packs the package, checks the tarball holds only dist/, package.json and
+# README.md (LICENSE if any), installs it into an empty folder as a user would, and runs a tiny
+# ESM script there: `import { init, Deformer } from 'isovol'`, twist the bunny, relative volume
+# error <= 1e-12; `isovol/three` resolves (without three installed: it imports only types).
+set -euo pipefail
+js=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+bunny=$(cd "$js/.." && pwd)/assets/bunny.off
+cd "$js"
+node scripts/ensure-built.mjs
+
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+tgz=$(npm pack --silent --pack-destination "$tmp" | tail -1)
+echo "packed $tgz ($(stat -c %s "$tmp/$tgz") bytes)"
+
+list=$(tar tzf "$tmp/$tgz")
+bad=$(grep -Ev '^package/(dist/.+|package\.json|README\.md|LICENSE.*)$' <<<"$list" || true)
+if [[ -n $bad ]]; then
+  echo "FAIL: unexpected files in the tarball:"; echo "$bad"; exit 1
+fi
+for f in package.json README.md dist/index.js dist/index.d.ts dist/three.js dist/three.d.ts \
+  dist/errors.js dist/wasm/isovol.js dist/wasm/isovol_bg.wasm; do
+  grep -qx "package/$f" <<<"$list" || { echo "FAIL: package/$f missing from the tarball"; exit 1; }
+done
+echo "tarball contents: ok ($(wc -l <<<"$list") files)"
+
+mkdir "$tmp/app"
+cd "$tmp/app"
+echo '{"name": "app", "private": true, "type": "module"}' > package.json
+npm install --no-audit --no-fund --silent "$tmp/$tgz"
+cat > smoke.mjs <<'JS'
+import assert from 'node:assert/strict';
+import { readFileSync } from 'node:fs';
+import { init, Deformer, IsovolError } from 'isovol';
+
+await init();
+const d = await Deformer.create(readFileSync(process.env.BUNNY), { dims: 6, name: 'bunny.off' });
+d.lattice.preset('twist', 'z', 90);
+await d.update();
+const { reference, plainFfd, corrected, relativeError } = d.volume;
+assert.ok(relativeError <= 1e-12, `relative error ${relativeError}`);
+assert.ok(Math.abs(plainFfd - reference) / reference > 0.01);
+console.log(`bunny twist 90°: rest ${reference}, plain FFD ${plainFfd}, corrected ${corrected}, ` +
+  `relative error ${relativeError.toExponential(2)} (${d.backend}: ${d.backendReason})`);
+d.dispose();
+assert.throws(() => d.positions(), (e) => e instanceof IsovolError && e.code === 'disposed');
+
+const three = await import('isovol/three');
+assert.equal(typeof three.createDeformer, 'function');
+assert.equal(typeof three.IsovolGeometry, 'function');
+await assert.rejects(import('isovol/dist/errors.js'), /ERR_PACKAGE_PATH_NOT_EXPORTED|not exported/);
+console.log('isovol/three resolves; deep imports are closed by the exports map');
+JS
+BUNNY=$bunny node smoke.mjs
+echo "pack smoke test: ok"

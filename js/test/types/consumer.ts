@@ -1,0 +1,105 @@
+// A strict TypeScript consumer of the published types (`npm test` type-checks it with
+// skipLibCheck off, so dist/*.d.ts are checked too). Lines marked @ts-expect-error must fail.
+import {
+  init,
+  gpuSupported,
+  Deformer,
+  IsovolError,
+  type IsovolErrorCode,
+  type DeformerOptions,
+  type Lattice,
+  type Report,
+  type VolumeSummary,
+  type Validation,
+  type Backend,
+} from 'isovol';
+import { createDeformer, IsovolGeometry, type GeometryDeformerOptions } from 'isovol/three';
+import { BufferGeometry, Vector3 } from 'three';
+
+export async function plain(bytes: Uint8Array): Promise<number> {
+  await init();
+  await init({ wasm: new URL('https://example.com/isovol_bg.wasm') });
+  const gpu: boolean = await gpuSupported();
+  const options: DeformerOptions = { dims: [6, 6, 6], basis: 'bspline', degree: 3, knots: 'clamped', margin: 0.1, preserve: 'xy', backend: gpu ? 'auto' : 'cpu', name: 'a.stl' };
+  const d = await Deformer.create(bytes, options);
+  const b: Backend = d.backend;
+  const reason: string = d.backendReason;
+  const L: Lattice = d.lattice;
+  const [nu, nv, nw] = L.dims;
+  const n: number = L.index(nu - 1, nv - 1, nw - 1);
+  const [i, j, k] = L.ijk(n);
+  L.select([i, j, k]).move([0, 0.1, 0]);
+  L.move(new Vector3(0, 1, 0), L.selection);
+  L.preset('twist', 'z', 90);
+  L.setPoints(L.points());
+  const json: string = L.toJSON();
+  L.load(JSON.parse(json) as object);
+  L.configure({ dims: 4 });
+  const drag: number = d.drag([0, 0, 1], new Vector3(0, 0, 2));
+  d.setDragTarget(drag, { x: 0, y: 0, z: 3 });
+  d.pin([1, 0, 0]);
+  d.weights({ falloff: { center: [0, 0, 0], radius: 0.5 }, fixed: [true, false] });
+  d.weights();
+  d.preserve = 'none';
+  d.referenceVolume = 2;
+  d.referenceVolume = undefined;
+  await d.update();
+  const v: VolumeSummary | null = d.volume;
+  const r: Report | null = d.report;
+  const stages: Array<[string, number]> | undefined = r?.stageMs;
+  const val: Validation = d.validation;
+  const p: Float32Array = d.positions();
+  const p64: Float64Array = d.positions64();
+  const nrm: Float32Array = d.normals();
+  const idx: Uint32Array = d.indices();
+  const glb: Uint8Array = d.export('glb');
+  const jac: Float32Array = d.jacobian();
+  d.dispose();
+  // @ts-expect-error: not a format
+  d.export('fbx');
+  // @ts-expect-error: not a preset
+  L.preset('spin', 'z', 1);
+  // @ts-expect-error: not an axis set
+  d.preserve = 'xw';
+  // @ts-expect-error: backend is read-only
+  d.backend = 'cpu';
+  // @ts-expect-error: unknown option
+  await Deformer.create(bytes, { dimz: 4 });
+  // @ts-expect-error: positions required
+  await Deformer.create({ indices: [0, 1, 2] });
+  const arrays = await Deformer.create({ positions: new Float32Array(9), indices: [0, 1, 2] });
+  arrays.dispose();
+  return (v?.relativeError ?? 0) + p.length + p64.length + nrm.length + idx.length + glb.length + jac.length + val.faces + stages!.length + reason.length + b.length;
+}
+
+export function codeOf(e: unknown): IsovolErrorCode | undefined {
+  if (e instanceof IsovolError) {
+    const c: IsovolErrorCode = e.code;
+    switch (c) {
+      case 'not_closed':
+      case 'disposed':
+      case 'busy':
+      case 'gpu_unavailable':
+        return c;
+      default:
+        return c;
+    }
+  }
+  return undefined;
+}
+
+export async function three(geometry: BufferGeometry): Promise<void> {
+  const options: GeometryDeformerOptions = { dims: 5, normals: 'compute', preserve: 'xyz', weldTolerance: 0 };
+  const g: IsovolGeometry = await createDeformer(geometry, options);
+  g.lattice.preset('bend', 'y', 45);
+  await g.update();
+  g.apply();
+  const map: Uint32Array = g.vertexMap;
+  const same: BufferGeometry = g.geometry;
+  g.deformer.drag([0, 0, 0], [0, 1, 0]);
+  g.dispose();
+  // @ts-expect-error: 'name' is for bytes only
+  await createDeformer(geometry, { name: 'x.obj' });
+  void map;
+  void same;
+}
