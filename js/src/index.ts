@@ -508,7 +508,7 @@ export class Deformer {
       }
       r.setFixedNodes(mask);
       if (center !== undefined) r.setFalloff(center, (falloff as { radius: number }).radius);
-      else r.setFalloff(new Float64Array(3), 0);
+      else r.clearFalloff();
     });
   }
 

@@ -21,7 +21,7 @@ use isovol::{Axis, Error};
 use js_sys::{Float32Array, Float64Array, Promise, Uint8Array, Uint32Array};
 use wasm_bindgen::prelude::*;
 
-use errors::{arg, to_js};
+use errors::{arg, busy, to_js};
 pub use errors::{install_panic_hook, last_panic};
 
 /// Options of [`WasmDeformer::create`], parsed from JSON (all fields optional).
@@ -167,6 +167,8 @@ struct Inner {
     positions: Vec<DVec3>,
     normals: Vec<DVec3>,
     report: serde_json::Value,
+    /// An `update()` is awaiting the GPU: calls that would rebuild or race it are refused.
+    busy: bool,
 }
 
 impl Inner {
@@ -214,18 +216,13 @@ impl Inner {
 }
 
 fn now_ms() -> f64 {
-    js_sys::global()
-        .dyn_into::<web_sys::Window>()
-        .ok()
-        .and_then(|w| w.performance())
-        .or_else(|| {
-            js_sys::global()
-                .dyn_into::<web_sys::WorkerGlobalScope>()
-                .ok()
-                .and_then(|w| w.performance())
-        })
-        .map(|p| p.now())
-        .unwrap_or(0.0)
+    // `globalThis.performance` exists in browsers, workers and Node alike.
+    let perf = js_sys::Reflect::get(&js_sys::global(), &"performance".into())
+        .unwrap_or(JsValue::UNDEFINED);
+    if perf.is_undefined() {
+        return 0.0;
+    }
+    perf.unchecked_into::<web_sys::Performance>().now()
 }
 
 /// Whether this environment exposes WebGPU (`navigator.gpu`). An adapter may still be missing.
@@ -316,6 +313,7 @@ async fn create(mesh: TriMesh, options: &str) -> Result<WasmDeformer, Error> {
             positions,
             normals,
             report: serde_json::Value::Null,
+            busy: false,
         })),
     })
 }
@@ -438,8 +436,9 @@ impl WasmDeformer {
     }
 
     /// Validation of the mesh as JSON (counts of boundary / non-manifold edges, closed, volume).
-    pub fn validation(&self) -> String {
-        serde_json::to_string(&validate(&self.inner.borrow().mesh)).unwrap_or_default()
+    pub fn validation(&self) -> Result<String, JsValue> {
+        serde_json::to_string(&validate(&self.inner.borrow().mesh))
+            .map_err(|e| to_js(Error::Internal(format!("validation report: {e}"))))
     }
 
     /// Triangle indices.
@@ -529,6 +528,7 @@ impl WasmDeformer {
         let mut i = self.inner.borrow_mut();
         i.lattice.reset();
         i.drags.clear();
+        i.corrected = None;
     }
 
     /// Applies a preset (`twist`, `bend` in degrees; `taper`, `squash` factors) along a box
@@ -575,6 +575,9 @@ impl WasmDeformer {
     /// Loads a `.lattice.json` as the user's lattice (re-embeds the mesh if its box differs).
     #[wasm_bindgen(js_name = setLatticeJson)]
     pub fn set_lattice_json(&self, text: &str) -> Result<(), JsValue> {
+        if self.inner.borrow().busy {
+            return Err(busy("setLatticeJson"));
+        }
         let lattice = json::from_json(text).map_err(to_js)?;
         let mut i = self.inner.borrow_mut();
         let same = lattice.frame() == i.lattice.frame()
@@ -597,7 +600,16 @@ impl WasmDeformer {
     /// A new lattice of the given options (`{dims, basis, degree, knots, margin}`), at rest.
     #[wasm_bindgen(js_name = setLatticeOptions)]
     pub fn set_lattice_options(&self, options: &str) -> Result<(), JsValue> {
+        if self.inner.borrow().busy {
+            return Err(busy("setLatticeOptions"));
+        }
         let o = parse_options(options).map_err(to_js)?;
+        if o.preserve.is_some() || o.backend.is_some() {
+            return Err(to_js(arg(
+                "options",
+                "setLatticeOptions takes dims, basis, degree, knots and margin only",
+            )));
+        }
         let mut i = self.inner.borrow_mut();
         let (lo, hi) = i
             .mesh
@@ -643,8 +655,8 @@ impl WasmDeformer {
         Ok(())
     }
 
-    /// Drags the rest-surface point nearest to `(sx, sy, sz)` to `(tx, ty, tz)`; returns its
-    /// index. Dragging the same index again replaces its target.
+    /// Drags the rest-surface point nearest to `source` to `target` (each `[x, y, z]`); returns
+    /// the new constraint's index (move its target with `setDragTarget`).
     pub fn drag(&self, source: Vec<f64>, target: Vec<f64>) -> Result<u32, JsValue> {
         let s = vec3s(&source, "source").map_err(to_js)?;
         let t = vec3s(&target, "target").map_err(to_js)?;
@@ -687,6 +699,7 @@ impl WasmDeformer {
         })?;
         d.target = *t
             .first()
+            .filter(|_| t.len() == 1)
             .ok_or_else(|| to_js(arg("target", "is [x, y, z]")))?;
         Ok(())
     }
@@ -697,14 +710,10 @@ impl WasmDeformer {
         self.inner.borrow_mut().drags.clear();
     }
 
-    /// Local correction: weights `exp(distance / radius)` from `center`; `radius <= 0` clears it.
+    /// Local correction: weights `exp(distance / radius)` from `center` (radius > 0).
     #[wasm_bindgen(js_name = setFalloff)]
     pub fn set_falloff(&self, center: Vec<f64>, radius: f64) -> Result<(), JsValue> {
         let mut i = self.inner.borrow_mut();
-        if radius.is_nan() || radius <= 0.0 {
-            i.falloff = None;
-            return Ok(());
-        }
         let c = vec3s(&center, "center").map_err(to_js)?;
         let c = *c
             .first()
@@ -713,6 +722,31 @@ impl WasmDeformer {
         NodeWeights::falloff(&i.lattice, c, radius).map_err(to_js)?;
         i.falloff = Some((c, radius));
         Ok(())
+    }
+
+    /// Removes the falloff (uniform weights again; fixed nodes stay fixed).
+    #[wasm_bindgen(js_name = clearFalloff)]
+    pub fn clear_falloff(&self) {
+        self.inner.borrow_mut().falloff = None;
+    }
+
+    /// The volume-correction axes, e.g. `xyz` (`none` when off).
+    #[wasm_bindgen(getter)]
+    pub fn preserve(&self) -> String {
+        let axes: String = self
+            .inner
+            .borrow()
+            .axes
+            .iter()
+            .map(|a| a.to_string())
+            .collect();
+        if axes.is_empty() { "none".into() } else { axes }
+    }
+
+    /// The volume to keep, or `undefined` for the rest volume.
+    #[wasm_bindgen(getter, js_name = referenceVolume)]
+    pub fn reference_volume(&self) -> Option<f64> {
+        self.inner.borrow().reference
     }
 
     /// Fixes the nodes whose mask byte is non-zero (one byte per node); an empty mask frees all.
@@ -738,11 +772,17 @@ impl WasmDeformer {
         let inner = self.inner.clone();
         wasm_bindgen_futures::future_to_promise(async move {
             let t0 = now_ms();
+            if inner.borrow().busy {
+                return Err(busy("update"));
+            }
             let correction = inner.borrow().correction().map_err(to_js)?;
             let lattice = inner.borrow().lattice.clone();
             let gpu = inner.borrow_mut().gpu.take();
             if let Some(mut gpu) = gpu {
-                match gpu.solve(&lattice, &correction).await {
+                inner.borrow_mut().busy = true;
+                let result = gpu.solve(&lattice, &correction).await;
+                inner.borrow_mut().busy = false;
+                match result {
                     Ok(s) => {
                         let mut i = inner.borrow_mut();
                         i.report = serde_json::json!({
