@@ -1,6 +1,10 @@
 //! General B-splines: knot vectors, span search, Cox–de Boor evaluation (Piegl & Tiller,
 //! *The NURBS Book*, algorithms A2.1–A2.3).
 
+/// Highest degree [`basis_funs`] and [`basis_funs_with_derivatives`] evaluate (their scratch
+/// arrays live on the stack).
+pub const MAX_KNOT_DEGREE: usize = 15;
+
 /// Uniform knots for `count` functions of `degree`: spacing `h = 1/(count - degree)`,
 /// `t_i = (i - degree)·h`, so the valid domain `[t_d, t_n]` is exactly `[0, 1]`.
 pub fn uniform_knots(degree: usize, count: usize) -> Vec<f64> {
@@ -46,8 +50,8 @@ pub fn find_span(knots: &[f64], degree: usize, count: usize, t: f64) -> usize {
 
 /// The `degree + 1` non-zero functions `N_{span-degree..=span}` at `t`.
 pub fn basis_funs(knots: &[f64], degree: usize, span: usize, t: f64, out: &mut [f64]) {
-    let mut left = [0.0; 8];
-    let mut right = [0.0; 8];
+    let mut left = [0.0; MAX_KNOT_DEGREE + 1];
+    let mut right = [0.0; MAX_KNOT_DEGREE + 1];
     out[0] = 1.0;
     for j in 1..=degree {
         left[j] = t - knots[span + 1 - j];
@@ -77,7 +81,7 @@ pub fn basis_funs_with_derivatives(
         return;
     }
     // Degree d-1 functions, then N'_{i,d} = d (N_{i,d-1}/(t_{i+d}-t_i) - N_{i+1,d-1}/(t_{i+d+1}-t_{i+1})).
-    let mut lower = [0.0; 8];
+    let mut lower = [0.0; MAX_KNOT_DEGREE + 1];
     basis_funs(knots, degree - 1, span, t, &mut lower);
     basis_funs(knots, degree, span, t, values);
     let first = span - degree;

@@ -4,15 +4,31 @@
 //! [Greville abscissae](AxisBasis::greville) it reproduces `t` exactly, which is what makes the
 //! rest lattice the identity. Parameters live in `[0, 1]`.
 
+mod banded;
 mod bernstein;
 mod bspline;
+mod gauss;
+pub mod knot_insertion;
+pub mod knot_removal;
+pub mod knot_vector;
+mod theta;
+pub mod wavelet;
 
 use serde::{Deserialize, Serialize};
 
 use crate::{Error, Result};
 
+pub use banded::{BandCholesky, least_squares, null_vector};
 pub use bernstein::bernstein_basis;
-pub use bspline::{clamped_knots, find_span, uniform_knots};
+pub use bspline::{
+    MAX_KNOT_DEGREE, basis_funs, basis_funs_with_derivatives, clamped_knots, find_span,
+    uniform_knots,
+};
+pub use gauss::GaussLegendre;
+pub use knot_insertion::{KnotInsertion, insert_knot};
+pub use knot_removal::KnotRemoval;
+pub use theta::Theta;
+pub use wavelet::{FilterBank, WaveletHierarchy};
 
 /// Highest B-spline degree supported.
 pub const MAX_BSPLINE_DEGREE: usize = 5;
