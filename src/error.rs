@@ -31,6 +31,17 @@ pub enum DegenerateKind {
         /// (0 = the volume constraint, k = drag constraint k-1).
         row: usize,
     },
+    /// Surface editing (eq. 14, and cause 2 of `α = 0`): the volume gradient `Θ̃(j)` vanishes
+    /// for every free control point `j`, so moving them along this axis cannot change the
+    /// volume (e.g. the extent covers only a face perpendicular to the axis).
+    NoVolumeSupport,
+    /// Surface editing, cause 1 of `α = 0`: every free control point's basis function vanishes
+    /// at the displaced point, so moving them cannot move it (the extent misses the point).
+    NoPointSupport,
+    /// Surface editing, cause 3 of `α = 0`: over the free control points the basis values at
+    /// the point and the volume gradient are colinear vectors, so the position and volume
+    /// constraints cannot both be met (e.g. a single free control point).
+    ColinearConstraints,
 }
 
 impl std::fmt::Display for DegenerateKind {
@@ -48,6 +59,22 @@ impl std::fmt::Display for DegenerateKind {
                 f,
                 "the system is numerically singular (the volume was missed by {relative_error:.1e} \
                  relative); try other axes or a less extreme lattice"
+            ),
+            DegenerateKind::NoVolumeSupport => write!(
+                f,
+                "the volume gradient vanishes on every free control point (alpha = 0, cause 2: \
+                 no free point can change the volume along this axis; widen the extent)"
+            ),
+            DegenerateKind::NoPointSupport => write!(
+                f,
+                "no free control point's basis function is non-zero at the displaced point \
+                 (alpha = 0, cause 1: the extent does not reach the point)"
+            ),
+            DegenerateKind::ColinearConstraints => write!(
+                f,
+                "the basis values at the point and the volume gradient are colinear over the \
+                 free control points (alpha = 0, cause 3: they cannot meet both constraints; \
+                 widen the extent)"
             ),
             DegenerateKind::DependentConstraints { row } => {
                 if *row == 0 {

@@ -60,6 +60,7 @@ pub mod error;
 pub mod ffd;
 pub mod mesh;
 pub mod spline;
+pub mod surface;
 mod time;
 pub mod volume;
 
