@@ -33,7 +33,7 @@ impl BandCholesky {
                     s -= l[i * w + k + b - i] * l[j * w + k + b - j];
                 }
                 if j == i {
-                    if !(s > 0.0) || !s.is_finite() {
+                    if s.is_nan() || s <= 0.0 || !s.is_finite() {
                         return Err(Error::Internal(format!(
                             "{what}: band matrix is not positive definite at row {i} (pivot {s:e})"
                         )));
@@ -147,9 +147,7 @@ pub fn null_vector(m: &[f64], rows: usize) -> Vec<f64> {
         let norm = (j..n).map(|i| a[j][i] * a[j][i]).sum::<f64>().sqrt();
         let alpha = if a[j][j] > 0.0 { -norm } else { norm };
         let mut v = vec![0.0; n];
-        for i in j..n {
-            v[i] = a[j][i];
-        }
+        v[j..n].copy_from_slice(&a[j][j..n]);
         v[j] -= alpha;
         let vn: f64 = v.iter().map(|x| x * x).sum();
         if vn > 0.0 {

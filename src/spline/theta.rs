@@ -50,9 +50,9 @@ impl Theta {
                 debug_assert_eq!(span, s);
                 basis_funs_with_derivatives(knots, d, s, t, &mut values, &mut derivs);
                 let wh = wq * h;
-                for r in 0..=d {
+                for (r, &dv) in derivs.iter().enumerate().take(d + 1) {
                     let c = s - d + r;
-                    let dr = derivs[r] * wh;
+                    let dr = dv * wh;
                     for p in 0..=d {
                         let a_off = p + d - r; // a - c + d with a = s - d + p
                         for q in 0..=d {

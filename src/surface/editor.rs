@@ -153,7 +153,8 @@ impl Prepared {
 /// One axis pass, for reports.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct PassReport {
-    /// The axis whose coordinates this pass moved.
+    /// The axis whose coordinates this pass moved (`"x"`, `"y"`, `"z"` in JSON).
+    #[serde(serialize_with = "axis_name")]
     pub axis: Axis,
     /// The target component was 0: nothing to do.
     pub skipped: bool,
@@ -169,6 +170,10 @@ pub struct PassReport {
     pub lambda: f64,
     /// Lagrange multiplier of the position constraint.
     pub mu: f64,
+}
+
+fn axis_name<S: serde::Serializer>(a: &Axis, s: S) -> std::result::Result<S::Ok, S::Error> {
+    s.serialize_str(&a.to_string())
 }
 
 /// Milliseconds spent in each stage of [`Editor::edit`], summed over the passes.
@@ -647,6 +652,33 @@ impl Editor {
             coarse_displacement,
             times,
         })
+    }
+
+    /// The coarse volume gradient along `axis` (0, 1, 2 for x, y, z) of every coarse control
+    /// point: `Θ̃_YZ`, `Θ̃_ZX` or `Θ̃_XY` summed over the patches sharing the point, i.e. the
+    /// change of the enclosed volume per unit move of the coarse point along the axis (the
+    /// volume is linear in each coordinate). Entries of unused indices are 0.
+    pub fn volume_gradient(&mut self, surface: &Surface, axis: usize) -> Result<Vec<f64>> {
+        if axis > 2 {
+            return Err(Error::arg("axis", format!("{axis} is not 0, 1 or 2")));
+        }
+        let any = (0..self.coarse_count as u32)
+            .find(|&g| self.referenced[g as usize])
+            .ok_or_else(|| Error::Internal("no control point".into()))?;
+        let prepared = self.prepare(
+            surface,
+            EditTarget::ControlPoint { index: any },
+            &Extent::All,
+        )?;
+        let mut theta = vec![0.0; prepared.free.len()];
+        let mut fixed = 0.0;
+        self.coarse_gradient(surface, &prepared, axis, &mut theta, &mut fixed);
+        let mut out = vec![0.0; self.coarse_count];
+        for (&g, &t) in prepared.free.iter().zip(&theta) {
+            out[g as usize] = t;
+        }
+        out[any as usize] = fixed;
+        Ok(out)
     }
 
     /// `theta[k] = Θ̃(free[k])` and `theta_fixed = Θ̃(fixed)` for the pass along `axis`.

@@ -52,7 +52,8 @@ fn lattice_cube(n: usize, degree: usize, map: impl Fn(DVec3) -> DVec3) -> Result
     let last = n - 1;
     let mut ids: HashMap<[usize; 3], u32> = HashMap::new();
     let mut points = Vec::new();
-    let faces: [fn(usize, usize, usize) -> [usize; 3]; 6] = [
+    type Face = fn(usize, usize, usize) -> [usize; 3];
+    let faces: [Face; 6] = [
         |i, j, l| [i, j, l], // top, z = 1: u → x, v → y
         |i, j, _| [j, i, 0], // bottom, z = 0: u → y, v → x
         |i, j, l| [l, i, j], // +x: u → y, v → z

@@ -19,6 +19,7 @@
 mod editor;
 pub mod examples;
 mod extent;
+pub mod json;
 
 mod multipatch;
 mod multires;

@@ -123,10 +123,10 @@ impl Scale {
                     ));
                 }
                 for (q, (p, pair)) in patches.iter().zip(list).enumerate() {
-                    for a in 0..2 {
+                    for (a, coarse) in pair.iter().enumerate() {
                         let field = format!("coarse_knots[{q}][{a}]");
-                        check_clamped(&pair[a], p.degree()[a], &field)?;
-                        if !is_subsequence(&pair[a], p.knots(a)) {
+                        check_clamped(coarse, p.degree()[a], &field)?;
+                        if !is_subsequence(coarse, p.knots(a)) {
                             return Err(Error::arg(
                                 field,
                                 "is not a sub-sequence of the patch's knots (a coarse knot \

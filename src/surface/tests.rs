@@ -54,9 +54,11 @@ fn cube_edit_smoke() {
         (Scale::EveryNthKnot(3), Extent::Rings(3)),
     ] {
         let mut s = cube(15, 3).unwrap();
-        let mut o = EditOptions::default();
-        o.scale = scale.clone();
-        o.extent = extent.clone();
+        let o = EditOptions {
+            scale: scale.clone(),
+            extent: extent.clone(),
+            ..Default::default()
+        };
         let r = edit(
             &mut s,
             EditTarget::SurfacePoint {

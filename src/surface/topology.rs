@@ -88,7 +88,7 @@ impl Topology {
                 groups.entry(key).or_default().push((q, edge, forward));
             }
         }
-        let mut groups: Vec<(Vec<u32>, Vec<(usize, Edge, bool)>)> = groups.into_iter().collect();
+        let mut groups: Vec<_> = groups.into_iter().collect();
         // Deterministic seam numbering: by first side.
         groups.sort_by_key(|(_, g)| (g[0].0, g[0].1));
         let mut seams = Vec::new();

@@ -5,6 +5,7 @@ mod deform;
 mod info;
 mod parse;
 mod report;
+mod surface;
 
 use std::process::ExitCode;
 
@@ -31,6 +32,8 @@ enum Command {
     Demo(deform::DemoArgs),
     /// Benchmark the corrector against the paper's own scheme on icospheres and real meshes.
     Bench(bench::BenchArgs),
+    /// Closed B-spline surfaces: examples, detail- and volume-preserving edits, bench.
+    Surface(surface::SurfaceArgs),
 }
 
 fn main() -> ExitCode {
@@ -46,6 +49,10 @@ fn main() -> ExitCode {
         }
         Command::Demo(a) => (deform::demo(a), false),
         Command::Bench(a) => (bench::run(a), false),
+        Command::Surface(a) => {
+            let json = a.report_json();
+            (surface::run(a), json)
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
