@@ -77,9 +77,206 @@ pub(crate) fn volume_gradient(
     scratch: &mut KernelScratch,
     out: &mut [f64],
 ) {
+    #[cfg(target_arch = "x86_64")]
+    if simd::available() {
+        // SAFETY: the CPU has AVX2 and FMA (checked by `available`).
+        unsafe { simd::volume_gradient_avx2(tu, tv, y, z, region, scratch, out) };
+        return;
+    }
+    kernel::<false>(tu, tv, y, z, region, scratch, out);
+}
+
+/// The kernel compiled for AVX2 + FMA (selected at run time; `ISOVOL_NO_SIMD=1` keeps the
+/// portable build), with its two inner loops written with explicit 4-wide vectors. Results
+/// differ from the portable build by rounding only (fused multiply-adds).
+#[cfg(target_arch = "x86_64")]
+mod simd {
+    use super::*;
+
+    /// AVX2 and FMA present and not disabled (checked once).
+    pub(super) fn available() -> bool {
+        use std::sync::OnceLock;
+        static OK: OnceLock<bool> = OnceLock::new();
+        *OK.get_or_init(|| {
+            use std::arch::is_x86_feature_detected as has;
+            std::env::var_os("ISOVOL_NO_SIMD").is_none() && has!("avx2") && has!("fma")
+        })
+    }
+
+    use std::arch::x86_64::*;
+
+    /// [`super::pair_sums`] with explicit 4-wide vectors: each group of four outputs keeps its
+    /// two sums in registers over all `(a, b)` offsets (rows of the paper's cube are 15 long,
+    /// too short for the compiler's own 16-wide unrolled loop); a scalar tail does the rest.
+    #[allow(clippy::too_many_arguments)]
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) fn pair_sums(
+        yrow: &[f64],
+        zrow: &[f64],
+        d_u: &[f64],
+        e_u: &[f64],
+        mu: usize,
+        du: usize,
+        start: usize,
+        pd: &mut [f64],
+        pe: &mut [f64],
+    ) {
+        let n = pd.len();
+        let wu = 2 * du + 1;
+        // Every read below is at most start + 2d + n − 1 into the rows and at most
+        // (wu² − 1)·mu + start + n − 1 into the band arrays.
+        assert!(pe.len() == n && start + n <= mu);
+        assert!(yrow.len() >= start + 2 * du + n && zrow.len() >= start + 2 * du + n);
+        assert!(d_u.len() >= wu * wu * mu && e_u.len() >= wu * wu * mu);
+        let mut t = 0;
+        while t + 4 <= n {
+            let (mut sd, mut se) = (_mm256_setzero_pd(), _mm256_setzero_pd());
+            for a in 0..wu {
+                // SAFETY: indices bounded as asserted above (t + 4 <= n).
+                unsafe {
+                    let y = _mm256_loadu_pd(yrow.as_ptr().add(start + t + a));
+                    for b in a.saturating_sub(du)..(a + du + 1).min(wu) {
+                        let off = (a * wu + b) * mu + start + t;
+                        let p = _mm256_mul_pd(y, _mm256_loadu_pd(zrow.as_ptr().add(start + t + b)));
+                        sd = _mm256_fmadd_pd(_mm256_loadu_pd(d_u.as_ptr().add(off)), p, sd);
+                        se = _mm256_fmadd_pd(_mm256_loadu_pd(e_u.as_ptr().add(off)), p, se);
+                    }
+                }
+            }
+            // SAFETY: t + 4 <= n = pd.len() = pe.len().
+            unsafe {
+                _mm256_storeu_pd(pd.as_mut_ptr().add(t), sd);
+                _mm256_storeu_pd(pe.as_mut_ptr().add(t), se);
+            }
+            t += 4;
+        }
+        for k in t..n {
+            let (mut sd, mut se) = (0.0f64, 0.0f64);
+            for a in 0..wu {
+                let y = yrow[start + k + a];
+                for b in a.saturating_sub(du)..(a + du + 1).min(wu) {
+                    let off = (a * wu + b) * mu + start + k;
+                    let p = y * zrow[start + k + b];
+                    sd = d_u[off].mul_add(p, sd);
+                    se = e_u[off].mul_add(p, se);
+                }
+            }
+            pd[k] = sd;
+            pe[k] = se;
+        }
+    }
+
+    /// [`super::combine`] with explicit 4-wide vectors and a scalar tail.
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) fn combine(o: &mut [f64], a: f64, x: &[f64], b: f64, y: &[f64]) {
+        let n = o.len();
+        assert!(x.len() >= n && y.len() >= n);
+        let (va, vb) = (_mm256_set1_pd(a), _mm256_set1_pd(b));
+        let mut t = 0;
+        while t + 4 <= n {
+            // SAFETY: t + 4 <= n and every slice holds at least n numbers (asserted above).
+            unsafe {
+                let acc = _mm256_fmadd_pd(
+                    vb,
+                    _mm256_loadu_pd(y.as_ptr().add(t)),
+                    _mm256_loadu_pd(o.as_ptr().add(t)),
+                );
+                let acc = _mm256_fmadd_pd(va, _mm256_loadu_pd(x.as_ptr().add(t)), acc);
+                _mm256_storeu_pd(o.as_mut_ptr().add(t), acc);
+            }
+            t += 4;
+        }
+        for k in t..n {
+            o[k] = a.mul_add(x[k], b.mul_add(y[k], o[k]));
+        }
+    }
+
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) fn volume_gradient_avx2(
+        tu: &Theta,
+        tv: &Theta,
+        y: &[f64],
+        z: &[f64],
+        region: [Range<usize>; 2],
+        scratch: &mut KernelScratch,
+        out: &mut [f64],
+    ) {
+        kernel::<true>(tu, tv, y, z, region, scratch, out);
+    }
+}
+
+/// For one pair of rows `(j_v, k_v)` and the outputs `i_u = start + t`, `t < pd.len()`:
+/// `pd[t] = Σ_{a,b} D_u(a,b; i_u) y[i_u + a] z[i_u + b]` and the same with `E_u` into `pe`,
+/// over the `(a, b)` offsets of the band (`|a − b| ≤ d`). `yrow`, `zrow` are padded rows.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn pair_sums<const AVX2: bool>(
+    yrow: &[f64],
+    zrow: &[f64],
+    d_u: &[f64],
+    e_u: &[f64],
+    mu: usize,
+    du: usize,
+    start: usize,
+    pd: &mut [f64],
+    pe: &mut [f64],
+) {
+    #[cfg(target_arch = "x86_64")]
+    if AVX2 {
+        // SAFETY: `AVX2` is only set inside `simd::volume_gradient_avx2`, which runs only when
+        // the CPU has AVX2 and FMA.
+        unsafe { simd::pair_sums(yrow, zrow, d_u, e_u, mu, du, start, pd, pe) };
+        return;
+    }
+    let n = pd.len();
+    let wu = 2 * du + 1;
+    pd.iter_mut().for_each(|x| *x = 0.0);
+    pe.iter_mut().for_each(|x| *x = 0.0);
+    let pe = &mut pe[..n];
+    for a in 0..wu {
+        let ys = &yrow[start + a..start + a + n];
+        for b in a.saturating_sub(du)..(a + du + 1).min(wu) {
+            let off = (a * wu + b) * mu + start;
+            let (dd, ee) = (&d_u[off..off + n], &e_u[off..off + n]);
+            let zs = &zrow[start + b..start + b + n];
+            for t in 0..n {
+                let p = ys[t] * zs[t];
+                pd[t] += dd[t] * p;
+                pe[t] += ee[t] * p;
+            }
+        }
+    }
+}
+
+/// `o += a·x + b·y` element-wise (all slices of one length).
+#[inline(always)]
+fn combine<const AVX2: bool>(o: &mut [f64], a: f64, x: &[f64], b: f64, y: &[f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if AVX2 {
+        // SAFETY: as in `accumulate`.
+        unsafe { simd::combine(o, a, x, b, y) };
+        return;
+    }
+    let n = o.len();
+    let (x, y) = (&x[..n], &y[..n]);
+    for t in 0..n {
+        o[t] += a * x[t] + b * y[t];
+    }
+}
+
+#[inline(always)]
+fn kernel<const AVX2: bool>(
+    tu: &Theta,
+    tv: &Theta,
+    y: &[f64],
+    z: &[f64],
+    region: [Range<usize>; 2],
+    scratch: &mut KernelScratch,
+    out: &mut [f64],
+) {
     let (mu, mv) = (tu.count(), tv.count());
     let (du, dv) = (tu.degree(), tv.degree());
-    let (wu, wv) = (2 * du + 1, 2 * dv + 1);
+    let wv = 2 * dv + 1;
     let pad = mu + 2 * du;
     out[..mu * mv].iter_mut().for_each(|x| *x = 0.0);
     let [ru, rv] = region;
@@ -110,24 +307,7 @@ pub(crate) fn volume_gradient(
             }
             let zrow = &scratch.zpad[kv * pad..(kv + 1) * pad];
             let (pd, pe) = (&mut scratch.pd[..n], &mut scratch.pe[..n]);
-            pd.iter_mut().for_each(|x| *x = 0.0);
-            pe.iter_mut().for_each(|x| *x = 0.0);
-            for a in 0..wu {
-                let b_lo = a.saturating_sub(du);
-                let b_hi = (a + du + 1).min(wu);
-                let ys = &yrow[ru.start + a..ru.start + a + n];
-                for b in b_lo..b_hi {
-                    let off = (a * wu + b) * mu + ru.start;
-                    let dd = &d_u[off..off + n];
-                    let ee = &e_u[off..off + n];
-                    let zs = &zrow[ru.start + b..ru.start + b + n];
-                    for t in 0..n {
-                        let p = ys[t] * zs[t];
-                        pd[t] += dd[t] * p;
-                        pe[t] += ee[t] * p;
-                    }
-                }
-            }
+            pair_sums::<AVX2>(yrow, zrow, d_u, e_u, mu, du, ru.start, pd, pe);
             for iv in iv_lo..iv_hi {
                 let idx = ((jv + dv - iv) * wv + (kv + dv - iv)) * mv + iv;
                 let (ev, dvv) = (e_v[idx], d_v[idx]);
@@ -135,9 +315,7 @@ pub(crate) fn volume_gradient(
                     continue;
                 }
                 let o = &mut out[iv * mu + ru.start..iv * mu + ru.end];
-                for t in 0..n {
-                    o[t] += ev * pd[t] - dvv * pe[t];
-                }
+                combine::<AVX2>(o, ev, pd, -dvv, pe);
             }
         }
     }
