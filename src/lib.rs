@@ -49,6 +49,8 @@
 //!   validation, volume.
 //! - [`spline`]: univariate bases (uniform cubic B-spline fast path, general B-spline of degree
 //!   1..=5 with clamped or uniform knots, Bernstein).
+//! - [`surface`]: closed multi-patch B-spline surfaces, their exact volume, and detail- and
+//!   volume-preserving editing (Sauvage, Hahmann, Bonneau, Elber, CAGD 2008).
 //! - [`ffd`]: the lattice (frame, bases, control points), per-vertex embedding, presets, the
 //!   `.lattice.json` format.
 //! - [`volume`]: the closed-form corrector (paper problems 1 and 2, weighted, with fixed nodes).

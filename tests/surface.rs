@@ -10,8 +10,7 @@ use isovol::spline::{FilterBank, Theta};
 use isovol::surface::examples::{VaseOptions, cube, sphere_cube, vase};
 use isovol::surface::json::{from_json, to_json};
 use isovol::surface::{
-    Edge, EditOptions, EditTarget, Editor, Extent, KeepVolume, Multiresolution, Scale, Surface,
-    edit,
+    Edge, EditOptions, EditTarget, Editor, Extent, Multiresolution, Scale, Surface, edit,
 };
 use isovol::{Axis, DVec3, DegenerateKind, Error};
 
@@ -352,7 +351,7 @@ fn the_papers_cube_edit_keeps_the_volume_and_reaches_the_target() {
         // Plain moving (volume free) grows the cube.
         let mut plain = paper_cube();
         let mut o = options(scale, extent);
-        o.keep_volume = KeepVolume(false);
+        o.preserve_volume = false;
         let rp = edit(&mut plain, PAPER_POINT, PAPER_T, &o).unwrap();
         assert!(rp.volume_after > 1.01, "{tag}: {}", rp.volume_after);
         assert!(rp.reach_error <= 1e-12);
@@ -1001,7 +1000,7 @@ fn singular_cases_are_typed_errors() {
     )
     .unwrap();
     let mut o = options(Scale::Fine, Extent::Rings(0));
-    o.keep_volume = KeepVolume(false);
+    o.preserve_volume = false;
     edit(&mut s0.clone(), center, PAPER_T, &o).unwrap();
     // Cause 3: a single free point on the seam with the +x face: φ and Θ̃ are colinear
     // (1-vectors), so position and volume cannot both be met.

@@ -819,7 +819,7 @@ impl Editor {
 }
 
 /// Options of [`edit`].
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
 pub struct EditOptions {
     /// The scale of the deformation.
@@ -836,16 +836,16 @@ pub struct EditOptions {
     ///
     /// # Default value
     /// `true`.
-    pub keep_volume: KeepVolume,
+    pub preserve_volume: bool,
 }
 
-/// Whether [`edit`] keeps the volume (a newtype so that the default is `true`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-pub struct KeepVolume(pub bool);
-
-impl Default for KeepVolume {
+impl Default for EditOptions {
     fn default() -> Self {
-        KeepVolume(true)
+        EditOptions {
+            scale: Scale::Fine,
+            extent: Extent::All,
+            preserve_volume: true,
+        }
     }
 }
 
@@ -968,7 +968,7 @@ pub fn edit(
     let position_before = position(surface, mr_before.as_ref());
     let before = surface.points().to_vec();
     let m1 = now_ms();
-    let outcome = editor.edit(surface, &prepared, displacement, options.keep_volume.0)?;
+    let outcome = editor.edit(surface, &prepared, displacement, options.preserve_volume)?;
     let m2 = now_ms();
     let volume_after = trilinear_volume(surface, &thetas, center);
     let mr_after = match level {
@@ -998,7 +998,7 @@ pub fn edit(
     Ok(EditReport {
         target,
         displacement,
-        preserve_volume: options.keep_volume.0,
+        preserve_volume: options.preserve_volume,
         volume_before,
         volume_after,
         relative_error: ((volume_after - volume_before) / volume_before).abs(),

@@ -31,8 +31,7 @@ mod topology;
 mod volume;
 
 pub use editor::{
-    EditOptions, EditOutcome, EditReport, EditTarget, EditTimes, Editor, KeepVolume, PassReport,
-    Prepared, edit,
+    EditOptions, EditOutcome, EditReport, EditTarget, EditTimes, Editor, PassReport, Prepared, edit,
 };
 pub use extent::Extent;
 pub use multipatch::{MAX_PATCHES, MAX_SURFACE_POINTS, Surface};

@@ -45,16 +45,6 @@ impl Scale {
         Ok(n)
     }
 
-    /// True for [`Scale::Fine`] and the scales that equal it (`Level(n)`, `EveryNthKnot(1)`,
-    /// knots equal to the fine ones are detected later).
-    pub fn is_fine(&self, surface: &Surface) -> bool {
-        match self {
-            Scale::Fine | Scale::EveryNthKnot(1) => true,
-            Scale::Level(e) => Scale::levels(surface).is_ok_and(|n| *e == n),
-            _ => false,
-        }
-    }
-
     /// The coarse knot vectors `[Ũ, Ṽ]` of every patch.
     pub fn coarse_knots(&self, surface: &Surface) -> Result<Vec<[Vec<f64>; 2]>> {
         let patches = surface.patches();

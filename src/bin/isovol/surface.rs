@@ -7,9 +7,7 @@ use clap::{Args, Subcommand, ValueEnum};
 use isovol::mesh::io::write_mesh;
 use isovol::surface::examples::{VaseOptions, cube, sphere_cube, vase};
 use isovol::surface::json::{read_surface, write_surface};
-use isovol::surface::{
-    EditOptions, EditReport, EditTarget, Editor, Extent, KeepVolume, Scale, Surface, edit,
-};
+use isovol::surface::{EditOptions, EditReport, EditTarget, Editor, Extent, Scale, Surface, edit};
 use isovol::{DVec3, Error, Result};
 use serde::Serialize;
 
@@ -329,7 +327,7 @@ fn edit_command(args: EditArgs) -> Result<()> {
     let mut options = EditOptions::default();
     options.scale = scale.clone();
     options.extent = extent_arg(&args.extent)?;
-    options.keep_volume = KeepVolume(!args.no_preserve);
+    options.preserve_volume = !args.no_preserve;
     let report = edit(&mut surface, target, displacement, &options)?;
     write_surface(&surface, &args.output)?;
     let faces = match &args.mesh {
