@@ -1317,3 +1317,24 @@ fn cli_errors_are_one_line_with_a_code() {
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["error"]["code"], "degenerate");
 }
+
+#[test]
+fn hostile_json_sizes_are_errors_not_panics() {
+    let huge = small_json("", "").replace(
+        r#""degree": [1, 1]"#,
+        r#""degree": [18446744073709551615, 1]"#,
+    );
+    let (name, _) = json_field_error(&huge);
+    assert_eq!(name, "patches[0].knots[0]");
+    let huge =
+        small_json("", "").replace(r#""size": [2, 2]"#, r#""size": [18446744073709551615, 2]"#);
+    let (name, _) = json_field_error(&huge);
+    assert_eq!(name, "patches[0].knots[0]");
+    assert!(
+        matches!(from_json(r#"{"patches": [], "points": []}"#), Err(Error::InvalidArgument { name, .. }) if name == "patches")
+    );
+    assert!(matches!(
+        from_json(r#"{"patches": 3, "points": []}"#),
+        Err(Error::Parse { .. })
+    ));
+}

@@ -551,6 +551,10 @@ impl Editor {
     /// The volume-preserving deformation (paper step vi): moves `surface`'s control points so
     /// that the target moves by `displacement` and (with `preserve_volume`) the enclosed volume
     /// stays what it was. Passes run x, y, z; a zero component is skipped.
+    ///
+    /// `surface` must be the surface the editor was set up for (same patches and knots; its
+    /// points may have moved, e.g. by earlier edits of a drag). Patch sizes and degrees are
+    /// checked; knots are not.
     pub fn edit(
         &mut self,
         surface: &mut Surface,

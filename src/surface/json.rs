@@ -89,7 +89,9 @@ pub fn from_json(text: &str) -> Result<Surface> {
     for (q, p) in file.patches.into_iter().enumerate() {
         let field = format!("patches[{q}]");
         for a in 0..2 {
-            let expected = p.size[a].checked_add(p.degree[a] + 1);
+            let expected = p.size[a]
+                .checked_add(p.degree[a])
+                .and_then(|n| n.checked_add(1));
             if expected != Some(p.knots[a].len()) {
                 return Err(Error::arg(
                     format!("{field}.knots[{a}]"),
@@ -98,7 +100,7 @@ pub fn from_json(text: &str) -> Result<Surface> {
                         p.knots[a].len(),
                         p.size[a],
                         p.degree[a],
-                        p.size[a].saturating_add(p.degree[a] + 1)
+                        p.size[a].saturating_add(p.degree[a]).saturating_add(1)
                     ),
                 ));
             }

@@ -38,7 +38,7 @@ pub use multipatch::{MAX_PATCHES, MAX_SURFACE_POINTS, Surface};
 pub use multires::{LevelDetails, Multiresolution, PatchMultiresolution};
 pub use patch::{Edge, MAX_PATCH_POINTS, MAX_PATCH_SIDE, Patch};
 pub use scale::Scale;
-pub use tessellate::MAX_SAMPLES_PER_SPAN;
+pub use tessellate::{MAX_SAMPLES_PER_SPAN, Tessellation};
 pub use topology::{Seam, SideKind, Topology};
 
 #[cfg(test)]

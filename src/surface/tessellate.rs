@@ -31,10 +31,29 @@ pub(crate) fn grid_parameters(knots: &[f64], k: usize) -> Vec<f64> {
     out
 }
 
+/// A tessellation that remembers where each triangle lies on the surface, for picking: a hit
+/// at barycentric coordinates `b` in triangle `t` is the surface point
+/// `(patch[t], Σ b_k uv[t][k])`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tessellation {
+    /// The welded, closed triangle mesh.
+    pub mesh: TriMesh,
+    /// The patch of each triangle.
+    pub triangle_patch: Vec<u32>,
+    /// The `(u, v)` of each triangle's corners in its own patch (a vertex on a seam has other
+    /// parameters in the neighbouring patch).
+    pub triangle_uv: Vec<[[f64; 2]; 3]>,
+}
+
 impl Surface {
     /// A closed (for a closed surface), consistently oriented triangle mesh with
     /// `samples_per_span` (1..=256) segments per knot span in each direction.
     pub fn tessellate(&self, samples_per_span: usize) -> Result<TriMesh> {
+        Ok(self.tessellation(samples_per_span)?.mesh)
+    }
+
+    /// [`Surface::tessellate`] with each triangle's patch and corner parameters.
+    pub fn tessellation(&self, samples_per_span: usize) -> Result<Tessellation> {
         if !(1..=MAX_SAMPLES_PER_SPAN).contains(&samples_per_span) {
             return Err(Error::arg(
                 "samples_per_span",
@@ -64,6 +83,8 @@ impl Surface {
         let mut positions = vec![glam::DVec3::ZERO; count];
         let mut done = vec![false; count];
         let mut triangles = Vec::new();
+        let mut triangle_patch = Vec::new();
+        let mut triangle_uv = Vec::new();
         for (q, patch) in self.patches().iter().enumerate() {
             let [pu, pv] = &params[q];
             let nu = pu.len();
@@ -83,14 +104,22 @@ impl Surface {
                     let b = ids[i + 1 + nu * j];
                     let c = ids[i + 1 + nu * (j + 1)];
                     let d = ids[i + nu * (j + 1)];
-                    for t in [[a, b, c], [a, c, d]] {
+                    let (u0, u1, v0, v1) = (pu[i], pu[i + 1], pv[j], pv[j + 1]);
+                    let corners = [[u0, v0], [u1, v0], [u1, v1], [u0, v1]];
+                    for (t, k) in [([a, b, c], [0, 1, 2]), ([a, c, d], [0, 2, 3])] {
                         if t[0] != t[1] && t[1] != t[2] && t[0] != t[2] {
                             triangles.push(t);
+                            triangle_patch.push(q as u32);
+                            triangle_uv.push(k.map(|k| corners[k]));
                         }
                     }
                 }
             }
         }
-        TriMesh::new(positions, triangles)
+        Ok(Tessellation {
+            mesh: TriMesh::new(positions, triangles)?,
+            triangle_patch,
+            triangle_uv,
+        })
     }
 }

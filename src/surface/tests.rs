@@ -85,3 +85,17 @@ fn cube_edit_smoke() {
         assert!(r.reach_error < 1e-12);
     }
 }
+
+#[test]
+fn tessellation_parameters_locate_triangles_on_the_surface() {
+    let s = vase(&VaseOptions::default()).unwrap();
+    let t = s.tessellation(3).unwrap();
+    assert_eq!(t.triangle_patch.len(), t.mesh.face_count());
+    for (k, tri) in t.mesh.triangles.iter().enumerate().step_by(7) {
+        let q = t.triangle_patch[k] as usize;
+        for (&vertex, &[u, v]) in tri.iter().zip(&t.triangle_uv[k]) {
+            let p = s.eval(q, u, v).unwrap();
+            assert!(p.distance(t.mesh.positions[vertex as usize]) < 1e-14);
+        }
+    }
+}
