@@ -118,55 +118,9 @@ fn exact_volume_after_correction_on_sphere_and_torus() {
     }
 }
 
-/// Replays the passes: before each, α from the paper's face formula on the positions the
-/// previous passes left; the pass's offsets must be a multiple of ω⁻¹α (plus drag rows).
+/// The minimal-norm (KKT) check, shared with the real-mesh tests.
 fn check_kkt(mesh: &TriMesh, lattice: &Lattice, correction: &Correction, name: &str) {
-    let mut d = Deformer::new(mesh, lattice).unwrap();
-    let s = d.solve(lattice, correction).unwrap();
-    let inv: Vec<f64> = match &correction.weights {
-        Some(w) => w.inverse().to_vec(),
-        None => vec![1.0; lattice.node_count()],
-    };
-    let mut current = lattice.clone();
-    for pass in &s.report.passes {
-        let a = pass.axis.index();
-        let positions = d.deform(&current).unwrap();
-        let mut span = Vec::new();
-        if pass.volume {
-            let alpha = paper_alpha(&current, mesh, &positions, a);
-            span.push(
-                alpha
-                    .iter()
-                    .zip(&inv)
-                    .map(|(x, w)| x * w)
-                    .collect::<Vec<_>>(),
-            );
-        }
-        for c in &correction.constraints {
-            let mut row = vec![0.0; lattice.node_count()];
-            for (v, w) in c.source.vertex_weights(mesh).unwrap() {
-                let u = lattice.frame().param(mesh.positions[v as usize]);
-                for (n, b) in lattice.basis_row(u) {
-                    row[n] += w * b * inv[n];
-                }
-            }
-            span.push(row);
-        }
-        let dist = relative_distance_from_span(&pass.offsets, &span);
-        assert!(
-            dist < 1e-10,
-            "{name} pass {}: offsets off the KKT span by {dist:e}",
-            pass.axis
-        );
-        let axis = lattice.frame().axes[a];
-        for (p, o) in current.points_mut().iter_mut().zip(&pass.offsets) {
-            *p += axis * *o;
-        }
-    }
-    // Replaying the offsets gives the corrected lattice.
-    for (p, q) in current.points().iter().zip(s.lattice.points()) {
-        assert!(p.distance(*q) < 1e-12, "{name}");
-    }
+    check_kkt_minimal_norm(mesh, lattice, correction, name);
 }
 
 #[test]

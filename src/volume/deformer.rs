@@ -506,7 +506,6 @@ impl Deformer {
     /// Deforms by `lattice`, then corrects per `correction`.
     pub fn solve(&mut self, lattice: &Lattice, correction: &Correction) -> Result<Solution> {
         let t_start = now_ms();
-        let prepared = self.prepare(lattice, correction)?;
         let Prepared {
             nodes,
             reference,
@@ -515,7 +514,7 @@ impl Deformer {
             sources,
             targets,
             passes,
-        } = prepared;
+        } = self.prepare(lattice, correction)?;
         let inv_w = &inv_w;
         let volume_axes = &correction.axes;
 
