@@ -200,6 +200,26 @@ impl Inner {
         Ok(c)
     }
 
+    /// Makes `lattice` the user's lattice. A different box, dims, basis or degree re-embeds the
+    /// mesh (on both backends; on failure nothing changes) and drops the per-node fixed mask;
+    /// drags and pins are surface points and stay.
+    fn replace_lattice(&mut self, lattice: Lattice) -> Result<(), Error> {
+        let same = lattice.frame() == self.lattice.frame()
+            && lattice.dims() == self.lattice.dims()
+            && lattice.kind() == self.lattice.kind()
+            && lattice.degree() == self.lattice.degree();
+        let old = std::mem::replace(&mut self.lattice, lattice);
+        if !same {
+            if let Err(e) = self.rebuild() {
+                self.lattice = old;
+                return Err(e);
+            }
+            self.weights = None;
+        }
+        self.corrected = None;
+        Ok(())
+    }
+
     fn rebuild(&mut self) -> Result<(), Error> {
         self.cpu = Deformer::new(&self.mesh, &self.lattice)?;
         if let Some(g) = &self.gpu {
@@ -572,32 +592,22 @@ impl WasmDeformer {
         json::to_json(&self.inner.borrow().lattice)
     }
 
-    /// Loads a `.lattice.json` as the user's lattice (re-embeds the mesh if its box differs).
+    /// Loads a `.lattice.json` as the user's lattice (re-embeds the mesh if its structure
+    /// differs; drags and pins stay, a fixed-node mask is dropped).
     #[wasm_bindgen(js_name = setLatticeJson)]
     pub fn set_lattice_json(&self, text: &str) -> Result<(), JsValue> {
         if self.inner.borrow().busy {
             return Err(busy("setLatticeJson"));
         }
         let lattice = json::from_json(text).map_err(to_js)?;
-        let mut i = self.inner.borrow_mut();
-        let same = lattice.frame() == i.lattice.frame()
-            && lattice.dims() == i.lattice.dims()
-            && lattice.kind() == i.lattice.kind()
-            && lattice.degree() == i.lattice.degree();
-        let old = std::mem::replace(&mut i.lattice, lattice);
-        if !same {
-            if let Err(e) = i.rebuild() {
-                i.lattice = old;
-                return Err(to_js(e));
-            }
-            i.drags.clear();
-            i.weights = None;
-        }
-        i.corrected = None;
-        Ok(())
+        self.inner
+            .borrow_mut()
+            .replace_lattice(lattice)
+            .map_err(to_js)
     }
 
-    /// A new lattice of the given options (`{dims, basis, degree, knots, margin}`), at rest.
+    /// A new lattice of the given options (`{dims, basis, degree, knots, margin}`), at rest
+    /// (drags and pins stay, a fixed-node mask is dropped).
     #[wasm_bindgen(js_name = setLatticeOptions)]
     pub fn set_lattice_options(&self, options: &str) -> Result<(), JsValue> {
         if self.inner.borrow().busy {
@@ -616,15 +626,7 @@ impl WasmDeformer {
             .bounds()
             .ok_or_else(|| to_js(Error::InvalidMesh("no vertices".into())))?;
         let lattice = Lattice::fit(lo, hi, &lattice_options(&o).map_err(to_js)?).map_err(to_js)?;
-        let old = std::mem::replace(&mut i.lattice, lattice);
-        if let Err(e) = i.rebuild() {
-            i.lattice = old;
-            return Err(to_js(e));
-        }
-        i.drags.clear();
-        i.weights = None;
-        i.corrected = None;
-        Ok(())
+        i.replace_lattice(lattice).map_err(to_js)
     }
 
     /// Axes of the volume correction: `xyz`, `xy`, `z`, ... or `none`.
