@@ -375,15 +375,11 @@ impl Deformer {
     }
 
     /// Face loop for axis `a`: `g_v = Σ_{f∋v} N_{f,a}`; returns the volume `Σ x_{v,a} g_v / 6`.
-    /// With `scale`, also returns `Σ_f ‖N_f‖₁`: the size against which a gradient is judged to
-    /// be rounding noise (e.g. a lattice squashed flat along the pass axis) — computed in the
-    /// same loop, on the first pass only, because it needs all three coordinates.
-    fn gradient(&mut self, a: usize, scale: bool) -> (f64, f64) {
+    fn gradient(&mut self, a: usize) -> f64 {
         let (b, c) = ((a + 1) % 3, (a + 2) % 3);
-        let (xa, xb, xc) = (&self.x[a], &self.x[b], &self.x[c]);
+        let (xb, xc) = (&self.x[b], &self.x[c]);
         let g = &mut self.g;
         g.fill(0.0);
-        let mut norm = 0.0;
         for t in &self.triangles {
             let [l, m, n] = t.map(|i| i as usize);
             let (e1b, e1c) = (xb[m] - xb[l], xc[m] - xc[l]);
@@ -392,13 +388,25 @@ impl Deformer {
             g[l] += normal;
             g[m] += normal;
             g[n] += normal;
-            if scale {
-                let (e1a, e2a) = (xa[m] - xa[l], xa[n] - xa[l]);
-                norm +=
-                    normal.abs() + (e1c * e2a - e1a * e2c).abs() + (e1a * e2b - e1b * e2a).abs();
-            }
         }
-        (self.measured_volume(a), norm)
+        self.measured_volume(a)
+    }
+
+    /// The largest face area of the current positions' bounding box: the size against which a
+    /// pass's summed |gradient| (about the mesh's projected area, times 6) is judged to be
+    /// rounding noise — e.g. a lattice squashed flat along the pass axis, where every
+    /// coordinate difference along it is rounding.
+    fn area_scale(&self) -> f64 {
+        let extent = |x: &[f64]| {
+            let (lo, hi) = x
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+                    (lo.min(v), hi.max(v))
+                });
+            if hi >= lo { hi - lo } else { 0.0 }
+        };
+        let [ex, ey, ez] = [extent(&self.x[0]), extent(&self.x[1]), extent(&self.x[2])];
+        (ex * ey).max(ey * ez).max(ez * ex)
     }
 
     /// `Σ x_{v,a} g_v / 6` with the current `g` (valid for axis `a`'s gradient).
@@ -540,15 +548,14 @@ impl Deformer {
             let t = now_ms();
             let mut volume_before = f64::NAN;
             if is_volume {
-                let (volume, norm) = self.gradient(a, area_scale.is_none());
-                volume_before = self.orientation * volume;
+                volume_before = self.orientation * self.gradient(a);
                 plain_volume.get_or_insert(volume_before);
-                let scale = *area_scale.get_or_insert(norm);
+                let scale = *area_scale.get_or_insert_with(|| self.area_scale());
                 let inside = self.embedding.inside().len();
                 let gradient: f64 = self.g[..inside].iter().map(|g| g.abs()).sum();
-                // Each face adds its normal to three vertices: Σ|g| ≤ 3 Σ‖N‖₁. A gradient this
-                // far below it is cancellation noise, whose "solution" would be garbage.
-                if gradient <= GRADIENT_NOISE * 3.0 * scale {
+                // A gradient this far below the box's area is cancellation noise, whose
+                // "solution" would be garbage.
+                if gradient <= GRADIENT_NOISE * scale {
                     return Err(Error::Degenerate {
                         axis,
                         kind: DegenerateKind::ZeroVolumeGradient,
