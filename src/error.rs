@@ -94,6 +94,18 @@ pub enum Error {
     /// The mesh data is inconsistent (index out of range, non-finite coordinate, ...).
     #[error("invalid mesh: {0}")]
     InvalidMesh(String),
+    /// An input is larger than a documented limit (e.g. [`crate::mesh::MAX_VERTICES`]); names
+    /// the quantity, its value and the limit. Files and headers past the readers' limits are
+    /// [`Error::Parse`] errors that name the same.
+    #[error("{what}: {value} exceeds the limit of {limit}")]
+    LimitExceeded {
+        /// What is too large, e.g. `mesh vertices`.
+        what: String,
+        /// Its value.
+        value: u64,
+        /// The limit.
+        limit: u64,
+    },
     /// A mesh that is not a closed, consistently oriented surface was given to volume
     /// preservation, which needs a well-defined enclosed volume.
     #[error(
@@ -169,6 +181,7 @@ impl Error {
             Error::Parse { .. } => "parse",
             Error::UnsupportedFormat(_) => "unsupported_format",
             Error::InvalidMesh(_) => "invalid_mesh",
+            Error::LimitExceeded { .. } => "limit_exceeded",
             Error::NotClosed { .. } => "not_closed",
             Error::Lattice { .. } => "invalid_lattice",
             Error::InvalidArgument { .. } => "invalid_argument",

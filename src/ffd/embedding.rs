@@ -50,6 +50,17 @@ impl Embedding {
             local: Default::default(),
             point_count: points.len(),
         };
+        // Reserved for every point and trimmed at the end: growth by doubling would leave up to
+        // twice the set-up data allocated (it is the bulk of a Deformer's memory).
+        e.inside.reserve_exact(points.len());
+        e.base.reserve_exact(points.len());
+        for a in 0..3 {
+            if local_mode {
+                e.local[a].reserve_exact(points.len());
+            } else {
+                e.weights[a].reserve_exact(points.len() * orders[a]);
+            }
+        }
         let mut scratch = [0.0; 64];
         for (v, &p) in points.iter().enumerate() {
             let u = frame.param(p);
@@ -74,6 +85,12 @@ impl Embedding {
             e.inside.push(v as u32);
             e.base
                 .push(lattice.index(first[0], first[1], first[2]) as u32);
+        }
+        if e.inside.len() < points.len() {
+            e.inside.shrink_to_fit();
+            e.base.shrink_to_fit();
+            e.local.iter_mut().for_each(Vec::shrink_to_fit);
+            e.weights.iter_mut().for_each(Vec::shrink_to_fit);
         }
         e
     }

@@ -271,12 +271,32 @@ impl Lattice {
     /// Jacobian `∂x/∂p` of the deformation at a world point (identity outside the box). Its
     /// determinant turning non-positive means the lattice folds there.
     pub fn jacobian(&self, p: DVec3) -> DMat3 {
+        let mut scratch = JacobianScratch::new(self);
+        self.jacobian_with(p, &mut scratch)
+    }
+
+    /// How many of `points` (world positions at rest, e.g. a mesh's vertices) the deformation
+    /// folds: the Jacobian determinant there is `≤ 0` (or not finite). Points outside the box
+    /// are not moved, so never folded. A folded vertex means the deformed mesh turns inside out
+    /// locally; the volume correction still holds the signed volume, but the shape is no longer
+    /// a faithful embedding.
+    pub fn fold_count(&self, points: &[DVec3]) -> usize {
+        let mut scratch = JacobianScratch::new(self);
+        points
+            .iter()
+            .filter(|&&p| {
+                let det = self.jacobian_with(p, &mut scratch).determinant();
+                det.is_nan() || det <= 0.0
+            })
+            .count()
+    }
+
+    fn jacobian_with(&self, p: DVec3, s: &mut JacobianScratch) -> DMat3 {
         let u = self.frame.param(p);
         if !Lattice::contains_param(u) {
             return DMat3::IDENTITY;
         }
-        let mut w: [Vec<f64>; 3] = std::array::from_fn(|a| vec![0.0; self.bases[a].order()]);
-        let mut d: [Vec<f64>; 3] = std::array::from_fn(|a| vec![0.0; self.bases[a].order()]);
+        let (w, d) = (&mut s.values, &mut s.derivs);
         let first: [usize; 3] = std::array::from_fn(|a| {
             self.bases[a].eval_with_derivatives(u[a], &mut w[a], &mut d[a])
         });
@@ -296,5 +316,20 @@ impl Lattice {
         let s = self.frame.size;
         let local = DMat3::from_cols(cols[0] / s.x, cols[1] / s.y, cols[2] / s.z);
         local * self.frame.rotation().transpose()
+    }
+}
+
+/// Per-axis basis values and derivatives, reused across Jacobian evaluations.
+struct JacobianScratch {
+    values: [Vec<f64>; 3],
+    derivs: [Vec<f64>; 3],
+}
+
+impl JacobianScratch {
+    fn new(lattice: &Lattice) -> Self {
+        JacobianScratch {
+            values: std::array::from_fn(|a| vec![0.0; lattice.bases[a].order()]),
+            derivs: std::array::from_fn(|a| vec![0.0; lattice.bases[a].order()]),
+        }
     }
 }

@@ -8,7 +8,16 @@ use glam::DVec3;
 
 use crate::{Error, Result};
 
-pub use validate::{Validation, validate};
+pub use validate::{Shell, Validation, overlapping_shells, shell_volumes, shells, validate};
+
+/// Most vertices a [`TriMesh`] may have ([`TriMesh::check`], so every reader, writer and
+/// deformer): 100 million, the same as the readers' header limit
+/// ([`io::MAX_ELEMENTS`]). About 170 bytes per vertex of CPU working memory at this size is
+/// ~17 GB (see the README's limits table).
+pub const MAX_VERTICES: usize = 100_000_000;
+
+/// Most triangles a [`TriMesh`] may have: 100 million.
+pub const MAX_FACES: usize = 100_000_000;
 
 /// An indexed triangle mesh. Faces are counter-clockwise seen from outside.
 ///
@@ -32,16 +41,11 @@ impl TriMesh {
         Ok(mesh)
     }
 
-    /// Checks the invariants every algorithm relies on: finite coordinates, indices in range,
-    /// and counts that fit `u32` indexing.
+    /// Checks the invariants every algorithm relies on: at most [`MAX_VERTICES`] vertices and
+    /// [`MAX_FACES`] faces ([`Error::LimitExceeded`]), finite coordinates and indices in range
+    /// ([`Error::InvalidMesh`]).
     pub fn check(&self) -> Result<()> {
-        if self.positions.len() > u32::MAX as usize {
-            return Err(Error::InvalidMesh(format!(
-                "{} vertices exceed the limit of {} (u32 indices)",
-                self.positions.len(),
-                u32::MAX
-            )));
-        }
+        check_counts(self.positions.len(), self.triangles.len())?;
         if let Some(i) = self.positions.iter().position(|p| !p.is_finite()) {
             return Err(Error::InvalidMesh(format!(
                 "vertex {i} has a non-finite coordinate ({:?})",
@@ -94,6 +98,23 @@ impl TriMesh {
     pub fn signed_volume(&self) -> f64 {
         signed_volume(&self.positions, &self.triangles, self.centroid())
     }
+}
+
+/// Refuses more than [`MAX_VERTICES`] vertices or [`MAX_FACES`] faces, naming the count.
+fn check_counts(vertices: usize, faces: usize) -> Result<()> {
+    for (what, value, limit) in [
+        ("mesh vertices", vertices, MAX_VERTICES),
+        ("mesh faces", faces, MAX_FACES),
+    ] {
+        if value > limit {
+            return Err(Error::LimitExceeded {
+                what: what.into(),
+                value: value as u64,
+                limit: limit as u64,
+            });
+        }
+    }
+    Ok(())
 }
 
 /// Mean of a set of points (zero if empty).

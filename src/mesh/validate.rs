@@ -1,8 +1,9 @@
 //! Mesh validation: is the mesh a closed, consistently oriented surface with a volume?
 
+use glam::DVec3;
 use serde::Serialize;
 
-use super::TriMesh;
+use super::{NeumaierSum, TriMesh};
 
 /// What [`validate`] found. Counts, so that an error can name how many edges are bad.
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
@@ -52,41 +53,13 @@ pub const ZERO_AREA_RELATIVE: f64 = 1e-14;
 pub fn validate(mesh: &TriMesh) -> Validation {
     let n = mesh.positions.len();
     let non_finite_vertices = mesh.positions.iter().filter(|p| !p.is_finite()).count();
+    let HalfEdges {
+        list: half_edges,
+        referenced,
+        degenerate_faces,
+        out_of_range,
+    } = half_edges(mesh);
 
-    let mut referenced = vec![false; n];
-    let mut degenerate_faces = 0;
-    let mut out_of_range = false;
-    // One entry per directed half-edge: the undirected edge as `min << 32 | max`, and the face
-    // with the direction in its lowest bit. Sorting plain u64 pairs keeps 2M faces well under a
-    // second, where a map of edge lists would allocate per edge.
-    let mut half_edges: Vec<(u64, u64)> = Vec::with_capacity(3 * mesh.triangles.len());
-    for (f, t) in mesh.triangles.iter().enumerate() {
-        for &i in t {
-            if let Some(r) = referenced.get_mut(i as usize) {
-                *r = true;
-            }
-        }
-        if t.iter().any(|&i| i as usize >= n) {
-            out_of_range = true;
-            degenerate_faces += 1;
-            continue;
-        }
-        if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] {
-            degenerate_faces += 1;
-            continue;
-        }
-        if zero_area(mesh, t) {
-            degenerate_faces += 1;
-        }
-        for k in 0..3 {
-            let (a, b) = (t[k], t[(k + 1) % 3]);
-            let key = (u64::from(a.min(b)) << 32) | u64::from(a.max(b));
-            half_edges.push((key, ((f as u64) << 1) | u64::from(a < b)));
-        }
-    }
-    half_edges.sort_unstable_by_key(|&(key, _)| key);
-
-    let mut shells = UnionFind::new(mesh.triangles.len());
     let (mut edges, mut boundary_edges, mut non_manifold_edges, mut inconsistent_edges) =
         (0, 0, 0, 0);
     for run in half_edges.chunk_by(|a, b| a.0 == b.0) {
@@ -97,19 +70,8 @@ pub fn validate(mesh: &TriMesh) -> Validation {
             2 => {}
             _ => non_manifold_edges += 1,
         }
-        let first = (run[0].1 >> 1) as usize;
-        for h in &run[1..] {
-            shells.union(first, (h.1 >> 1) as usize);
-        }
     }
-    // Shells are counted over the faces that have edges.
-    let mut has_edges = vec![false; mesh.triangles.len()];
-    for &(_, f) in &half_edges {
-        has_edges[(f >> 1) as usize] = true;
-    }
-    let shells = (0..mesh.triangles.len())
-        .filter(|&f| has_edges[f] && shells.find(f) == f)
-        .count();
+    let (_, shells) = shell_labels(mesh.triangles.len(), &half_edges);
 
     let faces = mesh.triangles.len();
     let signed_volume = (non_finite_vertices == 0 && !out_of_range).then(|| mesh.signed_volume());
@@ -132,6 +94,191 @@ pub fn validate(mesh: &TriMesh) -> Validation {
             && inconsistent_edges == 0
             && non_finite_vertices == 0,
     }
+}
+
+/// The directed half-edges of a mesh's proper faces, sorted by undirected edge.
+struct HalfEdges {
+    /// One entry per directed half-edge: the undirected edge as `min << 32 | max`, and the face
+    /// with the direction in its lowest bit. Sorting plain u64 pairs keeps 2M faces well under
+    /// a second, where a map of edge lists would allocate per edge.
+    list: Vec<(u64, u64)>,
+    referenced: Vec<bool>,
+    degenerate_faces: usize,
+    out_of_range: bool,
+}
+
+fn half_edges(mesh: &TriMesh) -> HalfEdges {
+    let n = mesh.positions.len();
+    let mut referenced = vec![false; n];
+    let mut degenerate_faces = 0;
+    let mut out_of_range = false;
+    let mut list: Vec<(u64, u64)> = Vec::with_capacity(3 * mesh.triangles.len());
+    for (f, t) in mesh.triangles.iter().enumerate() {
+        for &i in t {
+            if let Some(r) = referenced.get_mut(i as usize) {
+                *r = true;
+            }
+        }
+        if t.iter().any(|&i| i as usize >= n) {
+            out_of_range = true;
+            degenerate_faces += 1;
+            continue;
+        }
+        if t[0] == t[1] || t[1] == t[2] || t[0] == t[2] {
+            degenerate_faces += 1;
+            continue;
+        }
+        if zero_area(mesh, t) {
+            degenerate_faces += 1;
+        }
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            let key = (u64::from(a.min(b)) << 32) | u64::from(a.max(b));
+            list.push((key, ((f as u64) << 1) | u64::from(a < b)));
+        }
+    }
+    list.sort_unstable_by_key(|&(key, _)| key);
+    HalfEdges {
+        list,
+        referenced,
+        degenerate_faces,
+        out_of_range,
+    }
+}
+
+/// Shell label of every face (`u32::MAX` for faces without edges: repeated or out-of-range
+/// indices), numbered in order of each shell's first face, and the number of shells.
+fn shell_labels(faces: usize, half_edges: &[(u64, u64)]) -> (Vec<u32>, usize) {
+    let mut sets = UnionFind::new(faces);
+    let mut has_edges = vec![false; faces];
+    for run in half_edges.chunk_by(|a, b| a.0 == b.0) {
+        let first = (run[0].1 >> 1) as usize;
+        has_edges[first] = true;
+        for h in &run[1..] {
+            has_edges[(h.1 >> 1) as usize] = true;
+            sets.union(first, (h.1 >> 1) as usize);
+        }
+    }
+    let mut label_of_root = vec![u32::MAX; faces];
+    let mut labels = vec![u32::MAX; faces];
+    let mut count = 0u32;
+    for f in 0..faces {
+        if !has_edges[f] {
+            continue;
+        }
+        let root = sets.find(f);
+        if label_of_root[root] == u32::MAX {
+            label_of_root[root] = count;
+            count += 1;
+        }
+        labels[f] = label_of_root[root];
+    }
+    (labels, count as usize)
+}
+
+/// One edge-connected component of a mesh's faces (see [`shells`]).
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub struct Shell {
+    /// Number of faces.
+    pub faces: usize,
+    /// Signed volume of the shell's faces, about the centroid of its vertices (for a closed
+    /// shell any centre gives the same value; negative when its faces point inward).
+    pub volume: f64,
+    /// Axis-aligned bounds of the shell's vertices.
+    pub min: DVec3,
+    /// See `min`.
+    pub max: DVec3,
+}
+
+/// The edge-connected components of the faces (the `shells` of [`validate`]), in order of
+/// their first face, with their signed volumes and bounds. Faces with a repeated or
+/// out-of-range index belong to no shell. For closed shells the volumes add up to the mesh's
+/// volume (up to rounding).
+pub fn shells(mesh: &TriMesh) -> Vec<Shell> {
+    let edges = half_edges(mesh);
+    let (labels, count) = shell_labels(mesh.triangles.len(), &edges.list);
+    drop(edges);
+    let mut out = vec![
+        Shell {
+            faces: 0,
+            volume: 0.0,
+            min: DVec3::INFINITY,
+            max: DVec3::NEG_INFINITY,
+        };
+        count
+    ];
+    // Centroid of each shell's face corners (vertices counted once per incident face: any
+    // nearby point is as good a centre).
+    let mut centre = vec![(DVec3::ZERO, 0usize); count];
+    for (t, &l) in mesh.triangles.iter().zip(&labels) {
+        if l == u32::MAX {
+            continue;
+        }
+        let s = &mut out[l as usize];
+        s.faces += 1;
+        for &i in t {
+            let p = mesh.positions[i as usize];
+            s.min = s.min.min(p);
+            s.max = s.max.max(p);
+            centre[l as usize].0 += p;
+            centre[l as usize].1 += 1;
+        }
+    }
+    let centre: Vec<DVec3> = centre.iter().map(|(sum, n)| *sum / *n as f64).collect();
+    let mut sums = vec![NeumaierSum::default(); count];
+    for (t, &l) in mesh.triangles.iter().zip(&labels) {
+        if l == u32::MAX {
+            continue;
+        }
+        let c = centre[l as usize];
+        let [a, b, d] = t.map(|i| mesh.positions[i as usize] - c);
+        sums[l as usize].add(a.dot(b.cross(d)));
+    }
+    for (s, sum) in out.iter_mut().zip(&sums) {
+        s.volume = sum.value() / 6.0;
+    }
+    out
+}
+
+/// The signed volume of each shell (see [`shells`]).
+pub fn shell_volumes(mesh: &TriMesh) -> Vec<f64> {
+    shells(mesh).into_iter().map(|s| s.volume).collect()
+}
+
+/// Most shells [`overlapping_shells`] screens (the sweep is quadratic in the worst case).
+pub const MAX_SCREENED_SHELLS: usize = 10_000;
+
+/// Pairs of shells (indices into `shells`, `i < j`) whose bounding boxes overlap: they may be
+/// nested (a cavity, or a shell inside another) or intersect each other. A cheap screen, not a
+/// test: intersections are not computed, and a single shell intersecting itself is not
+/// detected. At most `limit` pairs are returned; `None` when there are more than
+/// [`MAX_SCREENED_SHELLS`] shells (not screened).
+pub fn overlapping_shells(shells: &[Shell], limit: usize) -> Option<Vec<(usize, usize)>> {
+    if shells.len() > MAX_SCREENED_SHELLS {
+        return None;
+    }
+    let mut order: Vec<usize> = (0..shells.len()).collect();
+    order.sort_unstable_by(|&a, &b| shells[a].min.x.total_cmp(&shells[b].min.x));
+    let mut out = Vec::new();
+    // Sweep along x: only shells whose x-ranges overlap are compared.
+    for (k, &a) in order.iter().enumerate() {
+        for &b in &order[k + 1..] {
+            if shells[b].min.x > shells[a].max.x {
+                break;
+            }
+            let (sa, sb) = (&shells[a], &shells[b]);
+            if sa.min.cmple(sb.max).all() && sb.min.cmple(sa.max).all() {
+                out.push((a.min(b), a.max(b)));
+                if out.len() >= limit {
+                    out.sort_unstable();
+                    return Some(out);
+                }
+            }
+        }
+    }
+    out.sort_unstable();
+    Some(out)
 }
 
 /// See [`ZERO_AREA_RELATIVE`]. Compared squared, to avoid square roots.

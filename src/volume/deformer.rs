@@ -28,6 +28,10 @@ use crate::spline::BasisKind;
 use crate::time::now_ms;
 use crate::{Axis, DegenerateKind, Error, Result};
 
+/// Most drag constraints one solve takes. Each is a dense row over the lattice nodes and a row
+/// of the Gram system, so the limit bounds both: 256 rows of a 64³ lattice are 512 MiB.
+pub const MAX_CONSTRAINTS: usize = 256;
+
 /// What to correct and how.
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
@@ -259,6 +263,8 @@ impl Deformer {
             is_inside[v as usize] = true;
         }
         order.extend((0..mesh.vertex_count() as u32).filter(|&v| !is_inside[v as usize]));
+        // Collected in place over the 12-byte keys: give back the other 8 bytes per vertex.
+        order.shrink_to_fit();
         let mut rank = vec![0u32; mesh.vertex_count()];
         for (w, &o) in order.iter().enumerate() {
             rank[o as usize] = w as u32;
@@ -432,6 +438,13 @@ impl Deformer {
                 } else {
                     String::new()
                 },
+            });
+        }
+        if correction.constraints.len() > MAX_CONSTRAINTS {
+            return Err(Error::LimitExceeded {
+                what: "drag constraints".into(),
+                value: correction.constraints.len() as u64,
+                limit: MAX_CONSTRAINTS as u64,
             });
         }
         let reference = correction.reference_volume.unwrap_or(self.rest_volume);

@@ -7,7 +7,8 @@ mod weights;
 
 pub use constraint::{PointConstraint, SurfacePoint, closest_on_triangle};
 pub use deformer::{
-    Correction, Deformer, PassReport, PassTimes, Report, Solution, Timings, parse_axes,
+    Correction, Deformer, MAX_CONSTRAINTS, PassReport, PassTimes, Report, Solution, Timings,
+    parse_axes,
 };
 pub use gram::solve_gram;
 pub use weights::NodeWeights;

@@ -217,8 +217,11 @@ pub fn run(args: DeformArgs) -> Result<()> {
         })?;
     }
     let r = &solution.report;
+    // Vertices where the corrected lattice folds (Jacobian determinant ≤ 0).
+    let folded = solution.lattice.fold_count(&mesh.positions);
     if args.report_json() {
         let mut v = serde_json::to_value(r).unwrap_or_default();
+        v["folded_vertices"] = folded.into();
         v["vertices"] = mesh.vertex_count().into();
         v["faces"] = mesh.face_count().into();
         v["output"] = args.output.display().to_string().into();
@@ -230,6 +233,12 @@ pub fn run(args: DeformArgs) -> Result<()> {
         println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
     } else {
         print_text(r, mesh.vertex_count(), mesh.face_count());
+        if folded > 0 {
+            println!(
+                "warning     the lattice folds at {folded} vertices (Jacobian determinant <= 0): \
+                 the mesh turns inside out there"
+            );
+        }
         for (k, (text, source)) in args.drag.iter().zip(&drag_sources).enumerate() {
             let (from, _) = parse::drag(text)?;
             println!(
@@ -268,6 +277,7 @@ fn run_gpu(
         })?;
     }
     let r = &solution.report;
+    let folded = solution.lattice.fold_count(&mesh.positions);
     let adapter = format!(
         "{} ({:?}, {:?})",
         ctx.adapter.name, ctx.adapter.backend, ctx.adapter.device_type
@@ -275,6 +285,7 @@ fn run_gpu(
     if args.report_json() {
         let mut v = serde_json::to_value(r).unwrap_or_default();
         v["backend"] = "gpu".into();
+        v["folded_vertices"] = folded.into();
         v["adapter"] = adapter.into();
         v["vertices"] = mesh.vertex_count().into();
         v["faces"] = mesh.face_count().into();
@@ -295,6 +306,11 @@ fn run_gpu(
             r.corrected_volume
         );
         println!("            relative error {:.3e}", r.relative_error);
+        if folded > 0 {
+            println!(
+                "warning     the lattice folds at {folded} vertices (Jacobian determinant <= 0)"
+            );
+        }
         if !correction.constraints.is_empty() {
             println!("drags       max residual {:.3e}", r.constraint_residual);
         }

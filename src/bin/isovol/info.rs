@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use clap::Args;
 use isovol::Result;
 use isovol::mesh::io::read_mesh;
-use isovol::mesh::validate;
+use isovol::mesh::{overlapping_shells, shells, validate};
 
 #[derive(Args)]
 pub struct InfoArgs {
@@ -16,16 +16,34 @@ pub struct InfoArgs {
     pub json: bool,
 }
 
+/// Shells listed one by one in the text output (all of them in JSON).
+const SHELLS_LISTED: usize = 8;
+/// Overlapping shell pairs reported.
+const OVERLAPS_LISTED: usize = 16;
+
 pub fn run(args: InfoArgs) -> Result<()> {
     let mesh = read_mesh(&args.mesh)?;
     let v = validate(&mesh);
     let bounds = mesh.bounds();
+    let shells = shells(&mesh);
+    let overlaps = overlapping_shells(&shells, OVERLAPS_LISTED);
+    let notes = notes(&v, &shells, overlaps.as_deref());
     if args.json {
         let mut value = serde_json::to_value(&v).unwrap_or_default();
         value["file"] = args.mesh.display().to_string().into();
         if let Some((lo, hi)) = bounds {
             value["bounds"] = serde_json::json!({"min": lo.to_array(), "max": hi.to_array()});
         }
+        value["shell_volumes"] = shells.iter().map(|s| s.volume).collect::<Vec<_>>().into();
+        value["overlapping_shells"] = match &overlaps {
+            Some(pairs) => pairs
+                .iter()
+                .map(|&(a, b)| vec![a, b])
+                .collect::<Vec<_>>()
+                .into(),
+            None => serde_json::Value::Null,
+        };
+        value["notes"] = notes.clone().into();
         println!(
             "{}",
             serde_json::to_string_pretty(&value).unwrap_or_default()
@@ -43,6 +61,20 @@ pub fn run(args: InfoArgs) -> Result<()> {
     println!("  non-finite vertices   {}", v.non_finite_vertices);
     println!("  unreferenced vertices {}", v.unreferenced_vertices);
     println!("  shells                {}", v.shells);
+    if shells.len() > 1 {
+        for (i, s) in shells.iter().enumerate().take(SHELLS_LISTED) {
+            println!(
+                "    shell {i:<4}          {} faces, signed volume {:.12e}",
+                s.faces, s.volume
+            );
+        }
+        if shells.len() > SHELLS_LISTED {
+            println!(
+                "    ...                 {} more",
+                shells.len() - SHELLS_LISTED
+            );
+        }
+    }
     if let Some((lo, hi)) = bounds {
         println!(
             "  bounds                {:?} .. {:?}",
@@ -54,8 +86,8 @@ pub fn run(args: InfoArgs) -> Result<()> {
         Some(vol) => println!("  signed volume         {vol:.12e}"),
         None => println!("  signed volume         (undefined: non-finite coordinates)"),
     }
-    if v.closed && v.signed_volume.is_some_and(|vol| vol < 0.0) {
-        println!("  note                  negative volume: the faces point inward");
+    for note in &notes {
+        println!("  note                  {note}");
     }
     println!(
         "  closed                {}",
@@ -66,4 +98,49 @@ pub fn run(args: InfoArgs) -> Result<()> {
         }
     );
     Ok(())
+}
+
+/// What a user should know before deforming: inside-out meshes and shells, shells that may
+/// nest or intersect.
+fn notes(
+    v: &isovol::mesh::Validation,
+    shells: &[isovol::mesh::Shell],
+    overlaps: Option<&[(usize, usize)]>,
+) -> Vec<String> {
+    let mut notes = Vec::new();
+    if v.closed && v.signed_volume.is_some_and(|vol| vol < 0.0) {
+        notes.push(
+            "negative volume: the faces point inward (volume preservation keeps this signed \
+             volume)"
+                .to_owned(),
+        );
+    }
+    if shells.len() > 1 {
+        let inward = shells.iter().filter(|s| s.volume < 0.0).count();
+        if inward > 0 {
+            notes.push(format!(
+                "{inward} shell(s) have negative volume (inward faces: a cavity, or flipped)"
+            ));
+        }
+        notes.push(
+            "volume preservation keeps the total signed volume of all shells, not each shell's"
+                .to_owned(),
+        );
+    }
+    match overlaps {
+        Some([]) => {}
+        Some(pairs) => {
+            let listed: Vec<String> = pairs.iter().map(|(a, b)| format!("{a}&{b}")).collect();
+            notes.push(format!(
+                "shells {} have overlapping bounds: they may nest or intersect (intersections \
+                 are not detected; intersecting volume counts twice)",
+                listed.join(", ")
+            ));
+        }
+        None => notes.push(format!(
+            "{} shells: too many to screen for overlaps",
+            shells.len()
+        )),
+    }
+    notes
 }

@@ -28,7 +28,7 @@ use super::TriMesh;
 pub const MAX_FILE_BYTES: u64 = 2 << 30;
 
 /// Largest number of vertices, faces or indices a file may declare: 100 million.
-pub const MAX_ELEMENTS: u64 = 100_000_000;
+pub const MAX_ELEMENTS: u64 = super::MAX_VERTICES as u64;
 
 /// A supported mesh file format.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -280,6 +280,28 @@ fn check_count(format: &'static str, what: &str, count: u64) -> Result<usize> {
         ));
     }
     Ok(count as usize)
+}
+
+/// Refuses a mesh that grew past [`MAX_ELEMENTS`] vertices or triangles while being read: formats
+/// without counts (OBJ, ASCII STL) and polygons that triangulate into more triangles than the
+/// header's face count (OFF, PLY) are stopped here instead of at [`TriMesh::check`], before
+/// more memory is spent on them. `at` says where (e.g. `line 12`).
+fn check_growth(format: &'static str, mesh: &TriMesh, at: impl FnOnce() -> String) -> Result<()> {
+    for (what, n) in [
+        ("vertices", mesh.positions.len()),
+        ("triangles", mesh.triangles.len()),
+    ] {
+        if n as u64 > MAX_ELEMENTS {
+            return Err(Error::parse(
+                format,
+                format!(
+                    "{}: the file holds {n} {what} so far, more than the limit of {MAX_ELEMENTS}",
+                    at()
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Capacity to reserve for `declared` items of at least `min_bytes` each in an input of

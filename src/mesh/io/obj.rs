@@ -12,7 +12,7 @@ use std::fmt::Write as _;
 
 use glam::DVec3;
 
-use super::{text, triangulate_fan};
+use super::{check_growth, text, triangulate_fan};
 use crate::mesh::TriMesh;
 use crate::{Error, Result};
 
@@ -100,6 +100,7 @@ pub(super) fn read(bytes: &[u8]) -> Result<TriMesh> {
                 }
                 // An optional `w` or `r g b` follows; neither changes the position.
                 mesh.positions.push(DVec3::from_array(c));
+                check_growth(FORMAT, &mesh, || format!("line {line_no}"))?;
             }
             "f" | "fo" => {
                 polygon.clear();
@@ -118,6 +119,7 @@ pub(super) fn read(bytes: &[u8]) -> Result<TriMesh> {
                     )));
                 }
                 triangulate_fan(&polygon, &mut mesh.triangles);
+                check_growth(FORMAT, &mesh, || format!("line {line_no}"))?;
                 face_no += 1;
             }
             _ if is_statement(keyword) => {}

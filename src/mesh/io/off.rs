@@ -11,7 +11,7 @@ use std::fmt::Write as _;
 
 use glam::DVec3;
 
-use super::{MAX_ELEMENTS, capacity, check_count, text, triangulate_fan};
+use super::{MAX_ELEMENTS, capacity, check_count, check_growth, text, triangulate_fan};
 use crate::mesh::TriMesh;
 use crate::{Error, Result};
 
@@ -193,6 +193,7 @@ pub(super) fn read(bytes: &[u8]) -> Result<TriMesh> {
                     // Optional face color.
                     tokens.by_ref().for_each(drop);
                     triangulate_fan(&polygon, &mut mesh.triangles);
+                    check_growth(FORMAT, &mesh, || format!("line {line_no}"))?;
                     faces_read += 1;
                     if faces_read == face_count {
                         stage = Stage::Done;

@@ -17,7 +17,7 @@ use ply_rs_bw::ply::{
 };
 use ply_rs_bw::writer::Writer;
 
-use super::{capacity, check_count, triangulate_fan, triangulate_strip};
+use super::{capacity, check_count, check_growth, triangulate_fan, triangulate_strip};
 use crate::mesh::TriMesh;
 use crate::{Error, Result};
 
@@ -103,6 +103,7 @@ pub(super) fn read(bytes: &[u8]) -> Result<TriMesh> {
                                 polygon.push(vertex_index(i, vertex_count, def, f)?);
                             }
                             triangulate_strip(&polygon, &mut mesh.triangles);
+                            check_growth(FORMAT, &mesh, || format!("`{name}` {f}"))?;
                         }
                     } else {
                         if indices.len() < 3 {
@@ -120,6 +121,7 @@ pub(super) fn read(bytes: &[u8]) -> Result<TriMesh> {
                             polygon.push(vertex_index(i, vertex_count, def, f)?);
                         }
                         triangulate_fan(&polygon, &mut mesh.triangles);
+                        check_growth(FORMAT, &mesh, || format!("`{name}` {f}"))?;
                     }
                 }
             }
