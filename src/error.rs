@@ -24,6 +24,13 @@ pub enum DegenerateKind {
         /// The relative volume error the passes reached.
         relative_error: f64,
     },
+    /// A number of the pass overflowed `f64` (the volume, its gradient, the Gram system or the
+    /// offsets are not finite): the mesh or the lattice moves are too large in magnitude (e.g.
+    /// coordinates of 1e200 make volumes of 1e600). Nothing is returned rather than NaN.
+    NonFinite {
+        /// What overflowed: `volume`, `gram system` or `offsets`.
+        what: &'static str,
+    },
     /// The constraint rows (volume gradient and drag points) are linearly dependent, e.g. two
     /// drags of the same point, or a drag whose basis row is parallel to the volume gradient.
     DependentConstraints {
@@ -48,6 +55,11 @@ impl std::fmt::Display for DegenerateKind {
                 f,
                 "the system is numerically singular (the volume was missed by {relative_error:.1e} \
                  relative); try other axes or a less extreme lattice"
+            ),
+            DegenerateKind::NonFinite { what } => write!(
+                f,
+                "the {what} overflowed f64 (not finite): mesh coordinates or lattice moves are too \
+                 large in magnitude"
             ),
             DegenerateKind::DependentConstraints { row } => {
                 if *row == 0 {

@@ -347,7 +347,19 @@ impl Deformer {
     pub fn deform(&mut self, lattice: &Lattice) -> Result<Vec<DVec3>> {
         self.check_lattice(lattice)?;
         self.plain_ffd(lattice);
-        Ok(self.world_positions())
+        self.check_finite()?;
+        let positions = self.world_positions();
+        check_finite_positions(&positions)?;
+        Ok(positions)
+    }
+
+    /// Refuses working coordinates that overflowed (finite control points whose displacement
+    /// or weighted sum is not), so no caller ever sees a NaN or infinite position.
+    fn check_finite(&self) -> Result<()> {
+        if self.x.iter().all(|c| c.iter().all(|v| v.is_finite())) {
+            return Ok(());
+        }
+        Err(overflow())
     }
 
     fn plain_ffd(&mut self, lattice: &Lattice) {
@@ -534,6 +546,7 @@ impl Deformer {
 
         let t0 = now_ms();
         self.plain_ffd(lattice);
+        self.check_finite()?;
         let mut times = Timings {
             ffd_ms: now_ms() - t0,
             ..Default::default()
@@ -555,6 +568,12 @@ impl Deformer {
             let mut volume_before = f64::NAN;
             if is_volume {
                 let (volume, norm) = self.gradient(a, area_scale.is_none());
+                if !volume.is_finite() {
+                    return Err(Error::Degenerate {
+                        axis,
+                        kind: DegenerateKind::NonFinite { what: "volume" },
+                    });
+                }
                 volume_before = self.orientation * volume;
                 plain_volume.get_or_insert(volume_before);
                 let scale = *area_scale.get_or_insert(norm);
@@ -627,10 +646,11 @@ impl Deformer {
                     .sum();
                 *d = inv_w[n] * s;
             }
-            if let Some(n) = delta.iter().position(|d| !d.is_finite()) {
-                return Err(Error::Internal(format!(
-                    "offset of node {n} is not finite on axis {axis}"
-                )));
+            if delta.iter().any(|d| !d.is_finite()) {
+                return Err(Error::Degenerate {
+                    axis,
+                    kind: DegenerateKind::NonFinite { what: "offsets" },
+                });
             }
             let offset_norm = delta.iter().map(|d| d * d).sum::<f64>().sqrt();
             for (o, d) in offsets.iter_mut().zip(&delta) {
@@ -672,10 +692,15 @@ impl Deformer {
         times.measure_ms = now_ms() - t;
 
         let t = now_ms();
+        self.check_finite()?;
         let positions = self.world_positions();
+        check_finite_positions(&positions)?;
         let mut corrected = lattice.clone();
         for (p, o) in corrected.points_mut().iter_mut().zip(&offsets) {
             *p += self.rotation * *o;
+        }
+        if corrected.points().iter().any(|p| !p.is_finite()) {
+            return Err(overflow());
         }
         let constraint_residual = correction
             .constraints
@@ -722,6 +747,25 @@ impl Deformer {
                 times,
             },
         })
+    }
+}
+
+/// The error for deformed coordinates that overflow `f64`: the lattice's control points are
+/// finite, but so far from rest (or the mesh so large) that displacements or their weighted
+/// sums are not.
+fn overflow() -> Error {
+    Error::lattice(
+        "points",
+        "the deformed positions overflow f64: control points are too far from rest for this \
+         mesh's coordinates",
+    )
+}
+
+fn check_finite_positions(positions: &[DVec3]) -> Result<()> {
+    if positions.iter().all(|p| p.is_finite()) {
+        Ok(())
+    } else {
+        Err(overflow())
     }
 }
 

@@ -15,7 +15,12 @@ pub fn solve_gram(g: &[f64], rhs: &[f64], volume_row: bool) -> Result<Vec<f64>, 
     let mut l = vec![0.0; k * k];
     for i in 0..k {
         let gii = g[i * k + i];
-        if gii.is_nan() || gii <= 0.0 || !gii.is_finite() {
+        if gii == f64::INFINITY {
+            return Err(DegenerateKind::NonFinite {
+                what: "gram system",
+            });
+        }
+        if gii.is_nan() || gii <= 0.0 {
             return Err(if volume_row && i == 0 {
                 DegenerateKind::ZeroVolumeGradient
             } else {

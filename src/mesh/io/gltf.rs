@@ -39,7 +39,7 @@ pub(super) fn read(bytes: &[u8], format: MeshFormat, base: Option<&Path>) -> Res
     if format == MeshFormat::Glb || bytes.starts_with(b"glTF") {
         check_glb_header(bytes)?;
     }
-    let gltf = Gltf::from_slice(bytes).map_err(|e| Error::parse(FORMAT, e.to_string()))?;
+    let gltf = parse_and_validate(bytes)?;
     let buffers = load_buffers(&gltf.document, gltf.blob.as_deref(), base)?;
     let mut mesh = TriMesh::default();
     if gltf.document.nodes().len() == 0 {
@@ -54,6 +54,36 @@ pub(super) fn read(bytes: &[u8], format: MeshFormat, base: Option<&Path>) -> Res
         }
     }
     Ok(mesh)
+}
+
+/// `Gltf::from_slice`, except that the one index the `gltf-json` validator dereferences without
+/// a bounds check (a primitive's `POSITION` accessor, in its min/max hook: a panic) is checked
+/// first. Everything else is left to the crate's validation.
+fn parse_and_validate(bytes: &[u8]) -> Result<Gltf> {
+    let parse = |e: ::gltf::Error| Error::parse(FORMAT, e.to_string());
+    let Gltf { document, blob } = Gltf::from_slice_without_validation(bytes).map_err(parse)?;
+    let json = document.as_json();
+    let positions =
+        ::gltf::json::validation::Checked::Valid(::gltf::json::mesh::Semantic::Positions);
+    for (m, mesh) in json.meshes.iter().enumerate() {
+        for (p, primitive) in mesh.primitives.iter().enumerate() {
+            if let Some(index) = primitive.attributes.get(&positions)
+                && index.value() >= json.accessors.len()
+            {
+                return Err(Error::parse(
+                    FORMAT,
+                    format!(
+                        "mesh {m} primitive {p}: POSITION refers to accessor {} but the file has {} \
+                         accessor(s)",
+                        index.value(),
+                        json.accessors.len()
+                    ),
+                ));
+            }
+        }
+    }
+    let document = Document::from_json(document.into_json()).map_err(parse)?;
+    Ok(Gltf { document, blob })
 }
 
 /// The `gltf` crate subtracts the 12-byte header from the declared length without checking it

@@ -1,0 +1,156 @@
+//! What the fuzzers (`fuzz/`, `scripts/fuzz-smoke.sh`) found, one test per finding, named
+//! `fuzz_<target>_<what>` with the minimized input as a literal; and a check that the committed
+//! seed corpus (`fuzz/corpus/<target>/`) still reads.
+
+use std::path::Path;
+
+use isovol::ffd::{Lattice, LatticeOptions, json};
+use isovol::mesh::io::{MeshFormat, read_mesh_bytes};
+use isovol::mesh::primitives::torus;
+use isovol::spline::BasisKind;
+use isovol::volume::{Correction, Deformer, PointConstraint, SurfacePoint};
+use isovol::{Axis, DVec3, DegenerateKind, Error};
+
+fn parse_message(result: isovol::Result<isovol::TriMesh>) -> String {
+    match result {
+        Err(Error::Parse { message, .. }) => message,
+        other => panic!("expected a parse error, got {other:?}"),
+    }
+}
+
+/// glTF whose primitive names a POSITION accessor that does not exist: `gltf-json`'s validator
+/// indexed `root.accessors[5]` unchecked (a panic inside `Gltf::from_slice`). Now refused by
+/// name before the crate's validation runs.
+#[test]
+fn fuzz_gltf_position_accessor_out_of_range() {
+    let input =
+        br#"{"asset":{"version":"2.0"},"meshes":[{"primitives":[{"attributes":{"POSITION":5}}]}]}"#;
+    let m = parse_message(read_mesh_bytes(input, MeshFormat::Gltf));
+    assert!(
+        m.contains(
+            "mesh 0 primitive 0: POSITION refers to accessor 5 but the file has 0 accessor(s)"
+        ),
+        "{m}"
+    );
+}
+
+/// The same document in a GLB container (the GLB target found it independently).
+#[test]
+fn fuzz_glb_position_accessor_out_of_range() {
+    let json =
+        br#"{"asset":{"version":"2.0"},"meshes":[{"primitives":[{"attributes":{"POSITION":5}}]}]}"#;
+    let mut glb = b"glTF\x02\0\0\0\x6c\0\0\0\x58\0\0\0JSON".to_vec();
+    glb.extend_from_slice(json);
+    glb.extend_from_slice(&[b' '; 3]);
+    assert_eq!(glb.len(), 108);
+    let m = parse_message(read_mesh_bytes(&glb, MeshFormat::Glb));
+    assert!(m.contains("POSITION refers to accessor 5"), "{m}");
+    // What detection picks reads the same way.
+    assert_eq!(MeshFormat::detect(&glb, None).unwrap(), MeshFormat::Glb);
+}
+
+/// A torus scaled by 2^86 in a 2³ Bernstein lattice with one node moved by -3.8e285 along x,
+/// volume kept along x, one drag: the plain FFD is finite, but the volume `Σ x g / 6` is not
+/// (1e285 × 1e51). The pass used to run on and report `Error::Internal` ("offset of node 0 is
+/// not finite"); overflow is now a typed error at the pass that meets it.
+#[test]
+fn fuzz_deform_volume_overflow_is_typed() {
+    let mut mesh = torus(2.0, 0.1 + 190.0 / 256.0, 20, 13);
+    let scale = 2f64.powi(86);
+    for p in &mut mesh.positions {
+        *p *= scale;
+    }
+    let (lo, hi) = mesh.bounds().unwrap();
+    let mut options = LatticeOptions::default();
+    options.dims = [2; 3];
+    options.basis = BasisKind::Bernstein;
+    options.margin = 0.86;
+    let mut lattice = Lattice::fit(lo, hi, &options).unwrap();
+    lattice.points_mut()[7] += DVec3::new(-3.833149849005381e285, 3.1e-58, 1.3e-285);
+    let mut correction = Correction::default().with_axes("x").unwrap();
+    let source = SurfacePoint::Face {
+        face: 36124 % mesh.face_count() as u32,
+        bary: [1.0 / 3.0; 3],
+    };
+    let target = source.position(&mesh, &mesh.positions).unwrap();
+    correction
+        .constraints
+        .push(PointConstraint { source, target });
+    let mut deformer = Deformer::new(&mesh, &lattice).unwrap();
+    match deformer.solve(&lattice, &correction) {
+        Err(Error::Degenerate {
+            axis: Axis::U,
+            kind: DegenerateKind::NonFinite { what },
+        }) => assert_eq!(what, "volume"),
+        other => panic!(
+            "expected a NonFinite degeneracy, got {:?}",
+            other.map(|s| s.report)
+        ),
+    }
+    // Without volume preservation the same lattice deforms: the positions are finite.
+    let positions = deformer.deform(&lattice).unwrap();
+    assert!(positions.iter().all(|p| p.is_finite()));
+}
+
+fn seeds(target: &str) -> Vec<(String, Vec<u8>)> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("fuzz/corpus")
+        .join(target);
+    let mut out: Vec<(String, Vec<u8>)> = std::fs::read_dir(&dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .map(|e| {
+            let path = e.unwrap().path();
+            let name = path.file_name().unwrap().to_string_lossy().into_owned();
+            (name, std::fs::read(&path).unwrap())
+        })
+        .collect();
+    out.sort();
+    out
+}
+
+/// Every committed mesh seed reads in its target's format (and is detected as it), and every
+/// lattice seed parses: the fuzzers start from valid files of each kind.
+#[test]
+fn fuzz_seed_corpus_is_valid() {
+    let mut meshes = 0;
+    for (target, format) in [
+        ("gltf", MeshFormat::Gltf),
+        ("glb", MeshFormat::Glb),
+        ("obj", MeshFormat::Obj),
+        ("stl", MeshFormat::Stl),
+        ("ply", MeshFormat::Ply),
+        ("off", MeshFormat::Off),
+    ] {
+        let files = seeds(target);
+        assert!(files.len() >= 3, "{target}: {} seeds", files.len());
+        for (name, bytes) in files {
+            assert!(
+                bytes.len() <= 4096,
+                "{target}/{name} is {} bytes",
+                bytes.len()
+            );
+            let mesh =
+                read_mesh_bytes(&bytes, format).unwrap_or_else(|e| panic!("{target}/{name}: {e}"));
+            assert!(mesh.vertex_count() >= 2, "{target}/{name}");
+            assert_eq!(
+                MeshFormat::detect(&bytes, None).unwrap(),
+                format,
+                "{target}/{name}"
+            );
+            meshes += 1;
+        }
+    }
+    assert!(meshes >= 24, "{meshes}");
+    for (name, bytes) in seeds("detect") {
+        let format = MeshFormat::detect(&bytes, None).unwrap();
+        read_mesh_bytes(&bytes, format).unwrap_or_else(|e| panic!("detect/{name}: {e}"));
+    }
+    let lattices = seeds("lattice_json");
+    assert!(lattices.len() >= 5);
+    for (name, bytes) in lattices {
+        let lattice = json::from_json(std::str::from_utf8(&bytes).unwrap())
+            .unwrap_or_else(|e| panic!("lattice_json/{name}: {e}"));
+        assert!(lattice.node_count() >= 8, "{name}");
+    }
+    assert!(seeds("deform").len() >= 4);
+}
