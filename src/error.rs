@@ -31,6 +31,15 @@ pub enum DegenerateKind {
         /// What overflowed: `volume`, `gram system` or `offsets`.
         what: &'static str,
     },
+    /// The passes ran but a drag missed its target by far more than rounding (e.g. a lattice
+    /// moved by 1e250 cannot be brought back to a target near 1 in `f64`). The result is
+    /// refused rather than returned.
+    MissedConstraint {
+        /// Index of the constraint in the order they were given.
+        constraint: usize,
+        /// Distance from the dragged point to its target.
+        residual: f64,
+    },
     /// The constraint rows (volume gradient and drag points) are linearly dependent, e.g. two
     /// drags of the same point, or a drag whose basis row is parallel to the volume gradient.
     DependentConstraints {
@@ -55,6 +64,14 @@ impl std::fmt::Display for DegenerateKind {
                 f,
                 "the system is numerically singular (the volume was missed by {relative_error:.1e} \
                  relative); try other axes or a less extreme lattice"
+            ),
+            DegenerateKind::MissedConstraint {
+                constraint,
+                residual,
+            } => write!(
+                f,
+                "drag constraint {constraint} missed its target by {residual:.1e}: the system is \
+                 numerically singular or the lattice moves are too large for f64"
             ),
             DegenerateKind::NonFinite { what } => write!(
                 f,

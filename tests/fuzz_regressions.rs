@@ -6,7 +6,7 @@ use std::path::Path;
 
 use isovol::ffd::{Lattice, LatticeOptions, json};
 use isovol::mesh::io::{MeshFormat, read_mesh_bytes};
-use isovol::mesh::primitives::torus;
+use isovol::mesh::primitives::{icosphere, torus};
 use isovol::spline::BasisKind;
 use isovol::volume::{Correction, Deformer, PointConstraint, SurfacePoint};
 use isovol::{Axis, DVec3, DegenerateKind, Error};
@@ -90,6 +90,54 @@ fn fuzz_deform_volume_overflow_is_typed() {
     // Without volume preservation the same lattice deforms: the positions are finite.
     let positions = deformer.deform(&lattice).unwrap();
     assert!(positions.iter().all(|p| p.is_finite()));
+}
+
+/// An icosphere in a 6×4×7 Bernstein lattice with one node moved by 1.2e266, a vertex dragged,
+/// volume preservation off: the drag pass runs, but subtracting 1e266 back out leaves the
+/// point ~1e250 from its target (rounding). The solve used to return `Ok` with that residual
+/// (its `distance` even overflowed to inf); a drag missed by far more than rounding is now
+/// refused by constraint.
+#[test]
+fn fuzz_deform_drag_lost_to_rounding_is_refused() {
+    let mesh = icosphere(5, 1.0, DVec3::ZERO);
+    let (lo, hi) = mesh.bounds().unwrap();
+    let mut options = LatticeOptions::default();
+    options.dims = [6, 4, 7];
+    options.basis = BasisKind::Bernstein;
+    options.margin = 0.97;
+    let mut lattice = Lattice::fit(lo, hi, &options).unwrap();
+    lattice.points_mut()[57907 % 168] += DVec3::new(-7e-243, 1.1741862501030027e266, 8e-167);
+    let mut correction = Correction::default().with_axes("none").unwrap();
+    let source = SurfacePoint::Vertex(21685 % mesh.vertex_count() as u32);
+    let at = source.position(&mesh, &mesh.positions).unwrap();
+    correction.constraints.push(PointConstraint {
+        source,
+        target: at + DVec3::new(86.0, 28.0, 19.0) / 256.0 * lo.distance(hi),
+    });
+    let mut deformer = Deformer::new(&mesh, &lattice).unwrap();
+    match deformer.solve(&lattice, &correction) {
+        Err(Error::Degenerate {
+            kind:
+                DegenerateKind::MissedConstraint {
+                    constraint: 0,
+                    residual,
+                },
+            ..
+        }) => assert!(residual > 1e200, "{residual:e}"),
+        other => panic!(
+            "expected MissedConstraint, got {:?}",
+            other.map(|s| s.report)
+        ),
+    }
+    // A drag of the same point with a lattice moved by a sane amount is met.
+    let mut moved = Lattice::fit(lo, hi, &options).unwrap();
+    moved.points_mut()[57907 % 168] += DVec3::new(0.0, 0.3, 0.0);
+    let s = deformer.solve(&moved, &correction).unwrap();
+    assert!(
+        s.report.constraint_residual < 1e-14,
+        "{:e}",
+        s.report.constraint_residual
+    );
 }
 
 fn seeds(target: &str) -> Vec<(String, Vec<u8>)> {

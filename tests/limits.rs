@@ -162,6 +162,46 @@ fn files_and_headers_past_the_limits_are_refused_by_name() {
     );
 }
 
+#[test]
+fn gltf_external_buffers_stay_in_the_files_directory() {
+    let dir = TempDir::new("limits-gltf");
+    std::fs::create_dir_all(dir.path("sub")).unwrap();
+    // A valid 12-byte buffer (one vertex at the origin) next to, below and above the file.
+    for place in ["b.bin", "sub/b.bin"] {
+        std::fs::write(dir.path(place), [0u8; 12]).unwrap();
+    }
+    let gltf = |uri: &str| {
+        format!(
+            r#"{{"asset":{{"version":"2.0"}},"meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}},"mode":0}}]}}],
+            "accessors":[{{"bufferView":0,"componentType":5126,"count":1,"type":"VEC3","min":[0,0,0],"max":[0,0,0]}}],
+            "bufferViews":[{{"buffer":0,"byteLength":12}}],"buffers":[{{"byteLength":12,"uri":"{uri}"}}]}}"#
+        )
+    };
+    let read = |uri: &str| {
+        let path = dir.path("sub/m.gltf");
+        std::fs::write(&path, gltf(uri)).unwrap();
+        isovol::mesh::io::read_mesh(&path)
+    };
+    assert_eq!(read("b.bin").unwrap().vertex_count(), 1);
+    assert_eq!(read("./b.bin").unwrap().vertex_count(), 1);
+    let outside = dir.path("b.bin").display().to_string();
+    for uri in [
+        "../b.bin",
+        "sub/../../b.bin",
+        &outside,
+        &format!("file://{outside}"),
+        "%2E%2E/b.bin",
+    ] {
+        let m = parse_message(read(uri));
+        assert!(
+            m.contains(
+                "is not inside the glTF file's directory (absolute paths and `..` are refused)"
+            ),
+            "{uri}: {m}"
+        );
+    }
+}
+
 fn lattice_field(result: isovol::Result<Lattice>) -> (String, String) {
     match result {
         Err(Error::Lattice { field, message }) => (field, message),

@@ -6,8 +6,15 @@ fn main() {
     let mut tally = std::collections::BTreeMap::<&str, usize>::new();
     for dir in std::env::args().skip(1) {
         for entry in std::fs::read_dir(&dir).expect("a corpus directory") {
-            let bytes = std::fs::read(entry.unwrap().path()).unwrap();
-            *tally.entry(isovol_fuzz::deform(&bytes)).or_default() += 1;
+            let path = entry.unwrap().path();
+            let bytes = std::fs::read(&path).unwrap();
+            match std::panic::catch_unwind(|| isovol_fuzz::deform(&bytes)) {
+                Ok(outcome) => *tally.entry(outcome).or_default() += 1,
+                Err(_) => {
+                    println!("FAILED: {}", path.display());
+                    *tally.entry("FAILED").or_default() += 1;
+                }
+            }
         }
     }
     for (outcome, n) in tally {

@@ -488,6 +488,18 @@ pub fn deform(data: &[u8]) -> &'static str {
             r.relative_error
         );
     }
+    // Drags are met, to rounding of the world coordinates (or the solve is refused).
+    for (k, c) in correction.constraints.iter().enumerate() {
+        let from = c.source.position(&mesh, &mesh.positions).unwrap();
+        let reached = c.source.position(&mesh, &solution.positions).unwrap();
+        let tolerance =
+            1e-6 * (diagonal + from.distance(c.target)) + 1e-12 * c.target.abs().max_element();
+        assert!(
+            reached.distance(c.target) <= tolerance,
+            "drag {k} missed by {:e} (diagonal {diagonal:e}, tolerance {tolerance:e})",
+            reached.distance(c.target)
+        );
+    }
     if correction.axes.is_empty() {
         "ok (no volume axes)"
     } else {

@@ -556,6 +556,7 @@ impl Deformer {
         // so the volume is the last thing fixed and both hold exactly at the end.
         let mut volume_passes_left = volume_axes.len();
 
+        let last_axis = passes.last().map_or(Axis::U, |p| p.0);
         let mut offsets = vec![DVec3::ZERO; nodes];
         let mut delta = vec![0.0; nodes];
         let mut reports = Vec::with_capacity(passes.len());
@@ -702,18 +703,35 @@ impl Deformer {
         if corrected.points().iter().any(|p| !p.is_finite()) {
             return Err(overflow());
         }
-        let constraint_residual = correction
-            .constraints
-            .iter()
-            .zip(&sources)
-            .map(|(c, s)| {
-                let p: DVec3 = s
-                    .iter()
+        // Drags are exact up to rounding in the positions; one missed by far more means the
+        // system lost everything to rounding (huge lattice moves): never return it as met.
+        let diagonal = if correction.constraints.is_empty() {
+            0.0
+        } else {
+            self.mesh.bounds().map_or(0.0, |(lo, hi)| lo.distance(hi))
+        };
+        let mut constraint_residual: f64 = 0.0;
+        for (k, (c, s)) in correction.constraints.iter().zip(&sources).enumerate() {
+            let at = |positions: &[DVec3]| -> DVec3 {
+                s.iter()
                     .map(|&(v, w)| positions[self.order[v as usize] as usize] * w)
-                    .sum();
-                p.distance(c.target)
-            })
-            .fold(0.0, f64::max);
+                    .sum()
+            };
+            let residual = at(&positions).distance(c.target);
+            let tolerance = MISSED_CONSTRAINT
+                * (diagonal + at(&self.mesh.positions).distance(c.target))
+                + 64.0 * f64::EPSILON * c.target.abs().max_element();
+            if residual.is_nan() || residual > tolerance {
+                return Err(Error::Degenerate {
+                    axis: last_axis,
+                    kind: DegenerateKind::MissedConstraint {
+                        constraint: k,
+                        residual,
+                    },
+                });
+            }
+            constraint_residual = constraint_residual.max(residual);
+        }
         times.output_ms = now_ms() - t;
         times.total_ms = now_ms() - t_start;
 
@@ -771,6 +789,10 @@ fn check_finite_positions(positions: &[DVec3]) -> Result<()> {
 
 /// A pass's summed |gradient| below this fraction of its scale is treated as zero.
 const GRADIENT_NOISE: f64 = 1e-10;
+
+/// A drag missed by more than this fraction of the mesh diagonal plus the drag's length (plus
+/// the rounding of the target's coordinates) is refused (exact passes reach ~1e-15).
+const MISSED_CONSTRAINT: f64 = 1e-8;
 
 /// A corrected relative volume error above this is refused as ill-conditioned (exact passes
 /// reach ~1e-15).

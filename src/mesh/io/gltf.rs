@@ -178,7 +178,24 @@ fn read_external(base: &Path, uri: &str, i: usize) -> Result<Vec<u8>> {
             format!("buffer {i}: URI {uri:?} is not valid percent-encoded UTF-8: {e}"),
         )
     })?;
-    let path = base.join(&*decoded);
+    // Untrusted documents must not read arbitrary files: only paths below the glTF file's
+    // directory (symbolic links inside it are followed).
+    let relative_path = Path::new(&*decoded);
+    if relative_path.components().any(|c| {
+        !matches!(
+            c,
+            std::path::Component::Normal(_) | std::path::Component::CurDir
+        )
+    }) {
+        return Err(Error::parse(
+            FORMAT,
+            format!(
+                "buffer {i}: external file {uri:?} is not inside the glTF file's directory \
+                 (absolute paths and `..` are refused)"
+            ),
+        ));
+    }
+    let path = base.join(relative_path);
     let io_err = |source| Error::Io {
         path: format!("{} (buffer {i} of the glTF)", path.display()),
         source,
