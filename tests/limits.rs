@@ -306,7 +306,7 @@ fn too_many_drags_are_refused_by_name() {
     let mut d = Deformer::new(&mesh, &lattice).unwrap();
     assert_eq!(
         limit_error(d.solve(&lattice, &correction)),
-        ("drag constraints".to_owned(), 257, 256)
+        ("drag constraints".to_owned(), 65, 64)
     );
 }
 

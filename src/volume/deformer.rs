@@ -29,8 +29,9 @@ use crate::time::now_ms;
 use crate::{Axis, DegenerateKind, Error, Result};
 
 /// Most drag constraints one solve takes. Each is a dense row over the lattice nodes and a row
-/// of the Gram system, so the limit bounds both: 256 rows of a 64³ lattice are 512 MiB.
-pub const MAX_CONSTRAINTS: usize = 256;
+/// of the Gram system, so the limit bounds both: on the largest (64³) lattice, 64 drags are
+/// 128 MiB of rows and ~10⁹ flops per pass for the Gram matrix. (The GPU pipeline takes 8.)
+pub const MAX_CONSTRAINTS: usize = 64;
 
 /// What to correct and how.
 #[derive(Debug, Clone, PartialEq)]
