@@ -11,6 +11,7 @@
 //!   OFF, and to the nearest `f32` for glTF/GLB and STL.
 //!
 //! Case counts keep the file well under a minute in release mode.
+#![cfg(not(target_arch = "wasm32"))]
 
 mod common;
 
