@@ -202,6 +202,36 @@ fn gltf_external_buffers_stay_in_the_files_directory() {
     }
 }
 
+/// A `POSITION` accessor without a buffer view is implicit zeros plus sparse substitutions: a
+/// 478-byte document asked for 50M vertices (1.8 GB resident when read). Implicit values are
+/// now limited to one per byte of the document; a small one still reads.
+#[test]
+fn gltf_implicit_values_are_bounded_by_the_file() {
+    let doc = |count: usize| {
+        format!(
+            r#"{{"asset":{{"version":"2.0"}},"meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}},"mode":0}}]}}],
+"accessors":[{{"componentType":5126,"count":{count},"type":"VEC3","min":[0,0,0],"max":[1,2,3],
+ "sparse":{{"count":1,"indices":{{"bufferView":0,"componentType":5125}},"values":{{"bufferView":1}}}}}}],
+"bufferViews":[{{"buffer":0,"byteLength":4}},{{"buffer":0,"byteOffset":4,"byteLength":12}}],
+"buffers":[{{"byteLength":16,"uri":"data:application/octet-stream;base64,AAAAAAAAgD8AAABAAABAQA=="}}]}}"#
+        )
+    };
+    let big = doc(50_000_000);
+    let m = parse_message(read_mesh_bytes(big.as_bytes(), MeshFormat::Gltf));
+    assert!(
+        m.contains(&format!(
+            "POSITION accessor 0 has 50000000 implicit (zero) values, no bufferView: more than one \
+             per byte of the {}-byte file",
+            big.len()
+        )),
+        "{m}"
+    );
+    let small = read_mesh_bytes(doc(100).as_bytes(), MeshFormat::Gltf).unwrap();
+    assert_eq!(small.vertex_count(), 100);
+    assert_eq!(small.positions[0], DVec3::new(1.0, 2.0, 3.0));
+    assert_eq!(small.positions[99], DVec3::ZERO);
+}
+
 fn lattice_field(result: isovol::Result<Lattice>) -> (String, String) {
     match result {
         Err(Error::Lattice { field, message }) => (field, message),

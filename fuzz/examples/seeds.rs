@@ -133,6 +133,16 @@ fn main() {
         "nodes_strip_u16.gltf",
         &gltf_with_nodes(),
     );
+    // A sparse POSITION accessor without a buffer view (implicit zeros, one substitution).
+    put(
+        &root.join("gltf"),
+        "sparse_points.gltf",
+        br#"{"asset":{"version":"2.0"},"meshes":[{"primitives":[{"attributes":{"POSITION":0},"mode":0}]}],
+"accessors":[{"componentType":5126,"count":4,"type":"VEC3","min":[0,0,0],"max":[1,2,3],
+ "sparse":{"count":1,"indices":{"bufferView":0,"componentType":5125},"values":{"bufferView":1}}}],
+"bufferViews":[{"buffer":0,"byteLength":4},{"buffer":0,"byteOffset":4,"byteLength":12}],
+"buffers":[{"byteLength":16,"uri":"data:application/octet-stream;base64,AAAAAAAAgD8AAABAAABAQA=="}]}"#,
+    );
     put(&root.join("stl"), "cube_ascii.stl", &ascii_stl(&cube));
     put(&root.join("detect"), "cube_ascii.stl", &ascii_stl(&cube));
     put(

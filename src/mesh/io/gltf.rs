@@ -45,12 +45,12 @@ pub(super) fn read(bytes: &[u8], format: MeshFormat, base: Option<&Path>) -> Res
     if gltf.document.nodes().len() == 0 {
         // Nothing places the meshes (a bare geometry file): read each once, untransformed.
         for m in gltf.document.meshes() {
-            append_mesh(&mut mesh, &m, DMat4::IDENTITY, &buffers)?;
+            append_mesh(&mut mesh, &m, DMat4::IDENTITY, &buffers, bytes.len())?;
         }
     }
     for (node, world) in instances(&gltf.document)? {
         if let Some(m) = node.mesh() {
-            append_mesh(&mut mesh, &m, world, &buffers)?;
+            append_mesh(&mut mesh, &m, world, &buffers, bytes.len())?;
         }
     }
     Ok(mesh)
@@ -289,11 +289,13 @@ fn local_matrix(node: &Node<'_>) -> Result<DMat4> {
 }
 
 /// Appends every primitive of `m` placed by `world`.
+/// `input_len` (the document's size) bounds accessors whose values are implicit (no buffer view).
 fn append_mesh(
     out: &mut TriMesh,
     m: &::gltf::Mesh<'_>,
     world: DMat4,
     buffers: &[Vec<u8>],
+    input_len: usize,
 ) -> Result<()> {
     let flip = world.determinant() < 0.0;
     for prim in m.primitives() {
@@ -305,8 +307,14 @@ fn append_mesh(
         let Some(pos) = prim.get(&Semantic::Positions) else {
             return Err(Error::parse(FORMAT, at("no POSITION attribute".into())));
         };
-        check_accessor(&pos, "POSITION", &[DataType::F32], Dimensions::Vec3)
-            .map_err(|e| Error::parse(FORMAT, at(e)))?;
+        check_accessor(
+            &pos,
+            "POSITION",
+            &[DataType::F32],
+            Dimensions::Vec3,
+            input_len,
+        )
+        .map_err(|e| Error::parse(FORMAT, at(e)))?;
         let count = pos.count();
         if (out.positions.len() + count) as u64 > MAX_ELEMENTS {
             check_count(
@@ -358,6 +366,7 @@ fn append_mesh(
                     "indices",
                     &[DataType::U8, DataType::U16, DataType::U32],
                     Dimensions::Scalar,
+                    input_len,
                 )
                 .map_err(|e| Error::parse(FORMAT, at(e)))?;
                 let read: Vec<u32> = match reader.read_indices() {
@@ -437,6 +446,7 @@ fn check_accessor(
     what: &str,
     types: &[DataType],
     dims: Dimensions,
+    input_len: usize,
 ) -> std::result::Result<(), String> {
     if acc.dimensions() != dims
         || !types.contains(&acc.data_type())
@@ -461,6 +471,17 @@ fn check_accessor(
     if acc.count() as u64 > MAX_ELEMENTS {
         return Err(format!(
             "{what} accessor {} has {} values, more than the limit of {MAX_ELEMENTS}",
+            acc.index(),
+            acc.count()
+        ));
+    }
+    // Without a buffer view the values are implicit zeros (plus sparse substitutions): nothing
+    // in the file pays for them, so a few hundred bytes could ask for gigabytes. Allow one
+    // implicit value per byte of the document.
+    if acc.view().is_none() && acc.count() > input_len {
+        return Err(format!(
+            "{what} accessor {} has {} implicit (zero) values, no bufferView: more than one per \
+             byte of the {input_len}-byte file",
             acc.index(),
             acc.count()
         ));
