@@ -62,9 +62,10 @@ pub fn run(args: InfoArgs) -> Result<()> {
     println!("  unreferenced vertices {}", v.unreferenced_vertices);
     println!("  shells                {}", v.shells);
     if shells.len() > 1 {
+        let open = if v.closed { "" } else { " (the mesh is open)" };
         for (i, s) in shells.iter().enumerate().take(SHELLS_LISTED) {
             println!(
-                "    shell {i:<4}          {} faces, signed volume {:.12e}",
+                "    shell {i:<4}          {} faces, signed volume {:.12e}{open}",
                 s.faces, s.volume
             );
         }
@@ -115,7 +116,8 @@ fn notes(
                 .to_owned(),
         );
     }
-    if shells.len() > 1 {
+    // Shell volumes mean something only for closed shells.
+    if shells.len() > 1 && v.closed {
         let inward = shells.iter().filter(|s| s.volume < 0.0).count();
         if inward > 0 {
             notes.push(format!(
