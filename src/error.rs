@@ -24,6 +24,22 @@ pub enum DegenerateKind {
         /// The relative volume error the passes reached.
         relative_error: f64,
     },
+    /// A number of the pass overflowed `f64` (the volume, its gradient, the Gram system or the
+    /// offsets are not finite): the mesh or the lattice moves are too large in magnitude (e.g.
+    /// coordinates of 1e200 make volumes of 1e600). Nothing is returned rather than NaN.
+    NonFinite {
+        /// What overflowed: `volume`, `gram system` or `offsets`.
+        what: &'static str,
+    },
+    /// The passes ran but a drag missed its target by far more than rounding (e.g. a lattice
+    /// moved by 1e250 cannot be brought back to a target near 1 in `f64`). The result is
+    /// refused rather than returned.
+    MissedConstraint {
+        /// Index of the constraint in the order they were given.
+        constraint: usize,
+        /// Distance from the dragged point to its target.
+        residual: f64,
+    },
     /// The constraint rows (volume gradient and drag points) are linearly dependent, e.g. two
     /// drags of the same point, or a drag whose basis row is parallel to the volume gradient.
     DependentConstraints {
@@ -76,6 +92,19 @@ impl std::fmt::Display for DegenerateKind {
                  free control points (alpha = 0, cause 3: they cannot meet both constraints; \
                  widen the extent)"
             ),
+            DegenerateKind::MissedConstraint {
+                constraint,
+                residual,
+            } => write!(
+                f,
+                "drag constraint {constraint} missed its target by {residual:.1e}: the system is \
+                 numerically singular or the lattice moves are too large for f64"
+            ),
+            DegenerateKind::NonFinite { what } => write!(
+                f,
+                "the {what} overflowed f64 (not finite): mesh coordinates or lattice moves are too \
+                 large in magnitude"
+            ),
             DegenerateKind::DependentConstraints { row } => {
                 if *row == 0 {
                     write!(
@@ -121,6 +150,18 @@ pub enum Error {
     /// The mesh data is inconsistent (index out of range, non-finite coordinate, ...).
     #[error("invalid mesh: {0}")]
     InvalidMesh(String),
+    /// An input is larger than a documented limit (e.g. [`crate::mesh::MAX_VERTICES`]); names
+    /// the quantity, its value and the limit. Files and headers past the readers' limits are
+    /// [`Error::Parse`] errors that name the same.
+    #[error("{what}: {value} exceeds the limit of {limit}")]
+    LimitExceeded {
+        /// What is too large, e.g. `mesh vertices`.
+        what: String,
+        /// Its value.
+        value: u64,
+        /// The limit.
+        limit: u64,
+    },
     /// A mesh that is not a closed, consistently oriented surface was given to volume
     /// preservation, which needs a well-defined enclosed volume.
     #[error(
@@ -196,6 +237,7 @@ impl Error {
             Error::Parse { .. } => "parse",
             Error::UnsupportedFormat(_) => "unsupported_format",
             Error::InvalidMesh(_) => "invalid_mesh",
+            Error::LimitExceeded { .. } => "limit_exceeded",
             Error::NotClosed { .. } => "not_closed",
             Error::Lattice { .. } => "invalid_lattice",
             Error::InvalidArgument { .. } => "invalid_argument",

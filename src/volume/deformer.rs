@@ -28,6 +28,11 @@ use crate::spline::BasisKind;
 use crate::time::now_ms;
 use crate::{Axis, DegenerateKind, Error, Result};
 
+/// Most drag constraints one solve takes. Each is a dense row over the lattice nodes and a row
+/// of the Gram system, so the limit bounds both: on the largest (64³) lattice, 64 drags are
+/// 128 MiB of rows and ~10⁹ flops per pass for the Gram matrix. (The GPU pipeline takes 8.)
+pub const MAX_CONSTRAINTS: usize = 64;
+
 /// What to correct and how.
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
@@ -259,6 +264,8 @@ impl Deformer {
             is_inside[v as usize] = true;
         }
         order.extend((0..mesh.vertex_count() as u32).filter(|&v| !is_inside[v as usize]));
+        // Collected in place over the 12-byte keys: give back the other 8 bytes per vertex.
+        order.shrink_to_fit();
         let mut rank = vec![0u32; mesh.vertex_count()];
         for (w, &o) in order.iter().enumerate() {
             rank[o as usize] = w as u32;
@@ -341,7 +348,19 @@ impl Deformer {
     pub fn deform(&mut self, lattice: &Lattice) -> Result<Vec<DVec3>> {
         self.check_lattice(lattice)?;
         self.plain_ffd(lattice);
-        Ok(self.world_positions())
+        self.check_finite()?;
+        let positions = self.world_positions();
+        check_finite_positions(&positions)?;
+        Ok(positions)
+    }
+
+    /// Refuses working coordinates that overflowed (finite control points whose displacement
+    /// or weighted sum is not), so no caller ever sees a NaN or infinite position.
+    fn check_finite(&self) -> Result<()> {
+        if self.x.iter().all(|c| c.iter().all(|v| v.is_finite())) {
+            return Ok(());
+        }
+        Err(overflow())
     }
 
     fn plain_ffd(&mut self, lattice: &Lattice) {
@@ -442,6 +461,13 @@ impl Deformer {
                 },
             });
         }
+        if correction.constraints.len() > MAX_CONSTRAINTS {
+            return Err(Error::LimitExceeded {
+                what: "drag constraints".into(),
+                value: correction.constraints.len() as u64,
+                limit: MAX_CONSTRAINTS as u64,
+            });
+        }
         let reference = correction.reference_volume.unwrap_or(self.rest_volume);
         if !reference.is_finite() {
             return Err(Error::arg(
@@ -528,6 +554,7 @@ impl Deformer {
 
         let t0 = now_ms();
         self.plain_ffd(lattice);
+        self.check_finite()?;
         let mut times = Timings {
             ffd_ms: now_ms() - t0,
             ..Default::default()
@@ -537,6 +564,7 @@ impl Deformer {
         // so the volume is the last thing fixed and both hold exactly at the end.
         let mut volume_passes_left = volume_axes.len();
 
+        let last_axis = passes.last().map_or(Axis::U, |p| p.0);
         let mut offsets = vec![DVec3::ZERO; nodes];
         let mut delta = vec![0.0; nodes];
         let mut reports = Vec::with_capacity(passes.len());
@@ -548,7 +576,14 @@ impl Deformer {
             let t = now_ms();
             let mut volume_before = f64::NAN;
             if is_volume {
-                volume_before = self.orientation * self.gradient(a);
+                let volume = self.gradient(a);
+                if !volume.is_finite() {
+                    return Err(Error::Degenerate {
+                        axis,
+                        kind: DegenerateKind::NonFinite { what: "volume" },
+                    });
+                }
+                volume_before = self.orientation * volume;
                 plain_volume.get_or_insert(volume_before);
                 let scale = *area_scale.get_or_insert_with(|| self.area_scale());
                 let inside = self.embedding.inside().len();
@@ -620,10 +655,11 @@ impl Deformer {
                     .sum();
                 *d = inv_w[n] * s;
             }
-            if let Some(n) = delta.iter().position(|d| !d.is_finite()) {
-                return Err(Error::Internal(format!(
-                    "offset of node {n} is not finite on axis {axis}"
-                )));
+            if delta.iter().any(|d| !d.is_finite()) {
+                return Err(Error::Degenerate {
+                    axis,
+                    kind: DegenerateKind::NonFinite { what: "offsets" },
+                });
             }
             let offset_norm = delta.iter().map(|d| d * d).sum::<f64>().sqrt();
             for (o, d) in offsets.iter_mut().zip(&delta) {
@@ -665,23 +701,45 @@ impl Deformer {
         times.measure_ms = now_ms() - t;
 
         let t = now_ms();
+        self.check_finite()?;
         let positions = self.world_positions();
+        check_finite_positions(&positions)?;
         let mut corrected = lattice.clone();
         for (p, o) in corrected.points_mut().iter_mut().zip(&offsets) {
             *p += self.rotation * *o;
         }
-        let constraint_residual = correction
-            .constraints
-            .iter()
-            .zip(&sources)
-            .map(|(c, s)| {
-                let p: DVec3 = s
-                    .iter()
+        if corrected.points().iter().any(|p| !p.is_finite()) {
+            return Err(overflow());
+        }
+        // Drags are exact up to rounding in the positions; one missed by far more means the
+        // system lost everything to rounding (huge lattice moves): never return it as met.
+        let diagonal = if correction.constraints.is_empty() {
+            0.0
+        } else {
+            self.mesh.bounds().map_or(0.0, |(lo, hi)| lo.distance(hi))
+        };
+        let mut constraint_residual: f64 = 0.0;
+        for (k, (c, s)) in correction.constraints.iter().zip(&sources).enumerate() {
+            let at = |positions: &[DVec3]| -> DVec3 {
+                s.iter()
                     .map(|&(v, w)| positions[self.order[v as usize] as usize] * w)
-                    .sum();
-                p.distance(c.target)
-            })
-            .fold(0.0, f64::max);
+                    .sum()
+            };
+            let residual = at(&positions).distance(c.target);
+            let tolerance = MISSED_CONSTRAINT
+                * (diagonal + at(&self.mesh.positions).distance(c.target))
+                + 64.0 * f64::EPSILON * c.target.abs().max_element();
+            if residual.is_nan() || residual > tolerance {
+                return Err(Error::Degenerate {
+                    axis: last_axis,
+                    kind: DegenerateKind::MissedConstraint {
+                        constraint: k,
+                        residual,
+                    },
+                });
+            }
+            constraint_residual = constraint_residual.max(residual);
+        }
         times.output_ms = now_ms() - t;
         times.total_ms = now_ms() - t_start;
 
@@ -718,8 +776,31 @@ impl Deformer {
     }
 }
 
+/// The error for deformed coordinates that overflow `f64`: the lattice's control points are
+/// finite, but so far from rest (or the mesh so large) that displacements or their weighted
+/// sums are not.
+fn overflow() -> Error {
+    Error::lattice(
+        "points",
+        "the deformed positions overflow f64: control points are too far from rest for this \
+         mesh's coordinates",
+    )
+}
+
+fn check_finite_positions(positions: &[DVec3]) -> Result<()> {
+    if positions.iter().all(|p| p.is_finite()) {
+        Ok(())
+    } else {
+        Err(overflow())
+    }
+}
+
 /// A pass's summed |gradient| below this fraction of its scale is treated as zero.
 const GRADIENT_NOISE: f64 = 1e-10;
+
+/// A drag missed by more than this fraction of the mesh diagonal plus the drag's length (plus
+/// the rounding of the target's coordinates) is refused (exact passes reach ~1e-15).
+const MISSED_CONSTRAINT: f64 = 1e-8;
 
 /// A corrected relative volume error above this is refused as ill-conditioned (exact passes
 /// reach ~1e-15).

@@ -39,21 +39,51 @@ pub(super) fn read(bytes: &[u8], format: MeshFormat, base: Option<&Path>) -> Res
     if format == MeshFormat::Glb || bytes.starts_with(b"glTF") {
         check_glb_header(bytes)?;
     }
-    let gltf = Gltf::from_slice(bytes).map_err(|e| Error::parse(FORMAT, e.to_string()))?;
+    let gltf = parse_and_validate(bytes)?;
     let buffers = load_buffers(&gltf.document, gltf.blob.as_deref(), base)?;
     let mut mesh = TriMesh::default();
     if gltf.document.nodes().len() == 0 {
         // Nothing places the meshes (a bare geometry file): read each once, untransformed.
         for m in gltf.document.meshes() {
-            append_mesh(&mut mesh, &m, DMat4::IDENTITY, &buffers)?;
+            append_mesh(&mut mesh, &m, DMat4::IDENTITY, &buffers, bytes.len())?;
         }
     }
     for (node, world) in instances(&gltf.document)? {
         if let Some(m) = node.mesh() {
-            append_mesh(&mut mesh, &m, world, &buffers)?;
+            append_mesh(&mut mesh, &m, world, &buffers, bytes.len())?;
         }
     }
     Ok(mesh)
+}
+
+/// `Gltf::from_slice`, except that the one index the `gltf-json` validator dereferences without
+/// a bounds check (a primitive's `POSITION` accessor, in its min/max hook: a panic) is checked
+/// first. Everything else is left to the crate's validation.
+fn parse_and_validate(bytes: &[u8]) -> Result<Gltf> {
+    let parse = |e: ::gltf::Error| Error::parse(FORMAT, e.to_string());
+    let Gltf { document, blob } = Gltf::from_slice_without_validation(bytes).map_err(parse)?;
+    let json = document.as_json();
+    let positions =
+        ::gltf::json::validation::Checked::Valid(::gltf::json::mesh::Semantic::Positions);
+    for (m, mesh) in json.meshes.iter().enumerate() {
+        for (p, primitive) in mesh.primitives.iter().enumerate() {
+            if let Some(index) = primitive.attributes.get(&positions)
+                && index.value() >= json.accessors.len()
+            {
+                return Err(Error::parse(
+                    FORMAT,
+                    format!(
+                        "mesh {m} primitive {p}: POSITION refers to accessor {} but the file has {} \
+                         accessor(s)",
+                        index.value(),
+                        json.accessors.len()
+                    ),
+                ));
+            }
+        }
+    }
+    let document = Document::from_json(document.into_json()).map_err(parse)?;
+    Ok(Gltf { document, blob })
 }
 
 /// The `gltf` crate subtracts the 12-byte header from the declared length without checking it
@@ -148,7 +178,24 @@ fn read_external(base: &Path, uri: &str, i: usize) -> Result<Vec<u8>> {
             format!("buffer {i}: URI {uri:?} is not valid percent-encoded UTF-8: {e}"),
         )
     })?;
-    let path = base.join(&*decoded);
+    // Untrusted documents must not read arbitrary files: only paths below the glTF file's
+    // directory (symbolic links inside it are followed).
+    let relative_path = Path::new(&*decoded);
+    if relative_path.components().any(|c| {
+        !matches!(
+            c,
+            std::path::Component::Normal(_) | std::path::Component::CurDir
+        )
+    }) {
+        return Err(Error::parse(
+            FORMAT,
+            format!(
+                "buffer {i}: external file {uri:?} is not inside the glTF file's directory \
+                 (absolute paths and `..` are refused)"
+            ),
+        ));
+    }
+    let path = base.join(relative_path);
     let io_err = |source| Error::Io {
         path: format!("{} (buffer {i} of the glTF)", path.display()),
         source,
@@ -242,11 +289,13 @@ fn local_matrix(node: &Node<'_>) -> Result<DMat4> {
 }
 
 /// Appends every primitive of `m` placed by `world`.
+/// `input_len` (the document's size) bounds accessors whose values are implicit (no buffer view).
 fn append_mesh(
     out: &mut TriMesh,
     m: &::gltf::Mesh<'_>,
     world: DMat4,
     buffers: &[Vec<u8>],
+    input_len: usize,
 ) -> Result<()> {
     let flip = world.determinant() < 0.0;
     for prim in m.primitives() {
@@ -258,8 +307,14 @@ fn append_mesh(
         let Some(pos) = prim.get(&Semantic::Positions) else {
             return Err(Error::parse(FORMAT, at("no POSITION attribute".into())));
         };
-        check_accessor(&pos, "POSITION", &[DataType::F32], Dimensions::Vec3)
-            .map_err(|e| Error::parse(FORMAT, at(e)))?;
+        check_accessor(
+            &pos,
+            "POSITION",
+            &[DataType::F32],
+            Dimensions::Vec3,
+            input_len,
+        )
+        .map_err(|e| Error::parse(FORMAT, at(e)))?;
         let count = pos.count();
         if (out.positions.len() + count) as u64 > MAX_ELEMENTS {
             check_count(
@@ -311,6 +366,7 @@ fn append_mesh(
                     "indices",
                     &[DataType::U8, DataType::U16, DataType::U32],
                     Dimensions::Scalar,
+                    input_len,
                 )
                 .map_err(|e| Error::parse(FORMAT, at(e)))?;
                 let read: Vec<u32> = match reader.read_indices() {
@@ -390,6 +446,7 @@ fn check_accessor(
     what: &str,
     types: &[DataType],
     dims: Dimensions,
+    input_len: usize,
 ) -> std::result::Result<(), String> {
     if acc.dimensions() != dims
         || !types.contains(&acc.data_type())
@@ -414,6 +471,17 @@ fn check_accessor(
     if acc.count() as u64 > MAX_ELEMENTS {
         return Err(format!(
             "{what} accessor {} has {} values, more than the limit of {MAX_ELEMENTS}",
+            acc.index(),
+            acc.count()
+        ));
+    }
+    // Without a buffer view the values are implicit zeros (plus sparse substitutions): nothing
+    // in the file pays for them, so a few hundred bytes could ask for gigabytes. Allow one
+    // implicit value per byte of the document.
+    if acc.view().is_none() && acc.count() > input_len {
+        return Err(format!(
+            "{what} accessor {} has {} implicit (zero) values, no bufferView: more than one per \
+             byte of the {input_len}-byte file",
             acc.index(),
             acc.count()
         ));
