@@ -225,17 +225,7 @@ pub fn run(args: DeformArgs) -> Result<()> {
     }
     let mut deformer = Deformer::new(&mesh, &lattice)?;
     let solution = deformer.solve(&lattice, &correction)?;
-    let out = TriMesh {
-        positions: solution.positions,
-        triangles: mesh.triangles.clone(),
-    };
-    write_mesh(&out, &args.output)?;
-    if let Some(path) = &args.save_lattice {
-        std::fs::write(path, json::to_json(&solution.lattice)).map_err(|source| Error::Io {
-            path: path.display().to_string(),
-            source,
-        })?;
-    }
+    write_outputs(&args, &mesh, solution.positions, &solution.lattice)?;
     let r = &solution.report;
     // Vertices where the corrected lattice folds (Jacobian determinant ≤ 0).
     let folded = solution.lattice.fold_count(&mesh.positions);
@@ -272,6 +262,29 @@ pub fn run(args: DeformArgs) -> Result<()> {
     Ok(())
 }
 
+/// Writes the deformed mesh to `-o`, and the corrected lattice to `--save-lattice` if given.
+fn write_outputs(
+    args: &DeformArgs,
+    mesh: &TriMesh,
+    positions: Vec<isovol::DVec3>,
+    lattice: &Lattice,
+) -> Result<()> {
+    write_mesh(
+        &TriMesh {
+            positions,
+            triangles: mesh.triangles.clone(),
+        },
+        &args.output,
+    )?;
+    if let Some(path) = &args.save_lattice {
+        std::fs::write(path, json::to_json(lattice)).map_err(|source| Error::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+    }
+    Ok(())
+}
+
 /// `deform --backend gpu`: the same job on the wgpu pipeline; the report's corrected volume is
 /// measured on the CPU in f64 from the read-back positions.
 fn run_gpu(
@@ -283,19 +296,7 @@ fn run_gpu(
     let ctx = pollster::block_on(isovol::gpu::request_device())?;
     let mut gpu = isovol::gpu::GpuDeformer::new(&ctx.device, &ctx.queue, mesh, lattice)?;
     let solution = pollster::block_on(gpu.solve(lattice, correction))?;
-    write_mesh(
-        &TriMesh {
-            positions: solution.positions,
-            triangles: mesh.triangles.clone(),
-        },
-        &args.output,
-    )?;
-    if let Some(path) = &args.save_lattice {
-        std::fs::write(path, json::to_json(&solution.lattice)).map_err(|source| Error::Io {
-            path: path.display().to_string(),
-            source,
-        })?;
-    }
+    write_outputs(args, mesh, solution.positions, &solution.lattice)?;
     let r = &solution.report;
     let folded = solution.lattice.fold_count(&mesh.positions);
     let adapter = format!(
