@@ -70,7 +70,7 @@ let lastReport: Report | null = null;
 let foldCount = 0;
 let lastFoldCheck = 0;
 let bouncing = false;
-let bounceBase = '';
+let bounceBase: Float64Array = new Float64Array(0);
 let bounceT0 = 0;
 const frameTimes: number[] = [];
 
@@ -132,6 +132,8 @@ async function loadMesh(bytes: Uint8Array, name: string): Promise<void> {
   const backend = params.get('backend') === 'cpu' ? 'cpu' : 'auto';
   // Build the new deformer first: if the file is bad the current mesh and edits stay.
   const next = await Deformer.create(bytes, { ...latticeOptionsFromForm(), backend, name });
+  stopBounce();
+  await quiesce();
   const old = deformer;
   deformer = next;
   old?.dispose();
@@ -226,9 +228,15 @@ function commit(): void {
   updateHistoryButtons();
 }
 
-function restore(s: Snapshot | null): void {
+/** Waits out the update in flight: structural changes (load, configure, a new mesh) need it. */
+async function quiesce(): Promise<void> {
+  while (updating) await new Promise((r) => setTimeout(r, 2));
+}
+
+async function restore(s: Snapshot | null): Promise<void> {
   if (s === null || deformer === null) return;
   stopBounce();
+  await quiesce();
   const before = deformer.lattice.dims.join('x');
   deformer.lattice.load(s.lattice);
   if (deformer.lattice.dims.join('x') !== before) selection.clear();
@@ -590,10 +598,10 @@ function onKey(e: KeyboardEvent): void {
   const k = e.key.toLowerCase();
   if ((e.ctrlKey || e.metaKey) && k === 'z') {
     e.preventDefault();
-    restore(e.shiftKey ? history.redo() : history.undo());
+    void restore(e.shiftKey ? history.redo() : history.undo());
   } else if ((e.ctrlKey || e.metaKey) && k === 'y') {
     e.preventDefault();
-    restore(history.redo());
+    void restore(history.redo());
   } else if (k === 'x' || k === 'y' || k === 'z') {
     const a = 'xyz'.indexOf(k);
     axisLock = axisLock === a ? -1 : a;
@@ -619,15 +627,17 @@ function onKey(e: KeyboardEvent): void {
 // ---------------------------------------------------------------------------------------------
 // Presets and the bouncing animation
 
-let presetBase: string | null = null;
+// Slider moves re-apply the preset to the points it started from (points only: a structural
+// `load` would have to wait for the update in flight).
+let presetBase: Float64Array | null = null;
 function onPresetInput(): void {
   if (deformer === null) return;
   stopBounce();
-  presetBase ??= deformer.lattice.userJSON();
+  presetBase ??= deformer.lattice.points();
   const name = select('preset').value as PresetName;
   const amount = Number(input('preset-amount').value);
   setText('preset-value', presetLabel(name, amount));
-  deformer.lattice.load(presetBase);
+  deformer.lattice.setPoints(presetBase);
   deformer.lattice.preset(name, select('preset-axis').value as 'x' | 'y' | 'z', amount);
   dirty = true;
 }
@@ -662,7 +672,7 @@ function onPresetKind(): void {
 function startBounce(): void {
   if (deformer === null) return;
   bouncing = true;
-  bounceBase = deformer.lattice.userJSON();
+  bounceBase = deformer.lattice.points();
   bounceT0 = performance.now();
   frameTimes.length = 0;
   $('bounce').classList.add('on');
@@ -671,7 +681,7 @@ function startBounce(): void {
 function stopBounce(): void {
   if (!bouncing || deformer === null) return;
   bouncing = false;
-  deformer.lattice.load(bounceBase);
+  deformer.lattice.setPoints(bounceBase);
   $('bounce').classList.remove('on');
   dirty = true;
 }
@@ -681,7 +691,7 @@ function bounceFrame(now: number): void {
   // Squash and stretch along y with a bounce's rhythm: |sin| keeps the contact phase short.
   const t = (now - bounceT0) / 1000;
   const s = 1 - 0.35 * Math.abs(Math.sin(Math.PI * 1.2 * t)) + 0.12;
-  deformer.lattice.load(bounceBase);
+  deformer.lattice.setPoints(bounceBase);
   deformer.lattice.preset('squash', 'y', s);
   dirty = true;
 }
@@ -753,8 +763,8 @@ async function runUpdate(): Promise<void> {
     notice(`The WebGPU device was lost (${d.backendReason}); the volume pipeline continues on the CPU with the same lattice.`, 'warn');
   }
   // Fold-over check: a Jacobian per vertex costs about as much as a frame, so while dragging
-  // it runs at most every 250 ms; after the edit it always runs.
-  if (gesture === null || t2 - lastFoldCheck > 250) {
+  // or animating it runs at most every 250 ms; after an edit it always runs.
+  if ((gesture === null && !bouncing) || t2 - lastFoldCheck > 250) {
     const jac = d.jacobian();
     const flags = new Uint8Array(jac.length);
     let folds = 0;
@@ -804,7 +814,16 @@ function showReadouts(): void {
 }
 
 async function frame(now: number): Promise<void> {
-  bounceFrame(now);
+  try {
+    await frameBody(now);
+  } catch (e) {
+    notice(`Frame failed: ${describeError(e)}`, 'error');
+  }
+  requestAnimationFrame((t) => void frame(t));
+}
+
+async function frameBody(now: number): Promise<void> {
+  if (!updating) bounceFrame(now);
   if (dirty && !updating && deformer !== null) {
     dirty = false;
     updating = true;
@@ -836,7 +855,6 @@ async function frame(now: number): Promise<void> {
     timing.render = performance.now() - t0;
     syncNumeric();
   }
-  requestAnimationFrame((t) => void frame(t));
 }
 
 function reupload(v: WasmViewer | null): WasmViewer | null {
@@ -876,7 +894,10 @@ async function exportMesh(format: MeshFormat): Promise<void> {
 async function loadLatticeFile(file: File): Promise<void> {
   if (deformer === null) return;
   try {
-    deformer.lattice.load(await file.text());
+    const text = await file.text();
+    stopBounce();
+    await quiesce();
+    deformer.lattice.load(text);
     selection.clear();
     pins = [];
     reapplyPins();
@@ -932,8 +953,8 @@ function wire(): void {
     boxMode = !boxMode;
     $('box-mode').classList.toggle('on', boxMode);
   });
-  $('undo').addEventListener('click', () => restore(history.undo()));
-  $('redo').addEventListener('click', () => restore(history.redo()));
+  $('undo').addEventListener('click', () => void restore(history.undo()));
+  $('redo').addEventListener('click', () => void restore(history.redo()));
   $('reset').addEventListener('click', () => {
     if (deformer === null) return;
     stopBounce();
@@ -942,9 +963,10 @@ function wire(): void {
     commit();
     dirty = true;
   });
-  $('apply-lattice').addEventListener('click', () => {
+  $('apply-lattice').addEventListener('click', async () => {
     if (deformer === null) return;
     stopBounce();
+    await quiesce();
     try {
       deformer.lattice.configure(latticeOptionsFromForm());
       selection.clear();
@@ -999,21 +1021,31 @@ const testHooks = {
   latticePoints: (): number[] => Array.from(deformer?.lattice.points() ?? []),
   selection: (): number[] => [...selection],
   folds: (): number => foldCount,
-  destroyGpuDevice: (): void => (deformer as unknown as { destroyDeviceForTesting?: () => void })?.destroyDeviceForTesting?.(),
-  /** Runs `frames` bouncing frames and returns each frame's time (ms, update + upload + draw). */
-  async bounceTimes(frames: number): Promise<number[]> {
-    startBounce();
-    const out: number[] = [];
-    let last = performance.now();
-    while (out.length < frames) {
-      await new Promise((r) => requestAnimationFrame(r));
-      await whenIdle();
-      await new Promise((r) => requestAnimationFrame(r));
-      const now = performance.now();
-      out.push(now - last);
-      last = now;
-    }
+  notice: (): string => noticeEl.textContent ?? '',
+  counts: (): [number, number] => [deformer?.vertexCount ?? 0, deformer?.faceCount ?? 0],
+  /**
+   * Times `frames` squash-and-stretch frames, one at a time: from the lattice change to the
+   * drawn frame (update + upload + fold check + draw), with the page's per-stage times.
+   */
+  async bounceTimes(frames: number): Promise<Array<{ total: number; update: number; upload: number; jacobian: number; render: number }>> {
     stopBounce();
+    await whenIdle();
+    const d = deformer;
+    if (d === null) return [];
+    const base = d.lattice.points();
+    const out: Array<{ total: number; update: number; upload: number; jacobian: number; render: number }> = [];
+    for (let i = 0; i < frames; i++) {
+      d.lattice.setPoints(base);
+      d.lattice.preset('squash', 'y', 1 - 0.3 * Math.abs(Math.sin((Math.PI * (i + 1)) / 6)));
+      lastFoldCheck = 0;
+      dirty = true;
+      const t0 = performance.now();
+      await whenIdle();
+      out.push({ total: performance.now() - t0, ...timing });
+    }
+    d.lattice.setPoints(base);
+    dirty = true;
+    await whenIdle();
     return out;
   },
 };

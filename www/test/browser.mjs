@@ -23,8 +23,9 @@ export async function startServer() {
 }
 
 /** Opens the page and waits for the first corrected frame of the default mesh. */
-export async function openDemo(browser, url, { width = 1280, height = 800 } = {}) {
+export async function openDemo(browser, url, { width = 1280, height = 800, initScript } = {}) {
   const page = await browser.newPage({ viewport: { width, height }, acceptDownloads: true });
+  if (initScript !== undefined) await page.addInitScript(initScript);
   const logs = [];
   page.on('console', (m) => logs.push(`${m.type()}: ${m.text()}`));
   page.on('pageerror', (e) => logs.push(`pageerror: ${e.message}`));

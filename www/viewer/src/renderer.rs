@@ -315,14 +315,14 @@ impl Renderer {
         normals: &[f32],
         indices: &[u32],
     ) -> Result<(), ViewerError> {
-        if positions.len() % 3 != 0 {
+        if !positions.len().is_multiple_of(3) {
             return Err(ViewerError::Length {
                 field: "positions",
                 len: positions.len(),
                 expected: "a multiple of 3".into(),
             });
         }
-        if indices.len() % 3 != 0 {
+        if !indices.len().is_multiple_of(3) {
             return Err(ViewerError::Length {
                 field: "indices",
                 len: indices.len(),
@@ -400,7 +400,7 @@ impl Renderer {
         queue: &wgpu::Queue,
         data: &[f32],
     ) -> Result<(), ViewerError> {
-        if data.len() % (2 * LINE_FLOATS) != 0 {
+        if !data.len().is_multiple_of(2 * LINE_FLOATS) {
             return Err(ViewerError::Length {
                 field: "lines",
                 len: data.len(),
@@ -422,7 +422,7 @@ impl Renderer {
         queue: &wgpu::Queue,
         data: &[f32],
     ) -> Result<(), ViewerError> {
-        if data.len() % POINT_FLOATS != 0 {
+        if !data.len().is_multiple_of(POINT_FLOATS) {
             return Err(ViewerError::Length {
                 field: "points",
                 len: data.len(),

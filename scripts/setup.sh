@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# Installs what building and testing need, idempotently (skips what is already there):
+#   bash scripts/setup.sh web    # the demo page: node/npm, the wasm32 target, wasm-bindgen-cli
+#   bash scripts/setup.sh all    # + rustfmt/clippy, lavapipe, Chromium + chromedriver, cargo-fuzz
+# Used by scripts/serve.sh (web) and .ci/run (all).
+set -euo pipefail
+what=${1:-all}
+
+if ! command -v cargo >/dev/null; then
+  echo "cargo not found: this project needs a Rust toolchain (rustup, stable >= 1.85)" >&2
+  exit 1
+fi
+if [[ $what == all ]]; then
+  for component in rustfmt clippy; do
+    if ! rustup component list --installed 2>/dev/null | grep -q "^$component"; then
+      rustup component add "$component"
+    fi
+  done
+fi
+# Debian packages: node/npm (the npm package, the page's TypeScript, playwright-core); for the
+# tests also lavapipe (Vulkan on the CPU) for the native GPU tests, and Chromium with its
+# driver for the browser tests (Debian's, never a downloaded browser).
+need_apt=()
+command -v node >/dev/null || need_apt+=(nodejs)
+command -v npm >/dev/null || need_apt+=(npm)
+if [[ $what == all ]]; then
+  command -v dpkg-deb >/dev/null || need_apt+=(dpkg)
+  [[ -e /usr/share/vulkan/icd.d/lvp_icd.x86_64.json ]] || need_apt+=(mesa-vulkan-drivers)
+  command -v chromium >/dev/null || need_apt+=(chromium)
+  command -v chromedriver >/dev/null || need_apt+=(chromium-driver)
+fi
+if ((${#need_apt[@]})); then
+  apt-get update
+  DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends "${need_apt[@]}"
+fi
+# wasm: the target, and the wasm-bindgen CLI / test runner matching the crates' pinned 0.2.130.
+rustup target list --installed | grep -q '^wasm32-unknown-unknown$' || rustup target add wasm32-unknown-unknown
+if [[ "$(wasm-bindgen --version 2>/dev/null)" != "wasm-bindgen 0.2.130" ]]; then
+  cargo install wasm-bindgen-cli --version 0.2.130
+fi
+# Fuzzing needs nightly (this kind of machine has it) and cargo-fuzz from crates.io.
+if [[ $what == all ]] && cargo +nightly --version >/dev/null 2>&1 && ! cargo +nightly fuzz --version >/dev/null 2>&1; then
+  cargo install cargo-fuzz
+fi
+cargo --version
+rustc --version
+node --version

@@ -1,0 +1,433 @@
+// End-to-end tests of the demo page in Debian's Chromium (playwright-core), once with WebGPU
+// (SwiftShader: WebGPU compute + WebGPU drawing) and once with WebGPU disabled (CPU volume
+// pipeline + WebGL2 drawing). Screenshots and frame times go to www/test-artifacts/.
+//
+//   node --test test/e2e.test.mjs            # both modes
+//   E2E_MODES=cpu node --test test/e2e.test.mjs
+import { after, before, describe, test } from 'node:test';
+import assert from 'node:assert/strict';
+import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
+import { fileURLToPath } from 'node:url';
+import { Deformer, init } from 'isovol';
+import { launch, openDemo, startServer } from './browser.mjs';
+import { decodePng } from './png.mjs';
+
+const here = (p) => fileURLToPath(new URL(p, import.meta.url));
+const artifacts = here('../test-artifacts/');
+mkdirSync(artifacts, { recursive: true });
+const modes = (process.env.E2E_MODES ?? 'webgpu,cpu').split(',');
+const bunny = readFileSync(here('../../assets/bunny.off'));
+
+// ---- fixtures, made with the npm package itself (Node, CPU path) ----------------------------
+await init();
+const fixture = await Deformer.create(bunny, { backend: 'cpu' });
+const bunnyGlb = Buffer.from(fixture.export('glb'));
+const bunnyStl = Buffer.from(fixture.export('stl'));
+const bunnyPositions = fixture.positions64();
+const bunnyIndices = fixture.indices();
+fixture.dispose();
+
+/** The bunny with its first 40 faces removed: open (boundary edges), as OBJ text. */
+function openBunnyObj() {
+  let s = '# bunny with a hole\n';
+  for (let i = 0; i < bunnyPositions.length; i += 3) s += `v ${bunnyPositions[i]} ${bunnyPositions[i + 1]} ${bunnyPositions[i + 2]}\n`;
+  for (let f = 40; f < bunnyIndices.length / 3; f++) {
+    s += `f ${bunnyIndices[3 * f] + 1} ${bunnyIndices[3 * f + 1] + 1} ${bunnyIndices[3 * f + 2] + 1}\n`;
+  }
+  return Buffer.from(s);
+}
+
+/** A closed UV sphere with `rings × segments + 2` vertices, as OFF text. */
+function sphereOff(rings, segments) {
+  const v = [];
+  const f = [];
+  v.push('0 1 0');
+  for (let r = 1; r <= rings; r++) {
+    const th = (Math.PI * r) / (rings + 1);
+    for (let s = 0; s < segments; s++) {
+      const ph = (2 * Math.PI * s) / segments;
+      v.push(`${Math.sin(th) * Math.cos(ph)} ${Math.cos(th)} ${Math.sin(th) * Math.sin(ph)}`);
+    }
+  }
+  v.push('0 -1 0');
+  const id = (r, s) => 1 + (r - 1) * segments + (s % segments);
+  const south = 1 + rings * segments;
+  for (let s = 0; s < segments; s++) f.push(`3 0 ${id(1, s + 1)} ${id(1, s)}`);
+  for (let r = 1; r < rings; r++) {
+    for (let s = 0; s < segments; s++) {
+      f.push(`3 ${id(r, s)} ${id(r, s + 1)} ${id(r + 1, s + 1)}`);
+      f.push(`3 ${id(r, s)} ${id(r + 1, s + 1)} ${id(r + 1, s)}`);
+    }
+  }
+  for (let s = 0; s < segments; s++) f.push(`3 ${south} ${id(rings, s)} ${id(rings, s + 1)}`);
+  return Buffer.from(`OFF\n${v.length} ${f.length} 0\n${v.join('\n')}\n${f.join('\n')}\n`);
+}
+
+// ---- helpers ---------------------------------------------------------------------------------
+
+const BACKGROUND = [27, 29, 34]; // renderer BACKGROUND (0.105, 0.115, 0.135) in 8 bits
+
+async function canvasPixels(page, name) {
+  const png = await page.locator('canvas').screenshot({ path: `${artifacts}${name}.png` });
+  const img = decodePng(png);
+  let drawn = 0;
+  let grey = 0;
+  for (let i = 0; i < img.data.length; i += 4) {
+    const [r, g, b] = [img.data[i], img.data[i + 1], img.data[i + 2]];
+    if (Math.abs(r - BACKGROUND[0]) + Math.abs(g - BACKGROUND[1]) + Math.abs(b - BACKGROUND[2]) > 24) drawn++;
+    if (r > 110 && g > 110 && b > 110 && Math.abs(r - b) < 45) grey++;
+  }
+  const n = img.width * img.height;
+  return { drawn: drawn / n, grey: grey / n, width: img.width, height: img.height };
+}
+
+const idle = (page) => page.evaluate(() => window.isovolDemo.whenIdle());
+const report = (page) => page.evaluate(() => window.isovolDemo.report());
+const lattice = (page) => page.evaluate(() => window.isovolDemo.latticePoints());
+
+/** A lattice node whose handle is inside the canvas and at least 16 px from every other handle. */
+async function isolatedNode(page) {
+  return page.evaluate(() => {
+    const d = window.isovolDemo;
+    const c = document.querySelector('canvas').getBoundingClientRect();
+    const cx = c.left + c.width / 2, cy = c.top + c.height / 2;
+    const pos = Array.from({ length: d.nodeCount() }, (_, n) => d.nodeOnPage(n));
+    let best = -1, bestScore = Infinity;
+    pos.forEach(([x, y], n) => {
+      if (x < c.left + 60 || x > c.right - 60 || y < c.top + 60 || y > c.bottom - 60) return;
+      const gap = Math.min(...pos.map(([u, v], m) => (m === n ? Infinity : Math.hypot(u - x, v - y))));
+      if (gap < 16) return;
+      const score = Math.hypot(x - cx, y - cy);
+      if (score < bestScore) { best = n; bestScore = score; }
+    });
+    return best;
+  });
+}
+
+async function dragFrom(page, [x, y], dx, dy, steps = 12) {
+  await page.mouse.move(x, y);
+  await page.mouse.down();
+  for (let i = 1; i <= steps; i++) {
+    await page.mouse.move(x + (dx * i) / steps, y + (dy * i) / steps);
+    await new Promise((r) => setTimeout(r, 15));
+  }
+  await page.mouse.up();
+  await idle(page);
+}
+
+async function dragNode(page, n, dx, dy) {
+  const p = await page.evaluate((k) => window.isovolDemo.nodeOnPage(k), n);
+  await dragFrom(page, p, dx, dy);
+}
+
+async function upload(page, name, buffer) {
+  await page.setInputFiles('#file', { name, mimeType: 'application/octet-stream', buffer });
+  await page.waitForFunction((nm) => document.getElementById('mesh-name').textContent === nm || /Could not load/.test(document.getElementById('notice').textContent), name, { timeout: 60_000 });
+  await idle(page);
+}
+
+async function download(page, button) {
+  const [dl] = await Promise.all([page.waitForEvent('download'), page.click(button)]);
+  const path = `${artifacts}${dl.suggestedFilename()}`;
+  await dl.saveAs(path);
+  return { name: dl.suggestedFilename(), buffer: readFileSync(path) };
+}
+
+const median = (a) => {
+  const s = [...a].sort((x, y) => x - y);
+  return s[Math.floor(s.length / 2)];
+};
+
+// ---- the suite, per mode ---------------------------------------------------------------------
+
+const timings = {};
+
+for (const mode of modes) {
+  describe(`demo page (${mode === 'webgpu' ? 'WebGPU' : 'WebGPU disabled: CPU + WebGL2'})`, () => {
+    let browser, server, url, page, logs;
+    const shot = (name) => page.screenshot({ path: `${artifacts}${mode}-${name}.png` });
+
+    before(async () => {
+      ({ server, url } = await startServer());
+      browser = await launch(mode);
+      // Capture the GPU devices the page creates (to lose one on purpose later).
+      const initScript = () => {
+        window.__devices = [];
+        if (globalThis.GPUAdapter) {
+          const request = GPUAdapter.prototype.requestDevice;
+          GPUAdapter.prototype.requestDevice = async function (...args) {
+            const device = await request.apply(this, args);
+            window.__devices.push(device);
+            return device;
+          };
+        }
+      };
+      ({ page, logs } = await openDemo(browser, url, { initScript }));
+      assert.equal(await page.evaluate(() => document.getElementById('status').dataset.ready), '1', logs.join('\n'));
+      await idle(page);
+    });
+
+    after(async () => {
+      if (logs.some((l) => l.startsWith('pageerror'))) console.log(logs.join('\n'));
+      await browser?.close();
+      server?.close();
+    });
+
+    test('the default mesh renders on the expected backends', async () => {
+      const backends = await page.evaluate(() => [window.isovolDemo.backend(), window.isovolDemo.renderer()]);
+      assert.deepEqual(backends, mode === 'webgpu' ? ['webgpu', 'webgpu'] : ['cpu', 'webgl2']);
+      const text = await page.textContent('#backend');
+      assert.match(text, mode === 'webgpu' ? /WebGPU compute · draws on WebGPU/ : /CPU \(wasm, f64\) · draws on WebGL2/);
+      assert.match(await page.textContent('#counts'), /1,839 vertices · 3,674 faces/);
+      const px = await canvasPixels(page, `${mode}-01-default-canvas`);
+      assert.ok(px.drawn > 0.05, `only ${(px.drawn * 100).toFixed(1)} % of the canvas is drawn`);
+      assert.ok(px.grey > 0.03, `the mesh's grey covers only ${(px.grey * 100).toFixed(1)} %`);
+      const r = await report(page);
+      assert.ok(r.relativeError <= 1e-5, JSON.stringify(r));
+      await shot('01-default');
+    });
+
+    test('dragging a control handle keeps the volume; with preservation off it changes', async () => {
+      const n = await isolatedNode(page);
+      assert.ok(n >= 0, 'no isolated handle on screen');
+      const before = await lattice(page);
+      await dragNode(page, n, 70, -50);
+      assert.deepEqual(await page.evaluate(() => window.isovolDemo.selection()), [n]);
+      const after = await lattice(page);
+      const moved = Math.hypot(after[3 * n] - before[3 * n], after[3 * n + 1] - before[3 * n + 1], after[3 * n + 2] - before[3 * n + 2]);
+      assert.ok(moved > 0.01, `node ${n} moved only ${moved}`);
+      const others = after.filter((v, i) => Math.floor(i / 3) !== n && v !== before[i]).length;
+      assert.equal(others, 0, 'only the dragged node moves');
+      const r = await report(page);
+      const plainChange = Math.abs(r.plainFfd - r.reference) / r.reference;
+      assert.ok(plainChange > 1e-4, `the drag barely changes the plain FFD volume (${plainChange})`);
+      assert.ok(r.relativeError <= 1e-5, `corrected relative error ${r.relativeError}`);
+      const shown = Number(await page.getAttribute('#vol-err', 'data-value'));
+      assert.equal(shown, r.relativeError, 'the read-out shows the report');
+      assert.equal(await page.isDisabled('#undo'), false, 'the drag is one undo step');
+      await shot('02-drag');
+
+      await page.uncheck('#preserve');
+      await idle(page);
+      const off = await report(page);
+      const change = Math.abs(off.corrected - off.reference) / off.reference;
+      assert.ok(change > 1e-4, `with preservation off the volume should change visibly, changed ${change}`);
+      assert.equal(await page.textContent('#preserve-state'), 'off');
+      await page.check('#preserve');
+      await idle(page);
+      assert.ok((await report(page)).relativeError <= 1e-5);
+    });
+
+    test('axis lock: X then a drag moves the handle along x only', async () => {
+      const n = await isolatedNode(page);
+      const before = await lattice(page);
+      await page.keyboard.press('x');
+      assert.equal(await page.textContent('#axis-lock'), 'locked to X');
+      await dragNode(page, n, 60, 40);
+      await page.keyboard.press('x');
+      const after = await lattice(page);
+      assert.ok(Math.abs(after[3 * n] - before[3 * n]) > 0.01, 'x moved');
+      assert.equal(after[3 * n + 1], before[3 * n + 1]);
+      assert.equal(after[3 * n + 2], before[3 * n + 2]);
+      assert.ok((await report(page)).relativeError <= 1e-5);
+    });
+
+    test('shift-click adds to the selection; ctrl-drag box-selects', async () => {
+      const [a, b] = await page.evaluate(() => {
+        const d = window.isovolDemo;
+        return [0, d.nodeCount() - 1];
+      });
+      const pa = await page.evaluate((k) => window.isovolDemo.nodeOnPage(k), a);
+      const pb = await page.evaluate((k) => window.isovolDemo.nodeOnPage(k), b);
+      await page.mouse.click(pa[0], pa[1]);
+      await page.keyboard.down('Shift');
+      await page.mouse.click(pb[0], pb[1]);
+      await page.keyboard.up('Shift');
+      const sel = await page.evaluate(() => window.isovolDemo.selection());
+      assert.ok(sel.length >= 2, `selection ${JSON.stringify(sel)}`);
+      const box = await page.locator('canvas').boundingBox();
+      await page.keyboard.down('Control');
+      await dragFrom(page, [box.x + 5, box.y + 5], box.width - 10, box.height - 10, 5);
+      await page.keyboard.up('Control');
+      const all = await page.evaluate(() => window.isovolDemo.selection().length);
+      const count = await page.evaluate(() => window.isovolDemo.nodeCount());
+      assert.ok(all > count / 4, `box selected ${all} of ${count}`);
+      assert.match(await page.textContent('#selection'), new RegExp(`${all} control points selected`));
+      await page.keyboard.press('Escape');
+    });
+
+    test('a preset keeps the volume; undo and redo restore the lattice exactly', async () => {
+      const before = await lattice(page);
+      await page.selectOption('#preset', 'twist');
+      await page.fill('#preset-amount', '120');
+      await idle(page);
+      const twisted = await lattice(page);
+      assert.notDeepEqual(twisted, before);
+      const r = await report(page);
+      assert.ok(r.relativeError <= 1e-5, `twist relative error ${r.relativeError}`);
+      await shot('03-twist');
+      await page.locator('canvas').click({ position: { x: 5, y: 5 } }); // focus the view, clear selection
+      await page.keyboard.press('Control+z');
+      await idle(page);
+      assert.deepEqual(await lattice(page), before, 'undo restores the lattice before the preset');
+      await page.keyboard.press('Control+Shift+z');
+      await idle(page);
+      assert.deepEqual(await lattice(page), twisted, 'redo restores the twisted lattice');
+      await page.keyboard.press('Control+z');
+      await idle(page);
+    });
+
+    test('bounce animation keeps the volume every frame', async () => {
+      const errors = [];
+      await page.click('#bounce');
+      for (let i = 0; i < 6; i++) {
+        await page.waitForTimeout(120);
+        await idle(page);
+        errors.push((await report(page)).relativeError);
+      }
+      await shot('04-bounce');
+      await page.click('#bounce');
+      await idle(page);
+      assert.ok(Math.max(...errors) <= 1e-5, JSON.stringify(errors));
+    });
+
+    test('surface drag (direct manipulation) meets the target and keeps the volume', async () => {
+      await page.selectOption('#mode', 'surface');
+      const box = await page.locator('canvas').boundingBox();
+      // The bunny's body is at the view's centre.
+      await dragFrom(page, [box.x + box.width / 2, box.y + box.height / 2 + 40], 40, -30);
+      const r = await report(page);
+      assert.ok(r.relativeError <= 1e-5, JSON.stringify(r));
+      const text = await page.textContent('#vol-out');
+      assert.ok(Number(text) > 0, text);
+      await shot('05-surface-drag');
+      await page.selectOption('#mode', 'lattice');
+    });
+
+    test('uploads: a .glb and an .stl of the bunny', async () => {
+      await upload(page, 'bunny.glb', bunnyGlb);
+      assert.match(await page.textContent('#counts'), /1,839 vertices · 3,674 faces/);
+      const g = await report(page);
+      assert.ok(Math.abs(g.reference - 194.288372) < 1e-3, `glb volume ${g.reference}`);
+      await upload(page, 'bunny.stl', bunnyStl);
+      assert.equal(await page.textContent('#mesh-name'), 'bunny.stl');
+      assert.match(await page.textContent('#counts'), /1,839 vertices · 3,674 faces/, 'STL welded back to the same mesh');
+      const s = await report(page);
+      assert.ok(Math.abs(s.reference - g.reference) < 1e-6 * g.reference);
+      const px = await canvasPixels(page, `${mode}-06-stl-canvas`);
+      assert.ok(px.grey > 0.03);
+    });
+
+    test('a broken file is refused by name and the mesh stays', async () => {
+      await upload(page, 'broken.stl', Buffer.from('solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0\n'));
+      const msg = await page.textContent('#notice');
+      assert.match(msg, /Could not load broken\.stl: \w+: .+The current mesh is unchanged/);
+      assert.equal(await page.textContent('#mesh-name'), 'bunny.stl');
+    });
+
+    test('an open mesh: explained, preservation off, plain FFD still works', async () => {
+      await upload(page, 'open-bunny.obj', openBunnyObj());
+      assert.match(await page.textContent('#notice'), /not a closed.*boundary edges.*preservation is off/);
+      assert.equal(await page.isDisabled('#preserve'), true);
+      const n = await isolatedNode(page);
+      const before = await lattice(page);
+      await dragNode(page, n, 50, 30);
+      assert.notDeepEqual(await lattice(page), before);
+      assert.equal(await page.textContent('#preserve-state'), 'off');
+      await shot('07-open-mesh');
+    });
+
+    test('export (obj, glb, stl, ply, lattice) and re-import', async () => {
+      await upload(page, 'bunny.off', bunny);
+      await page.fill('#preset-amount', '60');
+      await idle(page);
+      const exported = await report(page);
+      const obj = await download(page, '#export-obj');
+      assert.equal(obj.name, 'bunny-deformed.obj');
+      for (const b of ['#export-glb', '#export-stl', '#export-ply']) {
+        const f = await download(page, b);
+        assert.ok(f.buffer.length > 10_000, `${f.name}: ${f.buffer.length} bytes`);
+      }
+      const lat = await download(page, '#export-lattice');
+      assert.equal(lat.name, 'bunny.lattice.json');
+      const saved = await lattice(page);
+      // The lattice file restores the edit on the same mesh.
+      await page.click('#reset');
+      await idle(page);
+      assert.notDeepEqual(await lattice(page), saved);
+      await page.setInputFiles('#lattice-file', { name: lat.name, mimeType: 'application/json', buffer: lat.buffer });
+      await page.waitForFunction(() => /Loaded lattice/.test(document.getElementById('notice').textContent));
+      await idle(page);
+      assert.deepEqual(await lattice(page), saved);
+      // The exported OBJ (f64) comes back with the corrected volume as its rest volume.
+      await upload(page, obj.name, obj.buffer);
+      assert.match(await page.textContent('#counts'), /1,839 vertices · 3,674 faces/);
+      const back = await report(page);
+      assert.ok(Math.abs(back.rest - exported.corrected) <= 1e-9 * exported.corrected, `${back.rest} vs ${exported.corrected}`);
+    });
+
+    test('folding lattice: the Jacobian warning appears and names the vertices', async () => {
+      await upload(page, 'bunny.off', bunny);
+      const n = await isolatedNode(page);
+      await dragNode(page, n, 0, 0);
+      // Numeric entry: throw the selected node far through the lattice.
+      const x = Number(await page.inputValue('#num-x'));
+      const pts = await lattice(page);
+      const span = Math.max(...pts.filter((_, i) => i % 3 === 0)) - Math.min(...pts.filter((_, i) => i % 3 === 0));
+      await page.fill('#num-x', String(x + 1.5 * span));
+      await page.press('#num-x', 'Enter');
+      await idle(page);
+      const folds = await page.evaluate(() => window.isovolDemo.folds());
+      assert.ok(folds > 0, 'a node thrown 1.5 lattice widths folds the map');
+      assert.match(await page.textContent('#fold'), /Jacobian is ≤ 0 at [\d,]+ vertices/);
+      assert.ok((await report(page)).relativeError <= 1e-5);
+      await shot('08-fold');
+      await page.click('h1'); // leave the number field: its own undo is the browser's
+      await page.keyboard.press('Control+z');
+      await idle(page);
+      assert.equal(await page.evaluate(() => window.isovolDemo.folds()), 0);
+    });
+
+    if (mode === 'webgpu') {
+      test('losing the WebGPU compute device mid-session: notice, CPU takes over, same lattice', async () => {
+        const n = await isolatedNode(page);
+        const count = await page.evaluate(() => window.__devices.length);
+        assert.ok(count >= 2, `devices seen: ${count} (viewer + deformer)`);
+        // The deformer's device is the last one requested (the viewer opens first).
+        await page.evaluate(() => window.__devices.at(-1).destroy());
+        const before = await lattice(page);
+        await dragNode(page, n, 40, 40);
+        assert.equal(await page.evaluate(() => window.isovolDemo.backend()), 'cpu');
+        assert.match(await page.textContent('#notice'), /WebGPU device was lost.*continues on the CPU/);
+        const after = await lattice(page);
+        assert.notDeepEqual(after, before, 'the drag went through');
+        const r = await report(page);
+        assert.ok(r.backend === 'cpu' && r.relativeError <= 1e-12, JSON.stringify(r));
+        await shot('09-device-lost');
+      });
+    }
+
+    test('frame times at 100K vertices (measured, printed, saved)', async () => {
+      await upload(page, 'sphere-100k.off', sphereOff(250, 400));
+      assert.match(await page.textContent('#counts'), /100,002 vertices/);
+      const frames = await page.evaluate((n) => window.isovolDemo.bounceTimes(n), mode === 'webgpu' ? 4 : 12);
+      const r = await report(page);
+      const t = {
+        vertices: 100002,
+        compute: await page.evaluate(() => window.isovolDemo.backend()),
+        renderer: await page.evaluate(() => window.isovolDemo.renderer()),
+        frameMedianMs: median(frames.map((f) => f.total)),
+        medians: Object.fromEntries(['update', 'upload', 'jacobian', 'render'].map((k) => [k, median(frames.map((f) => f[k]))])),
+        updateMs: r.frameMs,
+        stageMs: r.stageMs ?? null,
+        relativeError: r.relativeError,
+        frames,
+      };
+      timings[mode] = t;
+      writeFileSync(`${artifacts}frame-times-${mode}.json`, JSON.stringify(t, null, 2));
+      console.log(`# ${mode}: 100K vertices, median frame ${t.frameMedianMs.toFixed(1)} ms (${Object.entries(t.medians).map(([k, v]) => `${k} ${v.toFixed(1)}`).join(', ')} ms), rel. error ${t.relativeError.toExponential(1)}`);
+      assert.ok(r.relativeError <= 1e-5);
+      await shot('10-sphere-100k');
+    });
+  });
+}
