@@ -407,7 +407,11 @@ for (const mode of modes) {
       });
     }
 
-    test('frame times at 100K vertices (measured, printed, saved)', async () => {
+    test('frame times: the bunny and a 100K-vertex sphere (measured, printed, saved)', async () => {
+      await upload(page, 'bunny.off', bunny);
+      const small = await page.evaluate((n) => window.isovolDemo.bounceTimes(n), 12);
+      const smallMedian = median(small.map((f) => f.total));
+      console.log(`# ${mode}: bunny (1,839 vertices), median frame ${smallMedian.toFixed(1)} ms (update ${median(small.map((f) => f.update)).toFixed(1)} ms)`);
       await upload(page, 'sphere-100k.off', sphereOff(250, 400));
       assert.match(await page.textContent('#counts'), /100,002 vertices/);
       const frames = await page.evaluate((n) => window.isovolDemo.bounceTimes(n), mode === 'webgpu' ? 4 : 12);
@@ -422,6 +426,7 @@ for (const mode of modes) {
         stageMs: r.stageMs ?? null,
         relativeError: r.relativeError,
         frames,
+        bunny: { vertices: 1839, frameMedianMs: smallMedian, updateMedianMs: median(small.map((f) => f.update)), frames: small },
       };
       timings[mode] = t;
       writeFileSync(`${artifacts}frame-times-${mode}.json`, JSON.stringify(t, null, 2));
