@@ -1018,6 +1018,18 @@ const testHooks = {
     const p = camera.project(node(deformer!.lattice.points(), n));
     return [p[0] + r.left, p[1] + r.top];
   },
+  /** CSS-pixel position of the move widget's arrow tip along `axis` (null without a selection). */
+  widgetTipOnPage: (axis: number): [number, number] | null => {
+    const c = selectionCenter();
+    if (c === null) return null;
+    const tip: V3 = [...c];
+    tip[axis] = (tip[axis] as number) + widgetLength(c);
+    const r = canvas.getBoundingClientRect();
+    const p = camera.project(tip);
+    return [p[0] + r.left, p[1] + r.top];
+  },
+  pinCount: (): number => pins.length,
+  diagonal: (): number => diagonal(),
   latticePoints: (): number[] => Array.from(deformer?.lattice.points() ?? []),
   selection: (): number[] => [...selection],
   folds: (): number => foldCount,

@@ -304,6 +304,83 @@ for (const mode of modes) {
       await page.selectOption('#mode', 'lattice');
     });
 
+    test('the move widget: dragging its y arrow moves the selection along y only', async () => {
+      const n = await isolatedNode(page);
+      const p = await page.evaluate((k) => window.isovolDemo.nodeOnPage(k), n);
+      await page.mouse.click(p[0], p[1]);
+      const tip = await page.evaluate(() => window.isovolDemo.widgetTipOnPage(1));
+      assert.ok(tip !== null, 'a selection shows the widget');
+      const before = await lattice(page);
+      // Grab the arrow a little below its tip (on the shaft) and pull it up and sideways.
+      const c = await page.evaluate((k) => window.isovolDemo.nodeOnPage(k), n);
+      const grab = [c[0] + 0.8 * (tip[0] - c[0]), c[1] + 0.8 * (tip[1] - c[1])];
+      await dragFrom(page, grab, 35, -45);
+      const after = await lattice(page);
+      assert.ok(Math.abs(after[3 * n + 1] - before[3 * n + 1]) > 0.01, 'y moved');
+      assert.equal(after[3 * n], before[3 * n]);
+      assert.equal(after[3 * n + 2], before[3 * n + 2]);
+      assert.ok((await report(page)).relativeError <= 1e-5);
+      await page.keyboard.press('Escape');
+    });
+
+    test('pins hold while another surface point is dragged', async () => {
+      await page.selectOption('#mode', 'surface');
+      const box = await page.locator('canvas').boundingBox();
+      const [cx, cy] = [box.x + box.width / 2, box.y + box.height / 2];
+      await page.keyboard.down('Shift');
+      await page.mouse.click(cx - 60, cy + 40);
+      await page.keyboard.up('Shift');
+      await idle(page);
+      assert.equal(await page.evaluate(() => window.isovolDemo.pinCount()), 1, 'shift-click on the surface pins');
+      await dragFrom(page, [cx + 40, cy + 50], 30, -40);
+      await page.waitForTimeout(100);
+      await idle(page);
+      const r = await report(page);
+      const diag = await page.evaluate(() => window.isovolDemo.diagonal());
+      const bound = mode === 'webgpu' ? 1e-4 : 1e-9;
+      assert.ok(r.constraintResidual <= bound * diag, `pin residual ${r.constraintResidual / diag} × diagonal`);
+      assert.ok(r.relativeError <= 1e-5, JSON.stringify(r));
+      await shot('06-pin');
+      await page.keyboard.press('Control+z');
+      await idle(page);
+      await page.keyboard.press('Control+z');
+      await idle(page);
+      assert.equal(await page.evaluate(() => window.isovolDemo.pinCount()), 0, 'undo removes the pin');
+      await page.selectOption('#mode', 'lattice');
+    });
+
+    test('lattice settings: 4×6×5 Bernstein, then clamped degree 2, each keeps the volume', async () => {
+      for (const [dims, basis, knots] of [[[4, 6, 5], 'bernstein', 'uniform'], [[6, 6, 6], 'bspline2', 'clamped']]) {
+        await page.fill('#dim-u', String(dims[0]));
+        await page.fill('#dim-v', String(dims[1]));
+        await page.fill('#dim-w', String(dims[2]));
+        await page.selectOption('#basis', basis);
+        await page.selectOption('#knots', knots);
+        await page.click('#apply-lattice');
+        await idle(page);
+        assert.equal(await page.evaluate(() => window.isovolDemo.nodeCount()), dims[0] * dims[1] * dims[2]);
+        const n = await isolatedNode(page);
+        assert.ok(n >= 0);
+        await dragNode(page, n, 50, -40);
+        const r = await report(page);
+        assert.ok(Math.abs(r.plainFfd - r.reference) / r.reference > 1e-5, `${basis}: the drag changes the plain volume`);
+        assert.ok(r.relativeError <= 1e-5, `${basis}: ${r.relativeError}`);
+      }
+      await page.click('h1');
+      await page.keyboard.press('Control+z'); // the drag
+      await page.keyboard.press('Control+z'); // the lattice change
+      await idle(page);
+      assert.equal(await page.evaluate(() => window.isovolDemo.nodeCount()), 4 * 6 * 5, 'undo restores the previous lattice structure');
+      await page.click('#reset');
+      await page.fill('#dim-u', '5');
+      await page.fill('#dim-v', '5');
+      await page.fill('#dim-w', '5');
+      await page.selectOption('#basis', 'bspline3');
+      await page.selectOption('#knots', 'uniform');
+      await page.click('#apply-lattice');
+      await idle(page);
+    });
+
     test('uploads: a .glb and an .stl of the bunny', async () => {
       await upload(page, 'bunny.glb', bunnyGlb);
       assert.match(await page.textContent('#counts'), /1,839 vertices · 3,674 faces/);
