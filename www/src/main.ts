@@ -173,6 +173,7 @@ async function loadMesh(bytes: Uint8Array, name: string): Promise<void> {
   }
   applyPreserve();
   applyFalloff();
+  onPresetKind(); // the slider starts at the neutral amount for the new lattice
   setText('load-ms', `${(performance.now() - t0).toFixed(0)} ms to load`);
   dirty = true;
   redraw = true;
@@ -760,7 +761,8 @@ async function runUpdate(): Promise<void> {
   timing.upload = t2 - t1;
   lastReport = d.report;
   if (before === 'webgpu' && d.backend === 'cpu') {
-    notice(`The WebGPU device was lost (${d.backendReason}); the volume pipeline continues on the CPU with the same lattice.`, 'warn');
+    notice('The WebGPU device was lost: the volume pipeline continues on the CPU (wasm, f64) with the same lattice.', 'warn');
+    noticeEl.title = d.backendReason;
   }
   // Fold-over check: a Jacobian per vertex costs about as much as a frame, so while dragging
   // or animating it runs at most every 250 ms; after an edit it always runs.
