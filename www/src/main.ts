@@ -207,12 +207,17 @@ function bounds(p: ArrayLike<number>): { min: V3; max: V3 } {
   return { min, max };
 }
 
+/** Finished loads, successful or not (tests wait on it). */
+let loadsDone = 0;
+
 async function loadFile(file: File): Promise<void> {
   try {
     notice(`Loading ${file.name}…`);
     await loadMesh(new Uint8Array(await file.arrayBuffer()), file.name);
   } catch (e) {
     notice(`Could not load ${file.name}: ${describeError(e)}. The current mesh is unchanged.`, 'error');
+  } finally {
+    loadsDone++;
   }
 }
 
@@ -1031,6 +1036,7 @@ const testHooks = {
     return [p[0] + r.left, p[1] + r.top];
   },
   pinCount: (): number => pins.length,
+  loadsDone: (): number => loadsDone,
   diagonal: (): number => diagonal(),
   latticePoints: (): number[] => Array.from(deformer?.lattice.points() ?? []),
   selection: (): number[] => [...selection],
@@ -1048,7 +1054,7 @@ const testHooks = {
     if (d === null) return [];
     const base = d.lattice.points();
     const out: Array<{ total: number; update: number; upload: number; jacobian: number; render: number }> = [];
-    for (let i = 0; i < frames; i++) {
+    for (let i = 0; i < frames && d === deformer; i++) {
       d.lattice.setPoints(base);
       d.lattice.preset('squash', 'y', 1 - 0.3 * Math.abs(Math.sin((Math.PI * (i + 1)) / 6)));
       lastFoldCheck = 0;
@@ -1057,7 +1063,7 @@ const testHooks = {
       await whenIdle();
       out.push({ total: performance.now() - t0, ...timing });
     }
-    d.lattice.setPoints(base);
+    if (d === deformer) d.lattice.setPoints(base);
     dirty = true;
     await whenIdle();
     return out;

@@ -121,8 +121,9 @@ async function dragNode(page, n, dx, dy) {
 }
 
 async function upload(page, name, buffer) {
+  const before = await page.evaluate(() => window.isovolDemo.loadsDone());
   await page.setInputFiles('#file', { name, mimeType: 'application/octet-stream', buffer });
-  await page.waitForFunction((nm) => document.getElementById('mesh-name').textContent === nm || /Could not load/.test(document.getElementById('notice').textContent), name, { timeout: 60_000 });
+  await page.waitForFunction((n) => window.isovolDemo.loadsDone() > n, before, { timeout: 60_000 });
   await idle(page);
 }
 
