@@ -65,7 +65,7 @@ pub mod gpu;
 pub mod mesh;
 pub mod spline;
 pub mod surface;
-mod time;
+pub mod time;
 pub mod volume;
 
 pub use error::{DegenerateKind, Error, Result};

@@ -118,7 +118,7 @@ export interface Report extends VolumeSummary {
   constraintResidual: number;
   /** Wall time of the frame in milliseconds. */
   frameMs: number;
-  /** WebGPU only: per-stage GPU milliseconds (timestamp queries, where the adapter has them). */
+  /** Milliseconds per stage: GPU timestamp queries on WebGPU (where the adapter has them), the corrector's own clock on the CPU. */
   stageMs?: Array<[string, number]>;
 }
 

@@ -31,6 +31,8 @@ test('bunny from bytes: twist keeps the volume to 1e-12, plain FFD does not', as
   assert.ok(Math.abs(v.corrected - v.reference) <= 1e-12 * v.reference);
   assert.equal(d.report.backend, 'cpu');
   assert.ok(d.report.frameMs > 0);
+  // The corrector's own stage clock (performance.now, set by the bindings) runs in Node too.
+  assert.ok(d.report.stageMs.reduce((a, [, v]) => a + v, 0) > 0, JSON.stringify(d.report.stageMs));
   assert.ok(maxDiff(rest, d.positions64()) > 0.1);
   const n = d.normals();
   assert.equal(n.length, 3 * 1839);

@@ -271,6 +271,8 @@ async fn open_gpu(mesh: &TriMesh, lattice: &Lattice) -> Result<GpuDeformer, Erro
 }
 
 async fn create(mesh: TriMesh, options: &str) -> Result<WasmDeformer, Error> {
+    // The core's stage timings read this clock (`Instant` does not work in wasm).
+    isovol::time::set_clock(now_ms);
     let o = parse_options(options)?;
     let (lo, hi) = mesh
         .bounds()
@@ -819,8 +821,21 @@ impl WasmDeformer {
             let mut i = inner.borrow_mut();
             let s = i.cpu.solve(&lattice, &correction).map_err(to_js)?;
             let r = &s.report;
+            let t = &r.times;
+            let passes =
+                |f: fn(&isovol::volume::PassTimes) -> f64| t.passes.iter().map(f).sum::<f64>();
+            let stages = serde_json::json!([
+                ["ffd", t.ffd_ms],
+                ["gradient", passes(|p| p.gradient_ms)],
+                ["alpha", passes(|p| p.alpha_ms)],
+                ["solve", passes(|p| p.solve_ms)],
+                ["update", passes(|p| p.update_ms)],
+                ["measure", t.measure_ms],
+                ["output", t.output_ms],
+            ]);
             i.report = serde_json::json!({
                 "backend": "cpu",
+                "stageMs": stages,
                 "reference": r.reference_volume,
                 "rest": r.rest_volume,
                 "plainFfd": r.plain_volume,

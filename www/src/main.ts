@@ -45,6 +45,9 @@ function describeError(e: unknown): string {
 interface Snapshot {
   lattice: string;
   pins: V3[];
+  /** Preservation checkbox and axes, e.g. `on:xz`; falloff slider value. */
+  preserve: string;
+  falloff: string;
 }
 
 const params = new URLSearchParams(location.search);
@@ -62,7 +65,7 @@ let hovered = -1;
 let axisLock = -1; // -1 free, 0/1/2: x/y/z
 let pins: V3[] = []; // rest-surface points
 let dragMarker: V3 | null = null;
-let history = new History<Snapshot>({ lattice: '', pins: [] });
+let history = new History<Snapshot>({ lattice: '', pins: [], preserve: '', falloff: '' });
 let dirty = true; // lattice or settings changed: run an update
 let redraw = true; // camera or overlay changed: draw
 let updating = false;
@@ -148,7 +151,6 @@ async function loadMesh(bytes: Uint8Array, name: string): Promise<void> {
   dragMarker = null;
   viewer?.setMesh(rest, next.normals(), indices);
   frameAll();
-  history.reset(snapshot());
   setText('mesh-name', name);
   setText('counts', `${v.vertices.toLocaleString()} vertices · ${v.faces.toLocaleString()} faces · ${v.shells} shell${v.shells === 1 ? '' : 's'}`);
   const preserveBox = input('preserve');
@@ -174,6 +176,8 @@ async function loadMesh(bytes: Uint8Array, name: string): Promise<void> {
   applyPreserve();
   applyFalloff();
   onPresetKind(); // the slider starts at the neutral amount for the new lattice
+  history.reset(snapshot());
+  updateHistoryButtons();
   setText('load-ms', `${(performance.now() - t0).toFixed(0)} ms to load`);
   dirty = true;
   redraw = true;
@@ -224,13 +228,25 @@ async function loadFile(file: File): Promise<void> {
 // ---------------------------------------------------------------------------------------------
 // Edits, history
 
+function preserveState(): string {
+  return `${input('preserve').checked ? 'on' : 'off'}:${['x', 'y', 'z'].filter((a) => input(`axis-${a}`).checked).join('')}`;
+}
+
 function snapshot(): Snapshot {
-  return { lattice: deformer?.lattice.userJSON() ?? '', pins: pins.map((p) => [...p] as V3) };
+  return {
+    lattice: deformer?.lattice.userJSON() ?? '',
+    pins: pins.map((p) => [...p] as V3),
+    preserve: preserveState(),
+    falloff: input('falloff').value,
+  };
 }
 
 function commit(): void {
   if (deformer === null) return;
-  history.commit(snapshot(), (a, b) => a.lattice === b.lattice && JSON.stringify(a.pins) === JSON.stringify(b.pins));
+  history.commit(
+    snapshot(),
+    (a, b) => a.lattice === b.lattice && a.preserve === b.preserve && a.falloff === b.falloff && JSON.stringify(a.pins) === JSON.stringify(b.pins),
+  );
   updateHistoryButtons();
 }
 
@@ -248,6 +264,12 @@ async function restore(s: Snapshot | null): Promise<void> {
   if (deformer.lattice.dims.join('x') !== before) selection.clear();
   pins = s.pins.map((p) => [...p] as V3);
   reapplyPins();
+  const [on, axes] = s.preserve.split(':') as [string, string];
+  input('preserve').checked = on === 'on' && closed;
+  for (const a of ['x', 'y', 'z']) input(`axis-${a}`).checked = axes.includes(a);
+  applyPreserve();
+  input('falloff').value = s.falloff;
+  applyFalloff();
   syncLatticeForm();
   dirty = true;
   updateHistoryButtons();
@@ -808,7 +830,7 @@ function showReadouts(): void {
   setText('preserve-state', preserving ? `on (${deformer.preserve})` : 'off');
   setText('backend', `${deformer.backend === 'webgpu' ? 'WebGPU compute' : 'CPU (wasm, f64)'} · draws on ${viewer?.backend === 'webgpu' ? 'WebGPU' : 'WebGL2'}`);
   setText('adapter', viewer?.adapter ?? '');
-  const stages = r.stageMs?.map(([k, v]) => `${k} ${v.toFixed(2)}`).join(' · ') ?? 'per-stage GPU times: WebGPU only';
+  const stages = `${r.backend === 'webgpu' ? 'GPU' : 'CPU'} stages (ms): ${r.stageMs?.map(([k, v]) => `${k} ${v.toFixed(2)}`).join(' · ') ?? '—'}`;
   setText('stage-ms', stages);
   setText('frame-ms', `${r.frameMs.toFixed(2)} ms update · ${timing.upload.toFixed(2)} ms upload · ${timing.render.toFixed(2)} ms draw · ${timing.jacobian.toFixed(2)} ms fold check`);
   const fps = frameTimes.length > 1 ? (1000 * (frameTimes.length - 1)) / ((frameTimes.at(-1) as number) - (frameTimes[0] as number)) : 0;
@@ -951,6 +973,7 @@ function wire(): void {
     commit();
   });
   input('falloff').addEventListener('input', applyFalloff);
+  input('falloff').addEventListener('change', commit);
   input('show-lattice').addEventListener('change', () => (redraw = true));
   select('mode').addEventListener('change', () => {
     selection.clear();

@@ -214,6 +214,15 @@ for (const mode of modes) {
       const change = Math.abs(off.corrected - off.reference) / off.reference;
       assert.ok(change > 1e-4, `with preservation off the volume should change visibly, changed ${change}`);
       assert.equal(await page.textContent('#preserve-state'), 'off');
+      // Switching preservation is an undo step too.
+      await page.click('h1');
+      await page.keyboard.press('Control+z');
+      await idle(page);
+      assert.equal(await page.isChecked('#preserve'), true, 'undo turns preservation back on');
+      assert.ok((await report(page)).relativeError <= 1e-5);
+      await page.keyboard.press('Control+Shift+z');
+      await idle(page);
+      assert.equal(await page.isChecked('#preserve'), false, 'redo turns it off again');
       await page.check('#preserve');
       await idle(page);
       assert.ok((await report(page)).relativeError <= 1e-5);
@@ -510,6 +519,9 @@ for (const mode of modes) {
       writeFileSync(`${artifacts}frame-times-${mode}.json`, JSON.stringify(t, null, 2));
       console.log(`# ${mode}: 100K vertices, median frame ${t.frameMedianMs.toFixed(1)} ms (${Object.entries(t.medians).map(([k, v]) => `${k} ${v.toFixed(1)}`).join(', ')} ms), rel. error ${t.relativeError.toExponential(1)}`);
       assert.ok(r.relativeError <= 1e-5);
+      const stageSum = (r.stageMs ?? []).reduce((a, [, v]) => a + v, 0);
+      assert.ok(stageSum > 0 && stageSum <= r.frameMs * 1.05 + 1, `stage times ${JSON.stringify(r.stageMs)} vs frame ${r.frameMs} ms`);
+      assert.match(await page.textContent('#stage-ms'), mode === 'webgpu' ? /^GPU stages \(ms\): ffd/ : /^CPU stages \(ms\): ffd/);
       await shot('10-sphere-100k');
     });
   });
