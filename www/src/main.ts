@@ -6,6 +6,7 @@ import { Deformer, IsovolError, gpuSupported, init, type MeshFormat, type Preset
 import initViewer, { WasmViewer } from 'isovol-viewer';
 import { OrbitCamera, type Ray, type V3, add, len, rayLine, rayPlane, raycastMesh, scale, sub } from './camera.js';
 import { History } from './history.js';
+import { SAMPLES } from './samples.js';
 import { COLORS, Lines, Points, handleSize, latticeEdges, moveWidget, node } from './overlay.js';
 
 // ---------------------------------------------------------------------------------------------
@@ -130,11 +131,11 @@ function latticeOptionsFromForm(): { dims: [number, number, number]; basis: 'bsp
   return { dims, basis: 'bspline', degree: Number(basis.replace('bspline', '')), knots };
 }
 
-async function loadMesh(bytes: Uint8Array, name: string): Promise<void> {
+async function loadMesh(bytes: Uint8Array | { positions: Float64Array; indices: Uint32Array }, name: string): Promise<void> {
   const t0 = performance.now();
   const backend = params.get('backend') === 'cpu' ? 'cpu' : 'auto';
   // Build the new deformer first: if the file is bad the current mesh and edits stay.
-  const next = await Deformer.create(bytes, { ...latticeOptionsFromForm(), backend, name });
+  const next = await Deformer.create(bytes, { ...latticeOptionsFromForm(), backend, ...(bytes instanceof Uint8Array ? { name } : {}) });
   stopBounce();
   await quiesce();
   const old = deformer;
@@ -209,6 +210,25 @@ function bounds(p: ArrayLike<number>): { min: V3; max: V3 } {
   }
   if (!Number.isFinite(min[0])) return { min: [-1, -1, -1], max: [1, 1, 1] };
   return { min, max };
+}
+
+async function loadSample(key: string): Promise<void> {
+  try {
+    if (key === 'bunny') {
+      const res = await fetch('assets/bunny.off');
+      if (!res.ok) throw new Error(`assets/bunny.off: HTTP ${res.status}`);
+      await loadMesh(new Uint8Array(await res.arrayBuffer()), 'bunny.off');
+    } else {
+      const sample = SAMPLES[key];
+      if (sample === undefined) throw new Error(`no sample \`${key}\``);
+      notice(`Generating ${sample.label}…`);
+      await loadMesh(sample.make(), key);
+    }
+  } catch (e) {
+    notice(`Could not load the sample: ${describeError(e)}. The current mesh is unchanged.`, 'error');
+  } finally {
+    loadsDone++;
+  }
 }
 
 /** Finished loads, successful or not (tests wait on it). */
@@ -1032,6 +1052,11 @@ function wire(): void {
   });
   $('load-lattice').addEventListener('click', () => latticeInput.click());
   $('open').addEventListener('click', () => fileInput.click());
+  select('sample').addEventListener('change', () => {
+    const key = select('sample').value;
+    select('sample').value = '';
+    if (key !== '') void loadSample(key);
+  });
   onPresetKind();
 }
 

@@ -86,14 +86,15 @@ const report = (page) => page.evaluate(() => window.isovolDemo.report());
 const lattice = (page) => page.evaluate(() => window.isovolDemo.latticePoints());
 
 /** A lattice node whose handle is inside the canvas and at least 16 px from every other handle. */
-async function isolatedNode(page) {
-  return page.evaluate(() => {
+async function isolatedNode(page, exclude = []) {
+  return page.evaluate((skip) => {
     const d = window.isovolDemo;
     const c = document.querySelector('canvas').getBoundingClientRect();
     const cx = c.left + c.width / 2, cy = c.top + c.height / 2;
     const pos = Array.from({ length: d.nodeCount() }, (_, n) => d.nodeOnPage(n));
     let best = -1, bestScore = Infinity;
     pos.forEach(([x, y], n) => {
+      if (skip.includes(n)) return;
       if (x < c.left + 60 || x > c.right - 60 || y < c.top + 60 || y > c.bottom - 60) return;
       const gap = Math.min(...pos.map(([u, v], m) => (m === n ? Infinity : Math.hypot(u - x, v - y))));
       if (gap < 16) return;
@@ -101,7 +102,7 @@ async function isolatedNode(page) {
       if (score < bestScore) { best = n; bestScore = score; }
     });
     return best;
-  });
+  }, exclude);
 }
 
 async function dragFrom(page, [x, y], dx, dy, steps = 12) {
@@ -403,6 +404,27 @@ for (const mode of modes) {
       assert.ok(Math.abs(s.reference - g.reference) < 1e-6 * g.reference);
       const px = await canvasPixels(page, `${mode}-06-stl-canvas`);
       assert.ok(px.grey > 0.03);
+    });
+
+    test('samples: the generated torus is closed and keeps its volume under a drag', async () => {
+      const before = await page.evaluate(() => window.isovolDemo.loadsDone());
+      await page.selectOption('#sample', 'torus-40k');
+      await page.waitForFunction((n) => window.isovolDemo.loadsDone() > n, before, { timeout: 60_000 });
+      await idle(page);
+      assert.match(await page.textContent('#counts'), /40,000 vertices · 80,000 faces · 1 shell/);
+      assert.equal(await page.isDisabled('#preserve'), false, `closed: preservation available (${await page.textContent('#notice')})`);
+      const r0 = await report(page);
+      // 2π²Rr² = 2.41805 for the smooth torus; the 400 × 100 polyhedron is inscribed (a bit less).
+      assert.ok(r0.reference > 2.41 && r0.reference < 2.4181, `torus volume ${r0.reference}`);
+      // Not the centre node (2, 2, 2) = 62: the volume is trilinear in the positions, so moving
+      // one node changes it by α·δ only, and the torus's symmetry makes that node's α zero.
+      const n = await isolatedNode(page, [62]);
+      await dragNode(page, n, 40, -50);
+      const r = await report(page);
+      assert.ok(Math.abs(r.plainFfd - r.reference) / r.reference > 1e-5, `node ${n}: ${JSON.stringify(r)}`);
+      assert.ok(r.relativeError <= 1e-5, JSON.stringify(r));
+      await shot('07b-torus');
+      await upload(page, 'bunny.stl', bunnyStl);
     });
 
     test('a broken file is refused by name and the mesh stays', async () => {
