@@ -447,12 +447,7 @@ fn saved_lattice_reproduces_the_output() {
         .ok();
     let c = read_mesh(&env.dir.path("c.ply")).unwrap();
     let d = read_mesh(&env.dir.path("d.ply")).unwrap();
-    let worst = c
-        .positions
-        .iter()
-        .zip(&d.positions)
-        .map(|(p, q)| p.distance(*q))
-        .fold(0.0, f64::max);
+    let worst = max_distance(&c.positions, &d.positions);
     assert!(worst <= 1e-13 * diagonal(&env.mesh), "{worst:e}");
     let differing = c
         .positions

@@ -56,12 +56,7 @@ fn parity(
     let mut gpu = GpuDeformer::new(&ctx.device, &ctx.queue, mesh, &lattice).unwrap();
     let g = pollster::block_on(gpu.solve(&lattice, correction)).unwrap();
     let diag = diagonal(mesh);
-    let worst = c
-        .positions
-        .iter()
-        .zip(&g.positions)
-        .map(|(a, b)| a.distance(*b))
-        .fold(0.0, f64::max);
+    let worst = max_distance(&c.positions, &g.positions);
     let v = isovol::mesh::signed_volume(&g.positions, &mesh.triangles, mesh.centroid());
     let err = (v - c.report.reference_volume).abs() / c.report.reference_volume.abs();
     eprintln!(

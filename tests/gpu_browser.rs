@@ -58,12 +58,7 @@ async fn webgpu_matches_cpu() {
         let mut gpu = GpuDeformer::new(&ctx.device, &ctx.queue, &mesh, &lattice).unwrap();
         let got = gpu.solve(&lattice, &c).await.unwrap();
         let diag = diagonal(&mesh);
-        let worst = want
-            .positions
-            .iter()
-            .zip(&got.positions)
-            .map(|(a, b)| a.distance(*b))
-            .fold(0.0, f64::max);
+        let worst = max_distance(&want.positions, &got.positions);
         let v = isovol::mesh::signed_volume(&got.positions, &mesh.triangles, mesh.centroid());
         let err = (v / want.report.reference_volume - 1.0).abs();
         log(&format!(

@@ -508,11 +508,7 @@ fn cli_saved_lattice_loads_back_and_reproduces_the_output() {
             let mut d = Deformer::new(&mesh, &lattice).unwrap();
             let lib = d.deform(&lattice).unwrap();
             let diag = diagonal(&mesh);
-            let worst = lib
-                .iter()
-                .zip(&first.positions)
-                .map(|(p, q)| p.distance(*q))
-                .fold(0.0, f64::max);
+            let worst = max_distance(&lib, &first.positions);
             assert!(worst <= 1e-12 * diag, "{label} {preserve}: {worst:e}");
             if preserve == "none" {
                 assert_eq!(lib, first.positions, "{label}: plain FFD must be bit-exact");

@@ -195,12 +195,7 @@ fn inside_out_meshes_keep_their_signed_volume() {
     assert!(b.report.relative_error <= 1e-12);
     // ...and the shape is the same as for the outward mesh (α and the target both flip sign).
     let diag = diagonal(&mesh);
-    let worst = a
-        .positions
-        .iter()
-        .zip(&b.positions)
-        .map(|(p, q)| p.distance(*q))
-        .fold(0.0, f64::max);
+    let worst = max_distance(&a.positions, &b.positions);
     assert!(worst <= 1e-12 * diag, "{worst:e}");
 }
 

@@ -37,6 +37,15 @@ pub fn fit(mesh: &TriMesh, options: &LatticeOptions) -> Lattice {
     Lattice::fit(lo, hi, options).unwrap()
 }
 
+/// Largest distance between corresponding points of two lists (they must have equal lengths).
+pub fn max_distance(a: &[DVec3], b: &[DVec3]) -> f64 {
+    assert_eq!(a.len(), b.len(), "point lists of different lengths");
+    a.iter()
+        .zip(b)
+        .map(|(p, q)| p.distance(*q))
+        .fold(0.0, f64::max)
+}
+
 pub fn diagonal(mesh: &TriMesh) -> f64 {
     let (lo, hi) = mesh.bounds().unwrap();
     lo.distance(hi)
