@@ -43,9 +43,15 @@ function describeError(e: unknown): string {
 // ---------------------------------------------------------------------------------------------
 // State
 
+/** A pinned rest-surface point and the rest vertex nearest to it (where its marker is drawn). */
+interface Pin {
+  source: V3;
+  vertex: number;
+}
+
 interface Snapshot {
   lattice: string;
-  pins: V3[];
+  pins: Pin[];
   /** Preservation checkbox and axes, e.g. `on:xz`; falloff slider value. */
   preserve: string;
   falloff: string;
@@ -61,10 +67,11 @@ let rest: Float32Array = new Float32Array(0); // rest positions (drag and pin so
 let shown: Float32Array = new Float32Array(0); // positions on screen (ray casts)
 let indices: Uint32Array = new Uint32Array(0);
 let closed = true;
+let restDiagonal = 1; // bounding-box diagonal of the rest mesh (falloff radius and residual units)
 let selection = new Set<number>();
 let hovered = -1;
 let axisLock = -1; // -1 free, 0/1/2: x/y/z
-let pins: V3[] = []; // rest-surface points
+let pins: Pin[] = [];
 let dragMarker: V3 | null = null;
 let history = new History<Snapshot>({ lattice: '', pins: [], preserve: '', falloff: '' });
 let dirty = true; // lattice or settings changed: run an update
@@ -84,7 +91,7 @@ const timing = { update: 0, upload: 0, jacobian: 0, render: 0 };
 // ---------------------------------------------------------------------------------------------
 // Viewer (renderer)
 
-async function openViewer(): Promise<void> {
+async function openViewer(): Promise<WasmViewer> {
   const wanted = params.get('render') ?? (params.get('backend') === 'cpu' ? 'webgl2' : 'auto');
   const order = wanted === 'webgl2' ? ['webgl2'] : wanted === 'webgpu' ? ['webgpu'] : (await gpuSupported()) ? ['webgpu', 'webgl2'] : ['webgl2'];
   let last: unknown = null;
@@ -95,9 +102,9 @@ async function openViewer(): Promise<void> {
     canvas = fresh;
     resizeCanvas();
     try {
-      viewer = await WasmViewer.create(canvas, backend);
+      const opened = await WasmViewer.create(canvas, backend);
       attachPointer();
-      return;
+      return opened;
     } catch (e) {
       last = e;
     }
@@ -131,7 +138,9 @@ function latticeOptionsFromForm(): { dims: [number, number, number]; basis: 'bsp
   return { dims, basis: 'bspline', degree: Number(basis.replace('bspline', '')), knots };
 }
 
-async function loadMesh(bytes: Uint8Array | { positions: Float64Array; indices: Uint32Array }, name: string): Promise<void> {
+type MeshSource = Uint8Array | { positions: Float64Array; indices: Uint32Array };
+
+async function loadMesh(bytes: MeshSource, name: string): Promise<void> {
   const t0 = performance.now();
   const backend = params.get('backend') === 'cpu' ? 'cpu' : 'auto';
   // Build the new deformer first: if the file is bad the current mesh and edits stay.
@@ -147,6 +156,8 @@ async function loadMesh(bytes: Uint8Array | { positions: Float64Array; indices: 
   rest = next.positions();
   shown = rest;
   indices = next.indices();
+  const restBounds = bounds(rest);
+  restDiagonal = len(sub(restBounds.max, restBounds.min));
   pins = [];
   selection.clear();
   dragMarker = null;
@@ -212,37 +223,36 @@ function bounds(p: ArrayLike<number>): { min: V3; max: V3 } {
   return { min, max };
 }
 
-async function loadSample(key: string): Promise<void> {
+/** Finished loads, successful or not (tests wait on it). */
+let loadsDone = 0;
+
+async function fetchBytes(url: string): Promise<Uint8Array> {
+  const res = await fetch(url);
+  if (!res.ok) throw new Error(`${url}: HTTP ${res.status}`);
+  return new Uint8Array(await res.arrayBuffer());
+}
+
+/** Loads what `produce` makes; on failure says so and keeps the current mesh and edits. */
+async function loadFrom(label: string, name: string, produce: () => Promise<MeshSource> | MeshSource): Promise<void> {
   try {
-    if (key === 'bunny') {
-      const res = await fetch('assets/bunny.off');
-      if (!res.ok) throw new Error(`assets/bunny.off: HTTP ${res.status}`);
-      await loadMesh(new Uint8Array(await res.arrayBuffer()), 'bunny.off');
-    } else {
-      const sample = SAMPLES[key];
-      if (sample === undefined) throw new Error(`no sample \`${key}\``);
-      notice(`Generating ${sample.label}…`);
-      await loadMesh(sample.make(), key);
-    }
+    notice(`Loading ${label}…`);
+    await loadMesh(await produce(), name);
   } catch (e) {
-    notice(`Could not load the sample: ${describeError(e)}. The current mesh is unchanged.`, 'error');
+    notice(`Could not load ${label}: ${describeError(e)}. The current mesh is unchanged.`, 'error');
   } finally {
     loadsDone++;
   }
 }
 
-/** Finished loads, successful or not (tests wait on it). */
-let loadsDone = 0;
+function loadFile(file: File): Promise<void> {
+  return loadFrom(file.name, file.name, async () => new Uint8Array(await file.arrayBuffer()));
+}
 
-async function loadFile(file: File): Promise<void> {
-  try {
-    notice(`Loading ${file.name}…`);
-    await loadMesh(new Uint8Array(await file.arrayBuffer()), file.name);
-  } catch (e) {
-    notice(`Could not load ${file.name}: ${describeError(e)}. The current mesh is unchanged.`, 'error');
-  } finally {
-    loadsDone++;
-  }
+function loadSample(key: string): Promise<void> {
+  if (key === 'bunny') return loadFrom('bunny.off', 'bunny.off', () => fetchBytes('assets/bunny.off'));
+  const sample = SAMPLES[key];
+  if (sample === undefined) return loadFrom(key, key, () => Promise.reject(new Error(`no sample \`${key}\``)));
+  return loadFrom(sample.label, key, () => sample.make());
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -255,7 +265,7 @@ function preserveState(): string {
 function snapshot(): Snapshot {
   return {
     lattice: deformer?.lattice.userJSON() ?? '',
-    pins: pins.map((p) => [...p] as V3),
+    pins: pins.map((p) => ({ source: [...p.source] as V3, vertex: p.vertex })),
     preserve: preserveState(),
     falloff: input('falloff').value,
   };
@@ -282,7 +292,7 @@ async function restore(s: Snapshot | null): Promise<void> {
   const before = deformer.lattice.dims.join('x');
   deformer.lattice.load(s.lattice);
   if (deformer.lattice.dims.join('x') !== before) selection.clear();
-  pins = s.pins.map((p) => [...p] as V3);
+  pins = s.pins.map((p) => ({ source: [...p.source] as V3, vertex: p.vertex }));
   reapplyPins();
   const [on, axes] = s.preserve.split(':') as [string, string];
   input('preserve').checked = on === 'on' && closed;
@@ -300,7 +310,7 @@ function reapplyPins(): void {
   deformer.clearDrags();
   // Pins are kept where the current output shows them; after an undo the output is the one of
   // the restored lattice, so re-pin from their rest points' targets recorded at pin time.
-  for (const p of pins) deformer.pin(p);
+  for (const p of pins) deformer.pin(p.source);
 }
 
 function updateHistoryButtons(): void {
@@ -320,10 +330,6 @@ function applyPreserve(): void {
   dirty = true;
 }
 
-function diagonal(): number {
-  const b = bounds(rest);
-  return len(sub(b.max, b.min));
-}
 
 let falloffCenter: V3 | null = null;
 function applyFalloff(): void {
@@ -332,7 +338,7 @@ function applyFalloff(): void {
   setText('falloff-value', r > 0 ? `${r.toFixed(2)} × diagonal` : 'off (global)');
   if (r > 0) {
     const c = falloffCenter ?? selectionCenter() ?? camera.target;
-    deformer.weights({ falloff: { center: c, radius: r * diagonal() } });
+    deformer.weights({ falloff: { center: c, radius: r * restDiagonal } });
   } else {
     deformer.weights({});
   }
@@ -461,7 +467,7 @@ function onPointerDown(e: PointerEvent): void {
       return;
     }
     if (e.shiftKey) {
-      pins.push(hit.source);
+      pins.push({ source: hit.source, vertex: nearestRestVertex(hit.source) });
       deformer.pin(hit.source);
       commit();
       dirty = true;
@@ -766,26 +772,27 @@ function drawOverlay(): void {
     latticeEdges(lines, deformer.lattice.correctedPoints(), deformer.lattice.dims);
   }
   for (const p of pins) {
-    // Pins are drawn where the output shows them: their rest point mapped by the last frame is
-    // not at hand, so draw the rest point's nearest shown vertex (good enough for a marker).
-    points.point(nearestShown(p), 10, COLORS.pin);
+    // The exact pinned point is constrained; its marker sits on the nearest vertex as shown.
+    const i = 3 * p.vertex;
+    points.point([shown[i] as number, shown[i + 1] as number, shown[i + 2] as number], 10, COLORS.pin);
   }
   if (dragMarker !== null) points.point(dragMarker, 12, COLORS.drag);
   viewer.setLines(new Float32Array(lines.data));
   viewer.setPoints(new Float32Array(points.data));
 }
 
-function nearestShown(p: V3): V3 {
+/** Index of the rest vertex nearest to `p` (once per pin, not per frame). */
+function nearestRestVertex(p: V3): number {
   let best = 0;
   let bd = Infinity;
   for (let i = 0; i < rest.length; i += 3) {
     const d = ((rest[i] as number) - p[0]) ** 2 + ((rest[i + 1] as number) - p[1]) ** 2 + ((rest[i + 2] as number) - p[2]) ** 2;
     if (d < bd) {
       bd = d;
-      best = i;
+      best = i / 3;
     }
   }
-  return [shown[best] as number, shown[best + 1] as number, shown[best + 2] as number];
+  return best;
 }
 
 async function runUpdate(): Promise<void> {
@@ -855,7 +862,7 @@ function showReadouts(): void {
   setText('frame-ms', `${r.frameMs.toFixed(2)} ms update · ${timing.upload.toFixed(2)} ms upload · ${timing.render.toFixed(2)} ms draw · ${timing.jacobian.toFixed(2)} ms fold check`);
   const fps = frameTimes.length > 1 ? (1000 * (frameTimes.length - 1)) / ((frameTimes.at(-1) as number) - (frameTimes[0] as number)) : 0;
   setText('fps', fps > 0 ? `${fps.toFixed(1)} fps` : '');
-  setText('residual', (deformer.report?.constraintResidual ?? 0) > 0 ? `drag residual ${(r.constraintResidual / diagonal()).toExponential(1)} × diagonal` : '');
+  setText('residual', r.constraintResidual > 0 ? `drag residual ${(r.constraintResidual / restDiagonal).toExponential(1)} × diagonal` : '');
   const fold = $('fold');
   fold.textContent = foldCount > 0 ? `⚠ The lattice folds: the Jacobian is ≤ 0 at ${foldCount.toLocaleString()} vertices (red). Volume is still exact, but the surface turns inside out there.` : '';
   fold.className = foldCount > 0 ? 'show' : '';
@@ -897,18 +904,13 @@ async function frameBody(now: number): Promise<void> {
     } catch {
       notice('The renderer lost its GPU device; reopening it.', 'warn');
       viewer = null;
-      await openViewer();
-      if (deformer !== null) viewer = reupload(viewer);
+      viewer = await openViewer();
+      if (deformer !== null) viewer.setMesh(shown, deformer.normals(), indices);
       redraw = true;
     }
     timing.render = performance.now() - t0;
     syncNumeric();
   }
-}
-
-function reupload(v: WasmViewer | null): WasmViewer | null {
-  if (v !== null && deformer !== null) v.setMesh(shown, deformer.normals(), indices);
-  return v;
 }
 
 /** Resolves when no update is pending (tests and the surface drag use it). */
@@ -1085,7 +1087,7 @@ const testHooks = {
   },
   pinCount: (): number => pins.length,
   loadsDone: (): number => loadsDone,
-  diagonal: (): number => diagonal(),
+  diagonal: (): number => restDiagonal,
   latticePoints: (): number[] => Array.from(deformer?.lattice.points() ?? []),
   selection: (): number[] => [...selection],
   folds: (): number => foldCount,
@@ -1123,12 +1125,10 @@ async function main(): Promise<void> {
   wire();
   try {
     await Promise.all([init(), initViewer()]);
-    await openViewer();
+    viewer = await openViewer();
     resizeCanvas();
     const url = params.get('mesh') ?? 'assets/bunny.off';
-    const res = await fetch(url);
-    if (!res.ok) throw new Error(`${url}: HTTP ${res.status}`);
-    await loadMesh(new Uint8Array(await res.arrayBuffer()), url.split('/').pop() ?? url);
+    await loadMesh(await fetchBytes(url), url.split('/').pop() ?? url);
   } catch (e) {
     notice(`The demo could not start: ${describeError(e)}`, 'error');
     statusEl.dataset['ready'] = 'error';

@@ -11,6 +11,7 @@ import { fileURLToPath } from 'node:url';
 import { Deformer, init } from 'isovol';
 import { launch, openDemo, startServer } from './browser.mjs';
 import { decodePng } from './png.mjs';
+import { uvSphere } from '../build/app/samples.js';
 
 const here = (p) => fileURLToPath(new URL(p, import.meta.url));
 const artifacts = here('../test-artifacts/');
@@ -37,30 +38,13 @@ function openBunnyObj() {
   return Buffer.from(s);
 }
 
-/** A closed UV sphere with `rings × segments + 2` vertices, as OFF text. */
+/** The page's own UV-sphere sample (`rings × segments + 2` vertices), as OFF text to upload. */
 function sphereOff(rings, segments) {
-  const v = [];
-  const f = [];
-  v.push('0 1 0');
-  for (let r = 1; r <= rings; r++) {
-    const th = (Math.PI * r) / (rings + 1);
-    for (let s = 0; s < segments; s++) {
-      const ph = (2 * Math.PI * s) / segments;
-      v.push(`${Math.sin(th) * Math.cos(ph)} ${Math.cos(th)} ${Math.sin(th) * Math.sin(ph)}`);
-    }
-  }
-  v.push('0 -1 0');
-  const id = (r, s) => 1 + (r - 1) * segments + (s % segments);
-  const south = 1 + rings * segments;
-  for (let s = 0; s < segments; s++) f.push(`3 0 ${id(1, s + 1)} ${id(1, s)}`);
-  for (let r = 1; r < rings; r++) {
-    for (let s = 0; s < segments; s++) {
-      f.push(`3 ${id(r, s)} ${id(r, s + 1)} ${id(r + 1, s + 1)}`);
-      f.push(`3 ${id(r, s)} ${id(r + 1, s + 1)} ${id(r + 1, s)}`);
-    }
-  }
-  for (let s = 0; s < segments; s++) f.push(`3 ${south} ${id(rings, s)} ${id(rings, s + 1)}`);
-  return Buffer.from(`OFF\n${v.length} ${f.length} 0\n${v.join('\n')}\n${f.join('\n')}\n`);
+  const { positions, indices } = uvSphere(rings, segments);
+  const lines = [`OFF\n${positions.length / 3} ${indices.length / 3} 0`];
+  for (let i = 0; i < positions.length; i += 3) lines.push(`${positions[i]} ${positions[i + 1]} ${positions[i + 2]}`);
+  for (let f = 0; f < indices.length; f += 3) lines.push(`3 ${indices[f]} ${indices[f + 1]} ${indices[f + 2]}`);
+  return Buffer.from(`${lines.join('\n')}\n`);
 }
 
 // ---- helpers ---------------------------------------------------------------------------------
