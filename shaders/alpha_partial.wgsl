@@ -1,14 +1,17 @@
-// One workgroup per chunk (at most 64 vertices of one lattice cell): the chunk's share of
-// α = Bᵀ g / 6 for each of the cell's `slots` nodes, and its share of the volume
-// Σ x_a g / 6, by a tree reduction in workgroup memory. No atomics; the order is fixed.
+// One workgroup per chunk. The first `alpha_chunks` chunks hold at most 64 inside vertices of
+// one lattice cell: each writes its share of α = Bᵀ g / 6 for the cell's `slots` nodes. Every
+// chunk (the rest hold up to 64 vertices outside the lattice, which do not move) writes its share
+// of the volume Σ x_a g / 6 over all vertices, by a tree reduction in workgroup memory. No
+// atomics; the order is fixed. Partials stay unscaled; `alpha_reduce` sums them and divides by 6.
 
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read> chunks: array<vec2<u32>>;   // (first vertex, count)
 @group(0) @binding(2) var<storage, read> vweights: array<f32>;
 @group(0) @binding(3) var<storage, read> g: array<f32>;
 @group(0) @binding(4) var<storage, read> x: array<vec4<f32>>;
+// α partials (chunk * slots + slot) for the inside chunks, then one volume partial per chunk
+// from `vol_base` on.
 @group(0) @binding(5) var<storage, read_write> partial: array<f32>;
-@group(0) @binding(6) var<storage, read_write> vol_partial: array<f32>;
 
 const MAX_STRIDE: u32 = 24u;    // ou + ov + ow <= 3 * 8
 
@@ -27,13 +30,16 @@ fn main(@builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wid
         first = chunks[chunk].x;
         count = chunks[chunk].y;
     }
+    let weighted = chunk < params.alpha_chunks && params.mode == 0u;
     let stride = weight_stride(params);
     var gv = 0.0;
     if (t < count) {
         let v = first + t;
         gv = g[v];
-        for (var s = 0u; s < stride; s++) {
-            wg_w[t * MAX_STRIDE + s] = vweights[v * stride + s];
+        if (weighted) {
+            for (var s = 0u; s < stride; s++) {
+                wg_w[t * MAX_STRIDE + s] = vweights[v * stride + s];
+            }
         }
         wg_sum[t] = x[v][params.axis] * gv;
     } else {
@@ -51,9 +57,9 @@ fn main(@builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wid
         return;
     }
     if (t == 0u) {
-        vol_partial[chunk] = wg_sum[0];
+        partial[params.vol_base + chunk] = wg_sum[0];
     }
-    if (params.mode != 0u) {
+    if (!weighted) {
         return;
     }
     for (var s = t; s < params.slots; s += 64u) {

@@ -20,6 +20,10 @@ struct Params {
     mode: u32,          // 0: correction pass; 1: measure the final volume; 2: the plain one
     first_volume: u32,  // 1 on the first volume pass (records the plain-FFD volume)
     pass_index: u32,
+    alpha_chunks: u32,  // chunks of inside vertices (they come first); the rest are outside
+    vol_base: u32,      // index of the first volume partial in the partials buffer
+    fault_vertex: u32,  // testing hook: update adds fault_offset to this vertex (u32 max: none)
+    fault_offset: f32,
     _pad0: u32,
     _pad1: u32,
 }

@@ -1,5 +1,7 @@
 // g_v = Σ_{f∋v} N_{f,a}: the pass axis' component of the area-weighted vertex normal, gathered
 // over each vertex's incident faces (no atomics: each vertex sums its own faces in a fixed order).
+// Every vertex, not only those inside the lattice: a vertex outside does not move, but its term
+// x_a g_v of the volume changes when a neighbour inside moves (its g does).
 
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read> x: array<vec4<f32>>;
@@ -11,7 +13,7 @@
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     let v = linear_id(gid, nwg);
-    if (v >= params.inside) {
+    if (v >= params.vertices) {
         return;
     }
     let b = (params.axis + 1u) % 3u;

@@ -1,14 +1,17 @@
-// One workgroup: the current volume (sum of the chunk partials), the Gram matrix of the
-// constraint rows (α and the drag rows b_k) under the inverse weights, their right-hand sides,
-// and the Lagrange multipliers by a Cholesky solve that reports the first dependent row.
+// One workgroup: the current volume (reduced by `alpha_reduce` into the slot after the last
+// node's α), the Gram matrix of the constraint rows (α and the drag rows b_k) under the inverse
+// weights, their right-hand sides, and the Lagrange multipliers by a Cholesky solve that reports
+// the first dependent row.
 
 @group(0) @binding(0) var<uniform> params: Params;
-@group(0) @binding(1) var<storage, read> vol_partial: array<f32>;
-@group(0) @binding(2) var<storage, read> alpha: array<f32>;
-@group(0) @binding(3) var<storage, read> winv: array<f32>;
-@group(0) @binding(4) var<storage, read> drag_rows: array<f32>;
-// Per drag, three entries: (target.xyz, 0), (w0, w1, w2, 0), bitcast (v0, v1, v2, count).
-@group(0) @binding(5) var<storage, read> drag_info: array<vec4<f32>>;
+// α per node, then the volume at index `nodes`.
+@group(0) @binding(1) var<storage, read> alpha: array<f32>;
+@group(0) @binding(2) var<storage, read> winv: array<f32>;
+@group(0) @binding(3) var<storage, read> drag_rows: array<f32>;
+// Per drag, two entries: (target.xyz, 0), (w0, w1, w2, 0).
+@group(0) @binding(4) var<storage, read> drag_info: array<vec4<f32>>;
+// Per drag: (v0, v1, v2, count) — the source's working vertex ids.
+@group(0) @binding(5) var<storage, read> drag_ids: array<vec4<u32>>;
 @group(0) @binding(6) var<storage, read> x: array<vec4<f32>>;
 @group(0) @binding(7) var<storage, read_write> state: State;
 
@@ -44,11 +47,7 @@ fn row(i: u32, n: u32) -> f32 {
 @compute @workgroup_size(256)
 fn main(@builtin(local_invocation_id) lid: vec3<u32>) {
     let t = lid.x;
-    var s = 0.0;
-    for (var c = t; c < params.chunks; c += SOLVE_WG) {
-        s += vol_partial[c];
-    }
-    let v = reduce(t, s) / 6.0;
+    let v = alpha[params.nodes];
     if (params.mode != 0u) {
         if (t == 0u) {
             if (params.mode == 1u) {
@@ -90,9 +89,9 @@ fn main(@builtin(local_invocation_id) lid: vec3<u32>) {
         state.sum_alpha2[params.pass_index] = gram[0];
     }
     for (var k = 0u; k < params.drags; k++) {
-        let tgt = drag_info[3u * k];
-        let w = drag_info[3u * k + 1u];
-        let ids = bitcast<vec4<u32>>(drag_info[3u * k + 2u]);
+        let tgt = drag_info[2u * k];
+        let w = drag_info[2u * k + 1u];
+        let ids = drag_ids[k];
         var current = 0.0;
         for (var q = 0u; q < ids.w; q++) {
             current += w[q] * x[ids[q]][params.axis];

@@ -29,5 +29,8 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) 
     }
     var p = x[v];
     p[params.axis] += sum;
+    if (v == params.fault_vertex) {
+        p[params.axis] += params.fault_offset;
+    }
     x[v] = p;
 }

@@ -220,6 +220,22 @@ pub enum Error {
     /// the caller's state (mesh, lattice) is lost.
     #[error("GPU device lost: {0}")]
     DeviceLost(String),
+    /// A GPU frame failed its own invariant, measured in f64 from its read-back positions (the
+    /// volume missed the reference, a drag missed its target, or a position is not finite)
+    /// by more than f32 rounding explains. The frame is refused, never returned; the f64 CPU
+    /// corrector gives the exact answer for the same input.
+    #[error(
+        "GPU result refused: its {what} is {measured:.2e}, above the bound of {bound:.0e} for f32 \
+         (the CPU backend gives the exact answer)"
+    )]
+    GpuInaccurate {
+        /// What was measured, e.g. `relative volume error`.
+        what: String,
+        /// The measured value.
+        measured: f64,
+        /// The bound it exceeded.
+        bound: f64,
+    },
     /// A bug in isovol (an invariant it should have kept). Please report it.
     #[error("internal error (a bug in isovol, please report): {0}")]
     Internal(String),
@@ -245,6 +261,7 @@ impl Error {
             Error::GpuUnavailable(_) => "gpu_unavailable",
             Error::GpuLimit { .. } => "gpu_limit",
             Error::DeviceLost(_) => "device_lost",
+            Error::GpuInaccurate { .. } => "gpu_inaccurate",
             Error::Internal(_) => "internal",
         }
     }

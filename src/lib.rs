@@ -69,7 +69,7 @@ pub mod time;
 pub mod volume;
 
 pub use error::{DegenerateKind, Error, Result};
-pub use glam::DVec3;
+pub use glam::{DMat3, DVec3};
 pub use mesh::TriMesh;
 
 /// The README's code blocks, compiled as doctests so they stay true.

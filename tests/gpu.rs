@@ -1,15 +1,17 @@
-//! The GPU pipeline on a real adapter (lavapipe in CI): parity with the f64 CPU corrector.
+//! The GPU pipeline on a real adapter (lavapipe in CI): the parity matrix against the f64 CPU
+//! corrector (`common/parity.rs`), refused inaccurate frames, 2-D grids, limits, device loss.
 //! Without an adapter the tests fail, unless ISOVOL_ALLOW_NO_GPU=1 says skipping is fine.
 #![cfg(all(feature = "gpu", not(target_arch = "wasm32")))]
 
 mod common;
+#[path = "common/parity.rs"]
+mod parity;
 
 use common::*;
 use isovol::ffd::{LatticeOptions, presets};
-use isovol::gpu::{GpuContext, GpuDeformer, request_device};
+use isovol::gpu::{GpuContext, GpuDeformer, GpuFault, request_device};
 use isovol::mesh::TriMesh;
-use isovol::mesh::primitives::{icosphere, torus};
-use isovol::spline::{BasisKind, KnotKind};
+use isovol::mesh::primitives::icosphere;
 use isovol::volume::{Correction, Deformer, NodeWeights, PointConstraint, SurfacePoint};
 use isovol::{Axis, DVec3, Error};
 
@@ -32,140 +34,152 @@ fn context() -> Option<GpuContext> {
     }
 }
 
-/// GPU and CPU on the same inputs: positions within 1e-5 × diagonal, GPU volume error ≤ 1e-5
-/// measured in f64.
-fn parity(
-    ctx: &GpuContext,
-    mesh: &TriMesh,
-    options: &LatticeOptions,
-    preset: &str,
-    correction: &Correction,
-) {
-    let mut lattice = fit(mesh, options);
-    match preset {
-        "twist" => presets::twist(&mut lattice, Axis::W, 100.0),
-        "squash" => presets::squash(&mut lattice, Axis::W, 0.6),
-        "bend" => presets::bend(&mut lattice, Axis::U, 60.0),
-        _ => {
-            presets::squash(&mut lattice, Axis::V, 0.7);
-            presets::twist(&mut lattice, Axis::V, 80.0);
+/// Meshes of `data/meshes/` in the parity matrix (fetched by `scripts/fetch-meshes.sh`).
+fn real_meshes() -> Vec<(String, TriMesh)> {
+    let dir = std::path::Path::new("data/meshes");
+    if !dir.exists() {
+        if std::env::var_os("ISOVOL_SKIP_REAL_MESHES").is_some() {
+            return Vec::new();
         }
+        panic!("data/meshes is missing: run scripts/fetch-meshes.sh");
     }
-    let mut cpu = Deformer::new(mesh, &lattice).unwrap();
-    let c = cpu.solve(&lattice, correction).unwrap();
-    let mut gpu = GpuDeformer::new(&ctx.device, &ctx.queue, mesh, &lattice).unwrap();
-    let g = pollster::block_on(gpu.solve(&lattice, correction)).unwrap();
-    let diag = diagonal(mesh);
-    let worst = max_distance(&c.positions, &g.positions);
-    let v = isovol::mesh::signed_volume(&g.positions, &mesh.triangles, mesh.centroid());
-    let err = (v - c.report.reference_volume).abs() / c.report.reference_volume.abs();
-    eprintln!(
-        "{preset:>7} {:?} V={} dims {:?}: max |gpu - cpu| = {:.2e} × diag, GPU volume error {err:.2e} (GPU's own {:.2e}), stages {:?}",
-        correction.axes,
-        mesh.vertex_count(),
-        options.dims,
-        worst / diag,
-        (g.report.gpu_volume - c.report.reference_volume).abs() / c.report.reference_volume,
-        g.report.stage_ms.len()
-    );
-    assert!(
-        worst <= 1e-5 * diag,
-        "{preset}: positions differ by {:e} × diag",
-        worst / diag
-    );
-    if correction.axes.is_empty() {
-        // No preservation: the GPU's volume matches the CPU's plain result instead.
-        let d = (v - c.report.corrected_volume).abs() / c.report.reference_volume.abs();
-        assert!(
-            d <= 1e-5,
-            "{preset}: GPU volume {v} vs CPU {}",
-            c.report.corrected_volume
-        );
-    } else {
-        assert!(err <= 1e-5, "{preset}: GPU relative volume error {err:e}");
-    }
-    assert!(
-        (g.report.plain_volume - c.report.plain_volume).abs() <= 1e-5 * c.report.plain_volume.abs()
-    );
-    if !correction.constraints.is_empty() {
-        assert!(
-            g.report.constraint_residual <= 1e-5 * diag,
-            "drag residual {:e}",
-            g.report.constraint_residual
-        );
-    }
-    for (p, q) in c.lattice.points().iter().zip(g.lattice.points()) {
-        assert!(p.distance(*q) <= 1e-4 * diag, "lattice differs");
-    }
+    [
+        "armadillo.off",
+        "bunny00.off",
+        "refined_elephant.off",
+        "knot1.off",
+    ]
+    .iter()
+    .map(|name| {
+        let mesh = isovol::mesh::io::read_mesh(&dir.join(name)).unwrap();
+        (name.to_string(), mesh)
+    })
+    .collect()
 }
 
 #[test]
-fn gpu_matches_cpu_on_icosphere_and_torus() {
+fn gpu_gives_the_cpus_answer_on_every_case_of_the_parity_matrix() {
     let Some(ctx) = context() else { return };
-    let sphere = icosphere(24, 1.0, DVec3::new(0.2, -0.1, 0.3));
-    let ring = torus(1.0, 0.35, 64, 32);
-    for mesh in [&sphere, &ring] {
-        for preset in ["twist", "squash", "bend", "mixed"] {
-            parity(
-                &ctx,
-                mesh,
-                &LatticeOptions::default(),
-                preset,
-                &Correction::default(),
-            );
-        }
-        for axes in ["xy", "z", "zx"] {
-            parity(
-                &ctx,
-                mesh,
-                &LatticeOptions::default(),
-                "mixed",
-                &Correction::default().with_axes(axes).unwrap(),
-            );
-        }
-    }
-}
-
-#[test]
-fn gpu_supports_every_basis_weights_masks_and_drags() {
-    let Some(ctx) = context() else { return };
-    let mesh = icosphere(16, 1.0, DVec3::ZERO);
-    let mut bases = Vec::new();
-    let mut o = LatticeOptions::default();
-    o.dims = [6, 7, 8];
-    o.basis = BasisKind::Bernstein;
-    bases.push(o.clone());
-    o.basis = BasisKind::BSpline(KnotKind::Clamped);
-    o.degree = [2, 3, 5];
-    bases.push(o.clone());
-    o.degree = [1, 1, 1];
-    bases.push(o);
-    for o in &bases {
-        parity(&ctx, &mesh, o, "mixed", &Correction::default());
-    }
-    // Weights (falloff and a fixed mask) and eight drags at once.
-    let lattice = fit(&mesh, &LatticeOptions::default());
-    let mut c = Correction::default();
-    let mask: Vec<bool> = (0..lattice.node_count())
-        .map(|n| lattice.ijk(n)[2] < 2)
+    let cases = parity::cases(&real_meshes());
+    let results = cases
+        .iter()
+        .map(|case| {
+            let cpu = Deformer::new(&case.mesh, &case.lattice)
+                .and_then(|mut d| d.solve(&case.lattice, &case.correction));
+            let gpu = GpuDeformer::new(&ctx.device, &ctx.queue, &case.mesh, &case.lattice)
+                .and_then(|mut g| pollster::block_on(g.solve(&case.lattice, &case.correction)));
+            (case.name.clone(), parity::compare(case, cpu, gpu))
+        })
         .collect();
-    c.weights = Some(
-        NodeWeights::falloff(&lattice, DVec3::new(0.0, 0.0, 1.0), 0.7)
-            .unwrap()
-            .with_fixed(&mask)
-            .unwrap(),
-    );
-    for k in 0..8u32 {
-        let v = k * 211 + 5;
-        c.constraints.push(PointConstraint {
-            source: SurfacePoint::Vertex(v),
-            target: mesh.positions[v as usize] * 1.05,
-        });
+    let backend = format!("{} ({:?})", ctx.adapter.name, ctx.adapter.backend);
+    parity::finish(&backend, results, |s| eprintln!("{s}"));
+}
+
+#[test]
+fn an_inaccurate_gpu_frame_is_refused_with_the_measured_error() {
+    let Some(ctx) = context() else { return };
+    let mesh = icosphere(12, 1.0, DVec3::ZERO);
+    let mut lattice = fit(&mesh, &LatticeOptions::default());
+    presets::squash(&mut lattice, Axis::W, 0.7);
+    let mut gpu = GpuDeformer::new(&ctx.device, &ctx.queue, &mesh, &lattice).unwrap();
+    let good = pollster::block_on(gpu.solve(&lattice, &Correction::default())).unwrap();
+    assert!(good.report.relative_error <= 1e-6);
+    // One vertex pushed out by 5 % of the diagonal per pass, after the kernels' solve.
+    let v = 100u32;
+    gpu.set_fault_for_testing(Some(GpuFault {
+        vertex: v,
+        offset: 0.05,
+    }));
+    match pollster::block_on(gpu.solve(&lattice, &Correction::default())) {
+        Err(e @ Error::GpuInaccurate { .. }) => {
+            let Error::GpuInaccurate {
+                measured, bound, ..
+            } = &e
+            else {
+                unreachable!()
+            };
+            assert!(*measured > *bound && *bound == isovol::gpu::GPU_VOLUME_TOLERANCE);
+            assert_eq!(e.code(), "gpu_inaccurate");
+            assert!(e.to_string().contains("relative volume error"), "{e}");
+            eprintln!("refused, as expected: {e}");
+        }
+        other => panic!("expected GpuInaccurate, got {:?}", other.map(|s| s.report)),
     }
-    parity(&ctx, &mesh, &LatticeOptions::default(), "twist", &c);
-    let mut none = c.clone();
-    none.axes.clear();
-    parity(&ctx, &mesh, &LatticeOptions::default(), "twist", &none);
+    // The perturbed vertex dragged, without volume axes: only the drag residual catches it.
+    let mut c = Correction::default();
+    c.axes.clear();
+    c.constraints.push(PointConstraint {
+        source: SurfacePoint::Vertex(v),
+        target: mesh.positions[v as usize] * 1.05,
+    });
+    match pollster::block_on(gpu.solve(&lattice, &c)) {
+        Err(Error::GpuInaccurate { what, .. }) => assert!(what.contains("drag 0"), "{what}"),
+        other => panic!("expected GpuInaccurate, got {:?}", other.map(|s| s.report)),
+    }
+    gpu.set_fault_for_testing(None);
+    assert!(pollster::block_on(gpu.solve(&lattice, &Correction::default())).is_ok());
+}
+
+/// A device whose compute grids hold 32 workgroups per dimension: every kernel of a
+/// 10,242-vertex mesh (161 vertex workgroups, ~300 chunks) runs on the 2-D grid path; a mesh
+/// that would need more than 32² workgroups is refused by name.
+#[test]
+fn kernels_past_the_per_dimension_workgroup_limit_run_on_a_2d_grid() {
+    let Some(ctx) = context() else { return };
+    drop(ctx);
+    let instance =
+        wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+    let adapter =
+        pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions::default()))
+            .unwrap();
+    let limits = wgpu::Limits {
+        max_compute_workgroups_per_dimension: 32,
+        ..adapter.limits()
+    };
+    let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+        required_limits: limits,
+        ..Default::default()
+    }))
+    .unwrap();
+    let mesh = icosphere(32, 1.0, DVec3::new(0.1, 0.2, 0.0));
+    let mut lattice = fit(&mesh, &LatticeOptions::default());
+    presets::twist(&mut lattice, Axis::V, 70.0);
+    presets::squash(&mut lattice, Axis::W, 0.8);
+    let mut c = Correction::default();
+    c.constraints.push(PointConstraint {
+        source: SurfacePoint::Vertex(9000),
+        target: mesh.positions[9000] * 1.04,
+    });
+    let want = Deformer::new(&mesh, &lattice)
+        .unwrap()
+        .solve(&lattice, &c)
+        .unwrap();
+    let mut gpu = GpuDeformer::new(&device, &queue, &mesh, &lattice).unwrap();
+    let got = pollster::block_on(gpu.solve(&lattice, &c)).unwrap();
+    let diag = diagonal(&mesh);
+    let worst = max_distance(&want.positions, &got.positions) / diag;
+    let v = isovol::mesh::signed_volume(&got.positions, &mesh.triangles, mesh.centroid());
+    let err = (v / want.report.reference_volume - 1.0).abs();
+    eprintln!("2-D grids: max |gpu - cpu| {worst:.2e} × diag, volume error {err:.2e}");
+    assert!(worst <= parity::POSITION_TOLERANCE, "{worst:e}");
+    assert!(err <= parity::VOLUME_TOLERANCE, "{err:e}");
+    let big = icosphere(48, 1.0, DVec3::ZERO);
+    match GpuDeformer::new(
+        &device,
+        &queue,
+        &big,
+        &fit(&big, &LatticeOptions::default()),
+    ) {
+        Err(e @ Error::GpuLimit { .. }) => {
+            assert!(
+                e.to_string()
+                    .contains("max_compute_workgroups_per_dimension"),
+                "{e}"
+            )
+        }
+        Err(e) => panic!("{e}"),
+        Ok(_) => panic!("accepted a mesh past the workgroup grid"),
+    }
 }
 
 #[test]
@@ -211,35 +225,6 @@ fn every_shader_validates_with_naga() {
         )
         .validate(&module)
         .unwrap_or_else(|e| panic!("{name}: {e:?}"));
-    }
-}
-
-#[test]
-fn gpu_matches_cpu_on_real_meshes() {
-    let Some(ctx) = context() else { return };
-    let dir = std::path::Path::new("data/meshes");
-    if !dir.exists() {
-        if std::env::var_os("ISOVOL_SKIP_REAL_MESHES").is_some() {
-            return;
-        }
-        panic!("data/meshes is missing: run scripts/fetch-meshes.sh");
-    }
-    for name in [
-        "armadillo.off",
-        "bunny00.off",
-        "refined_elephant.off",
-        "knot1.off",
-    ] {
-        let mesh = isovol::mesh::io::read_mesh(&dir.join(name)).unwrap();
-        for preset in ["twist", "mixed"] {
-            parity(
-                &ctx,
-                &mesh,
-                &LatticeOptions::default(),
-                preset,
-                &Correction::default(),
-            );
-        }
     }
 }
 

@@ -4,16 +4,19 @@
 //! and constraints, and reads results back when asked.
 //!
 //! Set-up reuses the CPU [`Deformer`]: its working vertex order (inside vertices sorted by
-//! lattice cell) turns `α = Bᵀ g` into a segmented reduction — a workgroup per chunk of ≤ 64
-//! same-cell vertices writes one partial per node of its cell, and a second kernel sums each
-//! node's partials through a precomputed list. No float atomics; results are deterministic.
+//! lattice cell, then the outside ones) turns `α = Bᵀ g` into a segmented reduction — a
+//! workgroup per chunk of ≤ 64 same-cell vertices writes one partial per node of its cell, and
+//! `alpha_reduce` sums each node's partials, through a precomputed list, by a pairwise tree of
+//! depth ⌈log₆₄ n⌉. The volume `Σ x_a g / 6` runs over every vertex: vertices outside the lattice
+//! do not move, but their terms change with their neighbours inside, so they get chunks of their
+//! own that carry a volume partial and no α. No float atomics; results are deterministic.
 
 use std::sync::{Arc, Mutex};
 
 use glam::DVec3;
 use wgpu::util::DeviceExt;
 
-use super::layout::{MAX_DRAGS, MAX_ORDER, Params, State};
+use super::layout::{MAX_DRAGS, MAX_ORDER, Params, ReduceParams, State};
 use super::readback::read_buffers;
 use super::shaders;
 use crate::ffd::Lattice;
@@ -21,8 +24,18 @@ use crate::mesh::TriMesh;
 use crate::volume::{Correction, Deformer};
 use crate::{Axis, DegenerateKind, Error, Result};
 
-/// Vertices per chunk of the α reduction (the kernels' workgroup size).
+/// Vertices per chunk of the α reduction, and inputs per segment of `alpha_reduce` (the
+/// kernels' workgroup size).
 const CHUNK: usize = 64;
+/// A GPU frame whose volume, measured in f64 from its positions, misses the reference by more
+/// than this (relative) is refused with [`Error::GpuInaccurate`]. f32 frames reach ~1e-7.
+pub const GPU_VOLUME_TOLERANCE: f64 = 1e-5;
+/// A GPU frame whose drag misses its target by more than this fraction of the mesh diagonal
+/// plus the drag's length is refused with [`Error::GpuInaccurate`] (the CPU's bound, 1e-8,
+/// scaled for f32; f32 frames reach ~1e-7).
+pub const GPU_DRAG_TOLERANCE: f64 = 1e-5;
+/// Timestamp queries (two per dispatch).
+const TIMER_QUERIES: u32 = 256;
 /// Parameter slots: one per pass (at most 3 drag-only + 3 volume), one for the final
 /// measurement, one for measuring the plain FFD when no pass does.
 const SLOTS: usize = 8;
@@ -42,6 +55,19 @@ enum K {
     Normals = 7,
 }
 
+/// A deliberate error in the GPU's output, for testing that inaccurate frames are caught
+/// ([`GpuDeformer::set_fault_for_testing`]): the update kernel moves `vertex` (a mesh vertex
+/// index; no effect if it lies outside the lattice) along each pass' axis by `offset` × the
+/// mesh's bounding-box diagonal.
+#[doc(hidden)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GpuFault {
+    /// The vertex moved.
+    pub vertex: u32,
+    /// Fraction of the bounding-box diagonal added per pass.
+    pub offset: f64,
+}
+
 /// What a GPU solve did.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 #[non_exhaustive]
@@ -50,7 +76,8 @@ pub struct GpuReport {
     pub rest_volume: f64,
     /// Volume the correction aimed for.
     pub reference_volume: f64,
-    /// Volume after the plain FFD, as the GPU measured it (f32).
+    /// Volume after the plain FFD (before any correction pass, drag-only ones included), as
+    /// the GPU measured it (f32).
     pub plain_volume: f64,
     /// Volume after correction as the GPU measured it (f32).
     pub gpu_volume: f64,
@@ -92,17 +119,55 @@ struct Buffers {
     g: wgpu::Buffer,
     chunks: wgpu::Buffer,
     partial: wgpu::Buffer,
-    vol_partial: wgpu::Buffer,
-    node_offset: wgpu::Buffer,
     node_source: wgpu::Buffer,
     alpha: wgpu::Buffer,
     winv: wgpu::Buffer,
     drag_rows: wgpu::Buffer,
     drag_info: wgpu::Buffer,
+    drag_ids: wgpu::Buffer,
     state: wgpu::Buffer,
     delta: wgpu::Buffer,
     normals: wgpu::Buffer,
     params: Vec<wgpu::Buffer>,
+}
+
+/// One level of a segmented pairwise reduction: its segments, parameters and bindings.
+struct ReduceLevel {
+    segments: u32,
+    // Kept alive for the bind group.
+    _params: wgpu::Buffer,
+    _segments: wgpu::Buffer,
+    bind_group: wgpu::BindGroup,
+}
+
+/// The segments of a pairwise reduction of lists of `lengths` inputs stored one after another
+/// from `start`, level by level: each segment sums ≤ [`CHUNK`] consecutive inputs into one
+/// output; a level's outputs (a list per input list, in order) are the next level's inputs,
+/// from 0. The last level has exactly one segment per list (an empty list sums to 0).
+fn reduction_levels(lengths: &[usize], start: usize) -> Vec<Vec<[u32; 2]>> {
+    let mut levels = Vec::new();
+    let mut lengths = lengths.to_vec();
+    let mut first = start;
+    loop {
+        let mut segments = Vec::new();
+        let mut next = Vec::with_capacity(lengths.len());
+        let mut e = first;
+        for &len in &lengths {
+            let count = len.div_ceil(CHUNK).max(1);
+            for s in 0..count {
+                let n = len.saturating_sub(s * CHUNK).min(CHUNK);
+                segments.push([(e + s * CHUNK) as u32, n as u32]);
+            }
+            e += len;
+            next.push(count);
+        }
+        levels.push(segments);
+        if next.iter().all(|&c| c == 1) {
+            return levels;
+        }
+        lengths = next;
+        first = 0;
+    }
 }
 
 struct Timer {
@@ -121,13 +186,18 @@ pub struct GpuDeformer {
     lost: Arc<Mutex<Option<String>>>,
     pipelines: Vec<wgpu::ComputePipeline>,
     /// `bind_groups[slot][kernel]`.
-    bind_groups: Vec<Vec<wgpu::BindGroup>>,
+    bind_groups: Vec<Vec<Option<wgpu::BindGroup>>>,
     b: Buffers,
+    /// α of every node and the volume (`alpha_reduce` levels after a volume pass' partials).
+    reduce_all: Vec<ReduceLevel>,
+    /// The volume only (after a measurement's partials).
+    reduce_volume: Vec<ReduceLevel>,
     base: Params,
     /// f32 rest coordinates as uploaded (for exact displacements at read-back).
     rest32: Vec<[f32; 4]>,
     timer: Option<Timer>,
     max_groups: u32,
+    fault: Option<GpuFault>,
 }
 
 fn storage(device: &wgpu::Device, label: &str, bytes: &[u8]) -> wgpu::Buffer {
@@ -173,7 +243,8 @@ impl GpuDeformer {
         let inside = cpu.embedding.inside().len();
         let slots = orders[0] * orders[1] * orders[2];
 
-        // Chunks: runs of same-cell vertices, at most CHUNK long.
+        // Chunks: runs of same-cell inside vertices, at most CHUNK long; then the outside
+        // vertices (working order puts them last), CHUNK at a time, for the volume only.
         let bases = cpu.embedding.base();
         let mut chunks: Vec<[u32; 2]> = Vec::new();
         let mut chunk_base: Vec<u32> = Vec::new();
@@ -187,6 +258,13 @@ impl GpuDeformer {
             chunk_base.push(bases[p]);
             p = q;
         }
+        let alpha_chunks = chunks.len();
+        while p < vertices {
+            let q = (p + CHUNK).min(vertices);
+            chunks.push([p as u32, (q - p) as u32]);
+            p = q;
+        }
+        let vol_base = alpha_chunks * slots;
         // Node → partials list (counting sort by node).
         let (nu, nv) = (dims[0], dims[1]);
         let slot_node = |b: u32, s: usize| {
@@ -207,7 +285,7 @@ impl GpuDeformer {
             node_offset[n + 1] += node_offset[n];
         }
         let mut fill = node_offset.clone();
-        let mut node_source = vec![0u32; chunks.len() * slots];
+        let mut node_source = vec![0u32; vol_base + chunks.len()];
         for (c, &b) in chunk_base.iter().enumerate() {
             for s in 0..slots {
                 let n = slot_node(b, s);
@@ -215,6 +293,23 @@ impl GpuDeformer {
                 fill[n] += 1;
             }
         }
+        // The volume is one more list, after the nodes': every chunk's volume partial.
+        for c in 0..chunks.len() {
+            node_source[vol_base + c] = (vol_base + c) as u32;
+        }
+        let mut list_lengths: Vec<usize> = node_offset
+            .windows(2)
+            .map(|w| (w[1] - w[0]) as usize)
+            .collect();
+        list_lengths.push(chunks.len());
+        let levels_all = reduction_levels(&list_lengths, 0);
+        let levels_volume = reduction_levels(&[chunks.len()], vol_base);
+        let scratch_len = levels_all
+            .iter()
+            .chain(&levels_volume)
+            .map(Vec::len)
+            .max()
+            .unwrap_or(1);
         // Vertex → incident faces.
         let mut inc_offset = vec![0u32; vertices + 1];
         for t in &cpu.triangles {
@@ -252,7 +347,7 @@ impl GpuDeformer {
             ("triangles (12 bytes per face)", 12 * faces as u64),
             (
                 "α partials (4 bytes per chunk and node)",
-                4 * (chunks.len() * slots) as u64,
+                4 * (vol_base + chunks.len()) as u64,
             ),
             (
                 "drag rows (4 bytes per node and drag)",
@@ -266,6 +361,28 @@ impl GpuDeformer {
                     limit: max_binding,
                 });
             }
+        }
+
+        // Dispatches run on a 2-D grid of at most max² workgroups.
+        let max_groups = u64::from(limits.max_compute_workgroups_per_dimension);
+        let widest = levels_all
+            .iter()
+            .chain(&levels_volume)
+            .map(Vec::len)
+            .chain([
+                vertices.div_ceil(CHUNK),
+                chunks.len(),
+                nodes.div_ceil(CHUNK),
+            ])
+            .max()
+            .unwrap_or(0) as u64;
+        if widest > max_groups * max_groups {
+            return Err(Error::GpuLimit {
+                what: "workgroups per dispatch, max_compute_workgroups_per_dimension squared"
+                    .into(),
+                needed: widest,
+                limit: max_groups * max_groups,
+            });
         }
 
         let lost = Arc::new(Mutex::new(None));
@@ -315,14 +432,13 @@ impl GpuDeformer {
             inc_face: storage(device, "inc_face", bytemuck::cast_slice(&inc_face)),
             g: storage(device, "g", &zeros(vertices)),
             chunks: storage(device, "chunks", bytemuck::cast_slice(&chunks)),
-            partial: storage(device, "partial", &zeros(chunks.len() * slots)),
-            vol_partial: storage(device, "vol_partial", &zeros(chunks.len())),
-            node_offset: storage(device, "node_offset", bytemuck::cast_slice(&node_offset)),
+            partial: storage(device, "partial", &zeros(vol_base + chunks.len())),
             node_source: storage(device, "node_source", bytemuck::cast_slice(&node_source)),
-            alpha: storage(device, "alpha", &zeros(nodes)),
+            alpha: storage(device, "alpha", &zeros(nodes + 1)),
             winv: storage(device, "winv", &zeros(nodes)),
             drag_rows: storage(device, "drag_rows", &zeros(MAX_DRAGS * nodes)),
-            drag_info: storage(device, "drag_info", &zeros(4 * 3 * MAX_DRAGS)),
+            drag_info: storage(device, "drag_info", &zeros(4 * 2 * MAX_DRAGS)),
+            drag_ids: storage(device, "drag_ids", &zeros(4 * MAX_DRAGS)),
             state: storage(device, "state", bytemuck::bytes_of(&State::default())),
             delta: storage(device, "delta", &zeros(nodes)),
             normals: storage(device, "normals", &zeros(4 * vertices)),
@@ -361,21 +477,15 @@ impl GpuDeformer {
                 let kernel_buffers: [Vec<&wgpu::Buffer>; 8] = [
                     vec![&b.rest, &b.x, &b.vbase, &b.vweights, &b.disp],
                     vec![&b.x, &b.tri, &b.inc_offset, &b.inc_face, &b.g],
+                    vec![&b.chunks, &b.vweights, &b.g, &b.x, &b.partial],
+                    // alpha_reduce: bound per level below, not per slot.
+                    vec![],
                     vec![
-                        &b.chunks,
-                        &b.vweights,
-                        &b.g,
-                        &b.x,
-                        &b.partial,
-                        &b.vol_partial,
-                    ],
-                    vec![&b.node_offset, &b.node_source, &b.partial, &b.alpha],
-                    vec![
-                        &b.vol_partial,
                         &b.alpha,
                         &b.winv,
                         &b.drag_rows,
                         &b.drag_info,
+                        &b.drag_ids,
                         &b.x,
                         &b.state,
                     ],
@@ -387,6 +497,9 @@ impl GpuDeformer {
                     .iter()
                     .enumerate()
                     .map(|(k, bufs)| {
+                        if k == K::AlphaReduce as usize {
+                            return None;
+                        }
                         let mut entries = vec![wgpu::BindGroupEntry {
                             binding: 0,
                             resource: b.params[slot].as_entire_binding(),
@@ -397,21 +510,78 @@ impl GpuDeformer {
                                 resource: buf.as_entire_binding(),
                             }
                         }));
-                        device.create_bind_group(&wgpu::BindGroupDescriptor {
+                        Some(device.create_bind_group(&wgpu::BindGroupDescriptor {
                             label: Some(shaders::KERNELS[k].0),
                             layout: &pipelines[k].get_bind_group_layout(0),
                             entries: &entries,
-                        })
+                        }))
                     })
                     .collect()
             })
             .collect();
+        // The reduction's levels ping-pong between two scratch buffers; the last writes α (and
+        // the volume after it).
+        let scratch = [
+            storage(device, "reduce scratch a", &zeros(scratch_len)),
+            storage(device, "reduce scratch b", &zeros(scratch_len)),
+        ];
+        let reduce_layout = pipelines[K::AlphaReduce as usize].get_bind_group_layout(0);
+        let reduce_levels = |levels: &[Vec<[u32; 2]>], out_offset: usize| -> Vec<ReduceLevel> {
+            let last = levels.len() - 1;
+            levels
+                .iter()
+                .enumerate()
+                .map(|(i, segments)| {
+                    let params = ReduceParams {
+                        segments: segments.len() as u32,
+                        gather: u32::from(i == 0),
+                        out_offset: if i == last { out_offset as u32 } else { 0 },
+                        scale: if i == last { 1.0 / 6.0 } else { 1.0 },
+                    };
+                    let params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                        label: Some("reduce params"),
+                        contents: bytemuck::bytes_of(&params),
+                        usage: wgpu::BufferUsages::UNIFORM,
+                    });
+                    let segment_buffer =
+                        storage(device, "reduce segments", bytemuck::cast_slice(segments));
+                    let input = if i == 0 {
+                        &b.partial
+                    } else {
+                        &scratch[(i - 1) % 2]
+                    };
+                    let output = if i == last { &b.alpha } else { &scratch[i % 2] };
+                    let entries: Vec<wgpu::BindGroupEntry> =
+                        [&params, &segment_buffer, &b.node_source, input, output]
+                            .iter()
+                            .enumerate()
+                            .map(|(binding, buf)| wgpu::BindGroupEntry {
+                                binding: binding as u32,
+                                resource: buf.as_entire_binding(),
+                            })
+                            .collect();
+                    let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                        label: Some("alpha_reduce level"),
+                        layout: &reduce_layout,
+                        entries: &entries,
+                    });
+                    ReduceLevel {
+                        segments: segments.len() as u32,
+                        _params: params,
+                        _segments: segment_buffer,
+                        bind_group,
+                    }
+                })
+                .collect()
+        };
+        let reduce_all = reduce_levels(&levels_all, 0);
+        let reduce_volume = reduce_levels(&levels_volume, nodes);
 
         let timer = device
             .features()
             .contains(wgpu::Features::TIMESTAMP_QUERY)
             .then(|| {
-                let capacity = 128;
+                let capacity = TIMER_QUERIES;
                 Timer {
                     queries: device.create_query_set(&wgpu::QuerySetDescriptor {
                         label: Some("stage timestamps"),
@@ -435,6 +605,9 @@ impl GpuDeformer {
             faces: faces as u32,
             nodes: nodes as u32,
             chunks: chunks.len() as u32,
+            alpha_chunks: alpha_chunks as u32,
+            vol_base: vol_base as u32,
+            fault_vertex: u32::MAX,
             ou: orders[0] as u32,
             ov: orders[1] as u32,
             ow: orders[2] as u32,
@@ -451,13 +624,23 @@ impl GpuDeformer {
             pipelines,
             bind_groups,
             b,
+            reduce_all,
+            reduce_volume,
             base,
             rest32,
             timer,
             max_groups: limits.max_compute_workgroups_per_dimension,
+            fault: None,
         };
         gpu.check_lost()?;
         Ok(gpu)
+    }
+
+    /// Testing hook: perturbs the update kernel's output from the next frame on (`None`
+    /// restores it), so that tests can check that inaccurate frames are refused.
+    #[doc(hidden)]
+    pub fn set_fault_for_testing(&mut self, fault: Option<GpuFault>) {
+        self.fault = fault;
     }
 
     /// The device and queue this deformer runs on.
@@ -527,16 +710,16 @@ impl GpuDeformer {
                 *d = v as f32;
             }
         }
-        let mut info = vec![[0f32; 4]; 3 * MAX_DRAGS];
+        let mut info = vec![[0f32; 4]; 2 * MAX_DRAGS];
+        // Vertex ids as u32, never as f32 bit patterns (a GPU may flush subnormal ones to 0).
+        let mut ids = vec![[0u32; 4]; MAX_DRAGS];
         for (k, (src, t)) in prepared.sources.iter().zip(&prepared.targets).enumerate() {
-            info[3 * k] = [t.x as f32, t.y as f32, t.z as f32, 0.0];
-            let mut ids = [0u32; 4];
+            info[2 * k] = [t.x as f32, t.y as f32, t.z as f32, 0.0];
             for (q, &(v, w)) in src.iter().take(3).enumerate() {
-                info[3 * k + 1][q] = w as f32;
-                ids[q] = v;
+                info[2 * k + 1][q] = w as f32;
+                ids[k][q] = v;
             }
-            ids[3] = src.len().min(3) as u32;
-            info[3 * k + 2] = ids.map(f32::from_bits);
+            ids[k][3] = src.len().min(3) as u32;
         }
         let state = State {
             v_ref: (self.cpu.orientation * prepared.reference) as f32,
@@ -547,30 +730,46 @@ impl GpuDeformer {
         q.write_buffer(&self.b.winv, 0, bytemuck::cast_slice(&winv));
         q.write_buffer(&self.b.drag_rows, 0, bytemuck::cast_slice(&rows));
         q.write_buffer(&self.b.drag_info, 0, bytemuck::cast_slice(&info));
+        q.write_buffer(&self.b.drag_ids, 0, bytemuck::cast_slice(&ids));
         q.write_buffer(&self.b.state, 0, bytemuck::bytes_of(&state));
 
         // The plan: (slot, params) per pass, then the final measurement.
         let drags = prepared.rows.len() as u32;
         let volume_passes = prepared.passes.iter().filter(|p| p.1).count() as u32;
         let mut left = volume_passes;
-        let mut first = true;
         let mut plan = Vec::new();
+        let (fault_vertex, fault_offset) = match self.fault {
+            Some(f) => {
+                let diagonal = self
+                    .cpu
+                    .mesh
+                    .bounds()
+                    .map_or(0.0, |(lo, hi)| lo.distance(hi));
+                let working = self.cpu.rank.get(f.vertex as usize).copied();
+                (working.unwrap_or(u32::MAX), (f.offset * diagonal) as f32)
+            }
+            None => (u32::MAX, 0.0),
+        };
         for (i, &(axis, volume)) in prepared.passes.iter().enumerate() {
             let p = Params {
                 axis: axis.index() as u32,
                 volume: u32::from(volume),
                 passes_left: left.max(1),
                 drags,
-                first_volume: u32::from(volume && first),
+                // The first pass' volume is the plain FFD's when no drag-only pass precedes it.
+                first_volume: u32::from(volume && i == 0),
                 pass_index: i as u32,
+                fault_vertex,
+                fault_offset,
                 ..self.base
             };
             if volume {
                 left -= 1;
-                first = false;
             }
             plan.push((i, p, volume));
         }
+        // Without a volume pass first, the plain FFD's volume is measured on its own.
+        let measure_plain = !prepared.passes.first().is_some_and(|p| p.1);
         let last_volume_axis = prepared.passes.iter().rev().find(|p| p.1).map(|p| p.0);
         let measure_axis = last_volume_axis.unwrap_or(Axis::W);
         let measure = Params {
@@ -584,6 +783,10 @@ impl GpuDeformer {
             ..self.base
         };
         q.write_buffer(&self.b.params[PLAIN_SLOT], 0, bytemuck::bytes_of(&plain));
+        if plan.is_empty() {
+            // The plain FFD and the normals read slot 0, which no pass fills.
+            q.write_buffer(&self.b.params[0], 0, bytemuck::bytes_of(&self.base));
+        }
         for (slot, p, _) in &plan {
             q.write_buffer(&self.b.params[*slot], 0, bytemuck::bytes_of(p));
         }
@@ -600,9 +803,8 @@ impl GpuDeformer {
         let ngroups = (self.base.nodes as usize).div_ceil(64) as u32;
         let cgroups = self.base.chunks;
         self.dispatch(&mut encoder, &mut labels, K::Ffd, 0, vgroups);
-        if last_volume_axis.is_none() && self.base.faces > 0 {
-            // No volume pass will measure the plain FFD's volume: measure it here.
-            self.dispatch(&mut encoder, &mut labels, K::Gradient, PLAIN_SLOT, igroups);
+        if measure_plain && self.base.faces > 0 {
+            self.dispatch(&mut encoder, &mut labels, K::Gradient, PLAIN_SLOT, vgroups);
             self.dispatch(
                 &mut encoder,
                 &mut labels,
@@ -610,13 +812,14 @@ impl GpuDeformer {
                 PLAIN_SLOT,
                 cgroups,
             );
+            self.reduce(&mut encoder, &mut labels, false);
             self.dispatch(&mut encoder, &mut labels, K::Solve, PLAIN_SLOT, 1);
         }
         for &(slot, _, volume) in &plan {
             if volume {
-                self.dispatch(&mut encoder, &mut labels, K::Gradient, slot, igroups);
+                self.dispatch(&mut encoder, &mut labels, K::Gradient, slot, vgroups);
                 self.dispatch(&mut encoder, &mut labels, K::AlphaPartial, slot, cgroups);
-                self.dispatch(&mut encoder, &mut labels, K::AlphaReduce, slot, ngroups);
+                self.reduce(&mut encoder, &mut labels, true);
             }
             self.dispatch(&mut encoder, &mut labels, K::Solve, slot, 1);
             self.dispatch(&mut encoder, &mut labels, K::Offsets, slot, ngroups);
@@ -625,7 +828,7 @@ impl GpuDeformer {
         // The last volume pass' g does not depend on its own axis, so after the update the
         // chunk kernel measures the final volume with it; without volume passes, recompute it.
         if last_volume_axis.is_none() && self.base.faces > 0 {
-            self.dispatch(&mut encoder, &mut labels, K::Gradient, FINAL_SLOT, igroups);
+            self.dispatch(&mut encoder, &mut labels, K::Gradient, FINAL_SLOT, vgroups);
         }
         self.dispatch(
             &mut encoder,
@@ -634,6 +837,7 @@ impl GpuDeformer {
             FINAL_SLOT,
             cgroups,
         );
+        self.reduce(&mut encoder, &mut labels, false);
         self.dispatch(&mut encoder, &mut labels, K::Solve, FINAL_SLOT, 1);
         self.dispatch(&mut encoder, &mut labels, K::Normals, 0, vgroups);
         if let Some(t) = &self.timer {
@@ -647,12 +851,48 @@ impl GpuDeformer {
         Ok(labels)
     }
 
+    /// The `alpha_reduce` levels: α of every node and the volume (`all`), or the volume only.
+    fn reduce(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        labels: &mut Vec<&'static str>,
+        all: bool,
+    ) {
+        let levels = if all {
+            &self.reduce_all
+        } else {
+            &self.reduce_volume
+        };
+        for level in levels {
+            self.dispatch_with(
+                encoder,
+                labels,
+                K::AlphaReduce,
+                &level.bind_group,
+                level.segments,
+            );
+        }
+    }
+
     fn dispatch(
         &self,
         encoder: &mut wgpu::CommandEncoder,
         labels: &mut Vec<&'static str>,
         kernel: K,
         slot: usize,
+        groups: u32,
+    ) {
+        if let Some(bind_group) = &self.bind_groups[slot][kernel as usize] {
+            self.dispatch_with(encoder, labels, kernel, bind_group, groups);
+        }
+    }
+
+    fn dispatch_with(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        labels: &mut Vec<&'static str>,
+        kernel: K,
+        bind_group: &wgpu::BindGroup,
         groups: u32,
     ) {
         let name = shaders::KERNELS[kernel as usize].0;
@@ -670,7 +910,7 @@ impl GpuDeformer {
             timestamp_writes,
         });
         pass.set_pipeline(&self.pipelines[kernel as usize]);
-        pass.set_bind_group(0, &self.bind_groups[slot][kernel as usize], &[]);
+        pass.set_bind_group(0, bind_group, &[]);
         let (x, y) = self.grid(groups);
         pass.dispatch_workgroups(x, y, 1);
     }
@@ -755,10 +995,42 @@ impl GpuDeformer {
         let reference = correction.reference_volume.unwrap_or(self.cpu.rest_volume);
         let relative_error =
             (corrected_volume - reference).abs() / reference.abs().max(f64::MIN_POSITIVE);
+        // Never return a frame that fails its own invariants: f32 rounding on an unlucky input,
+        // a driver bug or a broken kernel shows up here, measured in f64 from the positions.
+        if let Some(bad) = positions
+            .iter()
+            .filter(|p| !p.is_finite())
+            .count()
+            .checked_sub(1)
+        {
+            return Err(Error::GpuInaccurate {
+                what: "non-finite positions".into(),
+                measured: (bad + 1) as f64,
+                bound: 0.0,
+            });
+        }
+        if !correction.axes.is_empty() && !(relative_error <= GPU_VOLUME_TOLERANCE) {
+            return Err(Error::GpuInaccurate {
+                what: "relative volume error".into(),
+                measured: relative_error,
+                bound: GPU_VOLUME_TOLERANCE,
+            });
+        }
+        let diagonal = mesh.bounds().map_or(0.0, |(lo, hi)| lo.distance(hi));
         let mut constraint_residual: f64 = 0.0;
-        for c in &correction.constraints {
+        for (k, c) in correction.constraints.iter().enumerate() {
             let p = c.source.position(mesh, &positions)?;
-            constraint_residual = constraint_residual.max(p.distance(c.target));
+            let residual = p.distance(c.target);
+            let scale = diagonal + c.source.position(mesh, &mesh.positions)?.distance(c.target);
+            let slack = 64.0 * f64::from(f32::EPSILON) * c.target.abs().max_element();
+            if !(residual <= GPU_DRAG_TOLERANCE * scale + slack) {
+                return Err(Error::GpuInaccurate {
+                    what: format!("drag {k} residual (over the diagonal plus the drag's length)"),
+                    measured: residual / scale.max(f64::MIN_POSITIVE),
+                    bound: GPU_DRAG_TOLERANCE,
+                });
+            }
+            constraint_residual = constraint_residual.max(residual);
         }
         let mut stage_ms: Vec<(String, f64)> = Vec::new();
         let gpu_normals: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&bytes[3]);

@@ -30,8 +30,32 @@ pub struct Params {
     pub mode: u32,
     pub first_volume: u32,
     pub pass_index: u32,
+    /// Chunks of inside vertices (the first `alpha_chunks` of `chunks`): only they have α
+    /// partials; the rest hold outside vertices, which count towards the volume only.
+    pub alpha_chunks: u32,
+    /// Index of the first volume partial in the partials buffer (`alpha_chunks * slots`).
+    pub vol_base: u32,
+    /// Testing hook ([`super::GpuFault`]): the update kernel adds `fault_offset` to this working
+    /// vertex's pass coordinate; `u32::MAX` (no vertex) otherwise.
+    pub fault_vertex: u32,
+    pub fault_offset: f32,
     pub _pad0: u32,
     pub _pad1: u32,
+}
+
+/// Parameters of one level of the segmented pairwise reduction (`ReduceParams` in
+/// `shaders/alpha_reduce.wgsl`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct ReduceParams {
+    /// Segments (workgroups) in this level.
+    pub segments: u32,
+    /// 1 on the first level: inputs are read through the node → partials list.
+    pub gather: u32,
+    /// Where this level's first output goes.
+    pub out_offset: u32,
+    /// Factor applied to the outputs (1/6 on the last level, 1 otherwise).
+    pub scale: f32,
 }
 
 /// The frame state kept on the GPU (`State` in WGSL).
@@ -51,5 +75,6 @@ pub struct State {
     pub sum_alpha2: [f32; 8],
 }
 
-const _: () = assert!(std::mem::size_of::<Params>() == 80);
+const _: () = assert!(std::mem::size_of::<Params>() == 96);
+const _: () = assert!(std::mem::size_of::<ReduceParams>() == 16);
 const _: () = assert!(std::mem::size_of::<State>() == 144);

@@ -3,6 +3,10 @@
 //!
 //! - [`GpuDeformer`] owns the device buffers of one mesh and lattice; [`GpuDeformer::solve`]
 //!   runs a frame and reads the result back, [`GpuDeformer::submit`] runs one without reading.
+//!   A read-back frame whose volume (measured in f64 from its positions) misses the reference
+//!   by more than [`GPU_VOLUME_TOLERANCE`], or whose drag misses by more than
+//!   [`GPU_DRAG_TOLERANCE`], is refused with [`crate::Error::GpuInaccurate`]; the CPU corrector
+//!   gives the exact answer for it.
 //! - [`request_device`] finds an adapter and opens a device with timestamp queries where the
 //!   adapter has them; callers with their own device pass it in instead.
 //! - Kernels live in `shaders/`, one file per kernel ([`shaders::KERNELS`]).
@@ -12,7 +16,9 @@ pub mod layout;
 mod readback;
 pub mod shaders;
 
-pub use deformer::{GpuDeformer, GpuReport, GpuSolution};
+pub use deformer::{
+    GPU_DRAG_TOLERANCE, GPU_VOLUME_TOLERANCE, GpuDeformer, GpuFault, GpuReport, GpuSolution,
+};
 
 use crate::{Error, Result};
 

@@ -568,7 +568,14 @@ impl Deformer {
         let mut offsets = vec![DVec3::ZERO; nodes];
         let mut delta = vec![0.0; nodes];
         let mut reports = Vec::with_capacity(passes.len());
-        let mut plain_volume = None;
+        // The plain FFD's volume: the first pass measures it when it is a volume pass; before
+        // drag-only passes (or without passes) it is measured here, as they change it.
+        let t = now_ms();
+        let mut plain_volume = match passes.first() {
+            Some(&(_, true)) => None,
+            _ => Some(self.orientation * volume_of(&self.triangles, &self.x)),
+        };
+        times.measure_ms = now_ms() - t;
         let mut area_scale = None;
         for (axis, is_volume) in passes {
             let a = axis.index();
@@ -687,18 +694,8 @@ impl Deformer {
 
         let t = now_ms();
         let corrected_volume = self.orientation * volume_of(&self.triangles, &self.x);
-        let plain_volume = match plain_volume {
-            Some(v) => v,
-            // No volume pass measured the plain FFD: recompute it from the plain lattice.
-            None => {
-                let saved = self.x.clone();
-                self.plain_ffd(lattice);
-                let v = self.orientation * volume_of(&self.triangles, &self.x);
-                self.x = saved;
-                v
-            }
-        };
-        times.measure_ms = now_ms() - t;
+        let plain_volume = plain_volume.unwrap_or(corrected_volume);
+        times.measure_ms += now_ms() - t;
 
         let t = now_ms();
         self.check_finite()?;
