@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs what building and testing need, idempotently (skips what is already there):
 #   bash scripts/setup.sh web    # the demo page: node/npm, the wasm32 target, wasm-bindgen-cli
-#   bash scripts/setup.sh all    # + rustfmt/clippy, lavapipe, Chromium + chromedriver, cargo-fuzz
+#   bash scripts/setup.sh all    # + rustfmt/clippy, lavapipe, Chromium + chromedriver,
+#                                #   Firefox ESR + geckodriver, cargo-fuzz
 # Used by scripts/serve.sh (web) and .ci/run (all).
 set -euo pipefail
 what=${1:-all}
@@ -28,6 +29,9 @@ if [[ $what == all ]]; then
   [[ -e /usr/share/vulkan/icd.d/lvp_icd.x86_64.json ]] || need_apt+=(mesa-vulkan-drivers)
   command -v chromium >/dev/null || need_apt+=(chromium)
   command -v chromedriver >/dev/null || need_apt+=(chromium-driver)
+  # A second WebGPU implementation for the browser parity tests (wgpu inside Firefox, on
+  # lavapipe), next to Chromium's Dawn on SwiftShader.
+  command -v firefox-esr >/dev/null || need_apt+=(firefox-esr)
 fi
 if ((${#need_apt[@]})); then
   apt-get update
@@ -37,6 +41,11 @@ fi
 rustup target list --installed | grep -q '^wasm32-unknown-unknown$' || rustup target add wasm32-unknown-unknown
 if [[ "$(wasm-bindgen --version 2>/dev/null)" != "wasm-bindgen 0.2.130" ]]; then
   cargo install wasm-bindgen-cli --version 0.2.130
+fi
+# geckodriver drives Firefox for wasm-bindgen-test (built from crates.io, ~3 min once).
+if [[ $what == all ]] && [[ "$("$HOME/.cargo/bin/geckodriver" --version 2>/dev/null | head -n1)" != "geckodriver 0.37.1"* ]]; then
+  echo "installing geckodriver 0.37.1 (cargo install, a few minutes once)"
+  cargo install geckodriver --version 0.37.1
 fi
 # Fuzzing needs nightly (this kind of machine has it) and cargo-fuzz from crates.io.
 if [[ $what == all ]] && cargo +nightly --version >/dev/null 2>&1 && ! cargo +nightly fuzz --version >/dev/null 2>&1; then

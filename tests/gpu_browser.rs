@@ -1,17 +1,20 @@
-//! The pipeline in a real browser (wasm-bindgen-test in headless Chromium): the f64 CPU
-//! corrector compiled to wasm, and the WebGPU pipeline on Chromium's SwiftShader adapter, with
-//! parity against the CPU and device loss. Run by `.ci/run`:
+//! The pipeline in a real browser (wasm-bindgen-test in headless Chromium and Firefox): the f64
+//! CPU corrector compiled to wasm, and the WebGPU pipeline (Chromium's SwiftShader adapter,
+//! Firefox's wgpu on lavapipe) with the parity matrix against the CPU, refused inaccurate
+//! frames and device loss. Run by `.ci/run`:
 //! `CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_RUNNER=wasm-bindgen-test-runner cargo test --target
 //! wasm32-unknown-unknown --no-default-features --features gpu --test gpu_browser`.
 #![cfg(all(feature = "gpu", target_arch = "wasm32"))]
 
 mod common;
+#[path = "common/parity.rs"]
+mod parity;
 
 use common::*;
 use isovol::ffd::{LatticeOptions, presets};
-use isovol::gpu::{GpuDeformer, request_device};
+use isovol::gpu::{GpuDeformer, GpuFault, request_device};
 use isovol::mesh::primitives::{icosphere, torus};
-use isovol::volume::{Correction, Deformer, PointConstraint, SurfacePoint};
+use isovol::volume::{Correction, Deformer};
 use isovol::{Axis, DVec3, Error};
 use wasm_bindgen_test::*;
 
@@ -35,42 +38,65 @@ fn cpu_corrector_is_exact_in_wasm() {
     assert!(err <= 1e-12);
 }
 
+/// The parity matrix of `tests/common/parity.rs` (the table `tests/gpu.rs` runs natively), on
+/// this browser's WebGPU: SwiftShader in Chromium, wgpu-in-Firefox on lavapipe in Firefox.
 #[wasm_bindgen_test]
-async fn webgpu_matches_cpu() {
+async fn webgpu_gives_the_cpus_answer_on_every_case_of_the_parity_matrix() {
     let ctx = request_device()
         .await
-        .expect("no WebGPU adapter: Chromium needs --enable-unsafe-webgpu (see webdriver.json)");
+        .expect("no WebGPU adapter: the browser needs WebGPU enabled (see webdriver*.json)");
     log(&format!("WebGPU adapter: {:?}", ctx.adapter));
-    for mesh in [
-        icosphere(16, 1.0, DVec3::new(0.1, 0.0, -0.2)),
-        torus(1.0, 0.35, 48, 24),
-    ] {
-        let mut lattice = fit(&mesh, &LatticeOptions::default());
-        presets::squash(&mut lattice, Axis::V, 0.7);
-        presets::twist(&mut lattice, Axis::V, 80.0);
-        let mut c = Correction::default();
-        c.constraints.push(PointConstraint {
-            source: SurfacePoint::Vertex(7),
-            target: mesh.positions[7] * 1.05,
-        });
-        let mut cpu = Deformer::new(&mesh, &lattice).unwrap();
-        let want = cpu.solve(&lattice, &c).unwrap();
-        let mut gpu = GpuDeformer::new(&ctx.device, &ctx.queue, &mesh, &lattice).unwrap();
-        let got = gpu.solve(&lattice, &c).await.unwrap();
-        let diag = diagonal(&mesh);
-        let worst = max_distance(&want.positions, &got.positions);
-        let v = isovol::mesh::signed_volume(&got.positions, &mesh.triangles, mesh.centroid());
-        let err = (v / want.report.reference_volume - 1.0).abs();
-        log(&format!(
-            "WebGPU vs CPU: max |Δ| = {:.2e} × diag, volume error {err:.2e}, drag residual {:.2e}",
-            worst / diag,
-            got.report.constraint_residual / diag
-        ));
-        assert!(worst <= 1e-5 * diag);
-        assert!(err <= 1e-5);
-        assert!(got.report.constraint_residual <= 1e-5 * diag);
-        let shown = gpu.read_volume().await.unwrap();
-        assert!((shown / want.report.reference_volume - 1.0).abs() <= 1e-5);
+    let mut results = Vec::new();
+    for case in parity::cases(&[]) {
+        let cpu = Deformer::new(&case.mesh, &case.lattice)
+            .and_then(|mut d| d.solve(&case.lattice, &case.correction));
+        let gpu = match GpuDeformer::new(&ctx.device, &ctx.queue, &case.mesh, &case.lattice) {
+            Ok(mut g) => g.solve(&case.lattice, &case.correction).await,
+            Err(e) => Err(e),
+        };
+        results.push((case.name.clone(), parity::compare(&case, cpu, gpu)));
+    }
+    let navigator = js_sys::Reflect::get(&js_sys::global(), &"navigator".into()).ok();
+    let agent = navigator
+        .and_then(|n| js_sys::Reflect::get(&n, &"userAgent".into()).ok())
+        .and_then(|a| a.as_string())
+        .unwrap_or_default();
+    let backend = format!(
+        "WebGPU in {agent} (adapter {:?} {:?})",
+        ctx.adapter.name, ctx.adapter.device_type
+    );
+    parity::finish(&backend, results, log);
+}
+
+#[wasm_bindgen_test]
+async fn webgpu_volume_read_back_matches_the_positions() {
+    let ctx = request_device().await.expect("no WebGPU adapter");
+    let mesh = torus(1.0, 0.35, 48, 24);
+    let mut lattice = fit(&mesh, &LatticeOptions::default());
+    presets::squash(&mut lattice, Axis::V, 0.7);
+    presets::twist(&mut lattice, Axis::V, 80.0);
+    let mut gpu = GpuDeformer::new(&ctx.device, &ctx.queue, &mesh, &lattice).unwrap();
+    let got = gpu.solve(&lattice, &Correction::default()).await.unwrap();
+    let v = isovol::mesh::signed_volume(&got.positions, &mesh.triangles, mesh.centroid());
+    let shown = gpu.read_volume().await.unwrap();
+    log(&format!("read_volume {shown} vs positions' {v}"));
+    assert!((shown / v - 1.0).abs() <= parity::PLAIN_VOLUME_TOLERANCE);
+}
+
+#[wasm_bindgen_test]
+async fn an_inaccurate_webgpu_frame_is_refused() {
+    let ctx = request_device().await.expect("no WebGPU adapter");
+    let mesh = icosphere(12, 1.0, DVec3::ZERO);
+    let mut lattice = fit(&mesh, &LatticeOptions::default());
+    presets::squash(&mut lattice, Axis::W, 0.7);
+    let mut gpu = GpuDeformer::new(&ctx.device, &ctx.queue, &mesh, &lattice).unwrap();
+    gpu.set_fault_for_testing(Some(GpuFault {
+        vertex: 100,
+        offset: 0.05,
+    }));
+    match gpu.solve(&lattice, &Correction::default()).await {
+        Err(e @ Error::GpuInaccurate { .. }) => log(&format!("refused as expected: {e}")),
+        other => panic!("expected GpuInaccurate, got {:?}", other.map(|s| s.report)),
     }
 }
 

@@ -480,12 +480,34 @@ pub fn deform(data: &[u8]) -> &'static str {
         "solve returned a non-finite position"
     );
     assert!(solution.lattice.points().iter().all(|p| p.is_finite()));
-    let r = &solution.report;
     if !correction.axes.is_empty() {
+        // Measured here from the output positions (not the solver's own report), against a
+        // tolerance that also allows for the rounding of the measurement itself (a thin mesh's
+        // volume is a small difference of large face terms).
+        let centre = mesh.centroid();
+        let (mut sum, mut compensation, mut magnitude) = (0.0f64, 0.0f64, 0.0f64);
+        for t in &mesh.triangles {
+            let [a, b, c] = t.map(|i| solution.positions[i as usize] - centre);
+            let term = a.dot(b.cross(c));
+            // Two-sum compensation, written out here so the check shares no code with isovol.
+            let next = sum + term;
+            compensation += if sum.abs() >= term.abs() {
+                (sum - next) + term
+            } else {
+                (term - next) + sum
+            };
+            sum = next;
+            magnitude += term.abs();
+        }
+        let (volume, magnitude) = ((sum + compensation) / 6.0, magnitude / 6.0);
+        let reference = correction
+            .reference_volume
+            .unwrap_or_else(|| mesh.signed_volume());
+        let error = (volume - reference).abs();
+        let tolerance = 1e-6 * reference.abs() + 1e-12 * magnitude;
         assert!(
-            r.relative_error <= 1e-6,
-            "relative volume error {:e}",
-            r.relative_error
+            error <= tolerance,
+            "output volume {volume:e} misses the reference {reference:e} by {error:e} (tolerance {tolerance:e})"
         );
     }
     // Drags are met, to rounding of the world coordinates (or the solve is refused).

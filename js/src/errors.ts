@@ -22,6 +22,7 @@
  * | `gpu_unavailable` | `backend: 'webgpu'` was asked for and no WebGPU adapter/device is available |
  * | `gpu_limit` | the mesh or lattice exceeds the adapter's limits |
  * | `device_lost` | the WebGPU device was lost (with `backend: 'auto'`/`'webgpu'`, `update()` falls back to the CPU instead of throwing this) |
+ * | `gpu_inaccurate` | a WebGPU frame failed its own check (volume or drag, measured in f64 from its positions, past the f32 bound) and was refused; with `backend: 'auto'`, `update()` redoes it on the CPU instead of throwing this |
  * | `internal` | a bug in isovol (a Rust panic: the wasm instance is unusable afterwards) |
  * | `disposed` | the `Deformer` was disposed |
  * | `busy` | a structural lattice change (`configure`, `load`) was attempted while an `update()` is in flight |
@@ -38,6 +39,7 @@ export type IsovolErrorCode =
   | 'gpu_unavailable'
   | 'gpu_limit'
   | 'device_lost'
+  | 'gpu_inaccurate'
   | 'internal'
   | 'disposed'
   | 'busy';
@@ -71,6 +73,7 @@ const RUST_CODES: ReadonlySet<string> = new Set([
   'gpu_unavailable',
   'gpu_limit',
   'device_lost',
+  'gpu_inaccurate',
   'internal',
 ]);
 

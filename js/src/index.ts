@@ -544,9 +544,12 @@ export class Deformer {
 
   /**
    * Deforms by the lattice and corrects the volume on the current backend. Updates run one at
-   * a time (a second call waits for the first). If the WebGPU device is lost, the frame is
-   * redone on the CPU and the deformer stays there (see {@link Deformer.backendReason}); the
-   * lattice, drags and settings are kept.
+   * a time (a second call waits for the first). If the WebGPU device is lost, or (with
+   * `backend: 'auto'`) a WebGPU frame fails its own check — its volume or a drag, measured in
+   * f64 from its positions, past the f32 bound (`gpu_inaccurate`) — the frame is redone on the
+   * CPU and the deformer stays there (see {@link Deformer.backendReason}); the lattice, drags
+   * and settings are kept. With `backend: 'webgpu'` an inaccurate frame throws
+   * `gpu_inaccurate` instead.
    */
   update(): Promise<void> {
     try {
@@ -574,6 +577,16 @@ export class Deformer {
     });
     this.#tail = p.catch(() => undefined);
     return p;
+  }
+
+  /**
+   * Testing hook: from the next update on, the WebGPU pipeline moves mesh vertex `vertex` by
+   * `offset` × the bounding-box diagonal per pass, so that its frames fail their volume check.
+   * No effect on the CPU backend.
+   * @internal
+   */
+  injectGpuFaultForTesting(vertex: number, offset: number): void {
+    this.#call((r) => r.injectGpuFaultForTesting(vertex, offset));
   }
 
   /** Deformed positions of the last update (rest positions before), x, y, z per vertex. */

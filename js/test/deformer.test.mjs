@@ -2,7 +2,7 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { init, Deformer, IsovolError, gpuSupported } from 'isovol';
-import { bunnyBytes, icosphere, maxDiff, vertex, dist } from './helpers.mjs';
+import { bunnyBytes, icosphere, maxDiff, vertex, dist, measuredError } from './helpers.mjs';
 
 await init();
 
@@ -26,7 +26,8 @@ test('bunny from bytes: twist keeps the volume to 1e-12, plain FFD does not', as
   d.lattice.preset('twist', 'z', 90);
   await d.update();
   const v = d.volume;
-  assert.ok(v.relativeError <= 1e-12, `relative error ${v.relativeError}`);
+  assert.ok(measuredError(d) <= 1e-12, `relative error ${measuredError(d)}`);
+  assert.ok(Math.abs(v.relativeError - measuredError(d)) <= 1e-12, 'the report agrees with the measurement');
   assert.ok(Math.abs(v.plainFfd - v.reference) / v.reference > 0.01, `plain FFD ${v.plainFfd} vs ${v.reference}`);
   assert.ok(Math.abs(v.corrected - v.reference) <= 1e-12 * v.reference);
   assert.equal(d.report.backend, 'cpu');
@@ -61,7 +62,7 @@ test('icosphere from arrays (Float64Array, Float32Array and number[]): every pre
       d.lattice.preset(name, 'y', amount);
       await d.update();
       const v = d.volume;
-      assert.ok(v.relativeError <= 1e-12, `${name}: relative error ${v.relativeError}`);
+      assert.ok(measuredError(d) <= 1e-12, `${name}: relative error ${measuredError(d)}`);
       if (name !== 'twist') assert.ok(Math.abs(v.plainFfd - v.reference) / v.reference > 0.01, `${name}: plain ${v.plainFfd}`);
     }
     d.dispose();
@@ -79,10 +80,10 @@ test("preserve 'none' changes the volume (option and setter)", async () => {
   d.preserve = 'xy';
   assert.equal(d.preserve, 'xy');
   await d.update();
-  assert.ok(d.volume.relativeError <= 1e-12);
+  assert.ok(measuredError(d) <= 1e-12);
   d.preserve = 'none';
   await d.update();
-  assert.ok(d.volume.relativeError > 0.1);
+  assert.ok(measuredError(d) > 0.1);
   d.dispose();
 });
 
@@ -94,7 +95,7 @@ test('referenceVolume: the output keeps the given volume', async () => {
   d.lattice.preset('twist', 'x', 45);
   await d.update();
   assert.ok(Math.abs(d.volume.reference - rest * 1.1) <= 1e-15 * rest);
-  assert.ok(d.volume.relativeError <= 1e-12);
+  assert.ok(measuredError(d) <= 1e-12);
   d.referenceVolume = undefined;
   await d.update();
   assert.ok(Math.abs(d.volume.corrected - rest) <= 1e-12 * rest);
@@ -111,7 +112,7 @@ test('drag moves the surface point to its target within 1e-9 and keeps the volum
   d.lattice.preset('squash', 'z', 0.9);
   await d.update();
   assert.ok(dist(vertex(d.positions64(), top), target) <= 1e-9, `drag residual ${dist(vertex(d.positions64(), top), target)}`);
-  assert.ok(d.volume.relativeError <= 1e-12);
+  assert.ok(measuredError(d) <= 1e-12);
   assert.ok(d.report.constraintResidual <= 1e-9);
   const t2 = { x: source[0], y: source[1] + 0.1, z: source[2] + 0.1 }; // {x, y, z} objects work too
   d.setDragTarget(0, t2);
@@ -132,7 +133,7 @@ test('pin keeps a point where it is while the lattice is edited', async () => {
   d.lattice.preset('bend', 'x', 50);
   await d.update();
   assert.ok(dist(vertex(d.positions64(), v), p) <= 1e-9);
-  assert.ok(d.volume.relativeError <= 1e-12);
+  assert.ok(measuredError(d) <= 1e-12);
   // Without the pin, the same edit moves that point.
   d.clearDrags();
   await d.update();
@@ -148,7 +149,7 @@ test('weights: falloff keeps far nodes nearly still; fixed nodes do not move', a
     d.drag(source, [source[0] * 1.3, source[1] * 1.3, source[2] * 1.3]);
     if (weights) d.weights(weights(d));
     await d.update();
-    assert.ok(d.volume.relativeError <= 1e-12);
+    assert.ok(measuredError(d) <= 1e-12);
     const user = d.lattice.points();
     const corrected = d.lattice.correctedPoints();
     const out = Array.from({ length: d.lattice.nodeCount }, (_, n) => dist(vertex(user, n), vertex(corrected, n)));
@@ -189,7 +190,7 @@ test('lattice: select/move, setPoints, index/ijk, toJSON/userJSON → load round
   assert.ok(Math.abs(moved[3 * top[0] + 2] - L.restPoints()[3 * top[0] + 2] - 0.3) < 1e-15);
   L.move({ x: 0.1, y: 0, z: 0 }, [0]);
   await a.update();
-  assert.ok(a.volume.relativeError <= 1e-12);
+  assert.ok(measuredError(a) <= 1e-12);
 
   // The corrected lattice, loaded as a user lattice into a fresh deformer, reproduces the output.
   const b = await Deformer.create(sphere, { dims: [4, 5, 6], preserve: 'none' });
@@ -219,7 +220,7 @@ test('lattice: select/move, setPoints, index/ijk, toJSON/userJSON → load round
   assert.deepEqual(c.lattice.points(), c.lattice.restPoints());
   c.lattice.preset('taper', 'z', 0.5);
   await c.update();
-  assert.ok(c.volume.relativeError <= 1e-12);
+  assert.ok(measuredError(c) <= 1e-12);
   assert.equal(JSON.parse(c.lattice.toJSON()).basis, 'bernstein');
   for (const d of [a, b, c]) d.dispose();
 });

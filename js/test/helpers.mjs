@@ -79,3 +79,25 @@ export function maxDiff(a, b) {
 export const vertex = (p, v) => [p[3 * v], p[3 * v + 1], p[3 * v + 2]];
 
 export const dist = (a, b) => Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
+
+/** Signed volume of a triangle mesh (flat xyz positions, three indices per face), measured here
+ * in f64 about the vertices' mean (divergence theorem), independently of the package. */
+export function volumeOf(positions, indices) {
+  const n = positions.length / 3;
+  const c = [0, 0, 0];
+  for (let i = 0; i < positions.length; i++) c[i % 3] += positions[i] / n;
+  let sum = 0;
+  for (let t = 0; t < indices.length; t += 3) {
+    const [a, b, d] = [indices[t], indices[t + 1], indices[t + 2]].map((i) => [
+      positions[3 * i] - c[0], positions[3 * i + 1] - c[1], positions[3 * i + 2] - c[2],
+    ]);
+    sum += a[0] * (b[1] * d[2] - b[2] * d[1]) - a[1] * (b[0] * d[2] - b[2] * d[0]) + a[2] * (b[0] * d[1] - b[1] * d[0]);
+  }
+  return sum / 6;
+}
+
+/** Relative volume error of a deformer's last output, measured from its f64 positions against
+ * `reference` (default: the volume it was asked to keep). */
+export function measuredError(d, reference = d.volume.reference) {
+  return Math.abs(volumeOf(d.positions64(), d.indices()) - reference) / Math.abs(reference);
+}

@@ -4,7 +4,7 @@ import assert from 'node:assert/strict';
 import * as THREE from 'three';
 import { createDeformer, IsovolGeometry } from 'isovol/three';
 import { Deformer } from 'isovol';
-import { icosphere, vertex, dist, throwsCode, rejectsCode } from './helpers.mjs';
+import { icosphere, vertex, dist, throwsCode, rejectsCode, measuredError } from './helpers.mjs';
 
 function indexedSphere() {
   const { positions, indices } = icosphere(3);
@@ -43,7 +43,7 @@ test('indexed geometry: preset + update writes position/normal in place and keep
   const version = attr.version;
   await ig.update();
   assert.equal(g.getAttribute('position'), attr, 'same attribute object (in place)');
-  assert.ok(ig.deformer.volume.relativeError <= 1e-12);
+  assert.ok(measuredError(ig.deformer) <= 1e-12);
   assert.ok(Math.abs(ig.deformer.volume.plainFfd - ig.deformer.volume.reference) / ig.deformer.volume.reference > 0.01);
   checkWritten(ig, version);
   let moved = 0;
@@ -66,7 +66,7 @@ test('non-indexed and split-vertex geometry (BoxGeometry) is welded into a close
     ig.lattice.preset('twist', 'y', 60);
     const version = g.getAttribute('position').version;
     await ig.update();
-    assert.ok(ig.deformer.volume.relativeError <= 1e-12);
+    assert.ok(measuredError(ig.deformer) <= 1e-12);
     checkWritten(ig, version);
     // Welded copies of a vertex move together.
     const pos = g.getAttribute('position');
@@ -140,7 +140,7 @@ test("three's parametric geometries (trigonometric seams) weld closed; weldToler
     assert.equal(ig.deformer.preserve, 'xyz');
     ig.lattice.preset('squash', 'y', 0.8);
     await ig.update();
-    assert.ok(ig.deformer.volume.relativeError <= 1e-12, g.type);
+    assert.ok(measuredError(ig.deformer) <= 1e-12, g.type);
     ig.dispose();
   }
   const sphere = new THREE.SphereGeometry(1, 32, 16);

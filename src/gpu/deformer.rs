@@ -1009,7 +1009,9 @@ impl GpuDeformer {
                 bound: 0.0,
             });
         }
-        if !correction.axes.is_empty() && !(relative_error <= GPU_VOLUME_TOLERANCE) {
+        if !correction.axes.is_empty()
+            && (relative_error.is_nan() || relative_error > GPU_VOLUME_TOLERANCE)
+        {
             return Err(Error::GpuInaccurate {
                 what: "relative volume error".into(),
                 measured: relative_error,
@@ -1023,7 +1025,7 @@ impl GpuDeformer {
             let residual = p.distance(c.target);
             let scale = diagonal + c.source.position(mesh, &mesh.positions)?.distance(c.target);
             let slack = 64.0 * f64::from(f32::EPSILON) * c.target.abs().max_element();
-            if !(residual <= GPU_DRAG_TOLERANCE * scale + slack) {
+            if residual.is_nan() || residual > GPU_DRAG_TOLERANCE * scale + slack {
                 return Err(Error::GpuInaccurate {
                     what: format!("drag {k} residual (over the diagonal plus the drag's length)"),
                     measured: residual / scale.max(f64::MIN_POSITIVE),
@@ -1074,5 +1076,45 @@ impl GpuDeformer {
                 stage_ms,
             },
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{CHUNK, reduction_levels};
+
+    /// Replays the levels on the CPU (exact integer sums) and checks each list's total, the
+    /// depth (⌈log₆₄ n⌉ levels, at least one) and the segment sizes.
+    #[test]
+    fn reduction_levels_sum_every_list_once_with_logarithmic_depth() {
+        let lengths = [0usize, 1, 63, 64, 65, 4096, 4097, 300_000, 7];
+        let start = 11;
+        let inputs: Vec<u64> = (0..start + lengths.iter().sum::<usize>())
+            .map(|i| i as u64 * 7 + 3)
+            .collect();
+        let levels = reduction_levels(&lengths, start);
+        assert_eq!(
+            levels.len(),
+            4,
+            "300,000 entries need ⌈log₆₄ 300000⌉ = 4 levels"
+        );
+        let mut values = inputs.clone();
+        for level in &levels {
+            assert!(level.iter().all(|s| s[1] as usize <= CHUNK));
+            values = level
+                .iter()
+                .map(|&[first, count]| values[first as usize..][..count as usize].iter().sum())
+                .collect();
+        }
+        let mut first = start;
+        for (list, &len) in lengths.iter().enumerate() {
+            let want: u64 = inputs[first..first + len].iter().sum();
+            assert_eq!(values[list], want, "list {list}");
+            first += len;
+        }
+        assert_eq!(values.len(), lengths.len());
+        // Short lists take one level.
+        assert_eq!(reduction_levels(&[5, 64], 0).len(), 1);
+        assert_eq!(reduction_levels(&[0], 3), vec![vec![[3, 0]]]);
     }
 }

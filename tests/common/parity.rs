@@ -465,6 +465,11 @@ pub fn cases(real: &[(String, TriMesh)]) -> Vec<Case> {
     out
 }
 
+/// `value > bound`, and NaN exceeds every bound.
+fn exceeds(value: f64, bound: f64) -> bool {
+    value.is_nan() || value > bound
+}
+
 fn relative(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs().max(f64::MIN_POSITIVE)
 }
@@ -519,13 +524,13 @@ pub fn compare(
     row.cpu_volume = relative(vc, reference);
     row.gpu_volume = relative(vg, reference);
     let mut problems = Vec::new();
-    if !(row.position <= POSITION_TOLERANCE) {
+    if exceeds(row.position, POSITION_TOLERANCE) {
         problems.push(format!(
             "positions differ by {:.2e} × diagonal",
             row.position
         ));
     }
-    if !(row.gpu_volume <= VOLUME_TOLERANCE) {
+    if exceeds(row.gpu_volume, VOLUME_TOLERANCE) {
         problems.push(format!("GPU volume error {:.2e}", row.gpu_volume));
     }
     // The plain FFD's volume, recomputed from the plain positions.
@@ -533,13 +538,16 @@ pub fn compare(
         .and_then(|mut d| d.deform(&case.lattice))
         .map(|p| volume(&p))
         .map_err(|e| e.to_string())?;
-    if !(relative(c.report.plain_volume, plain) <= 1e-12) {
+    if exceeds(relative(c.report.plain_volume, plain), 1e-12) {
         problems.push(format!(
             "CPU plain volume {} is not the plain FFD's {plain}",
             c.report.plain_volume
         ));
     }
-    if !(relative(g.report.plain_volume, plain) <= PLAIN_VOLUME_TOLERANCE) {
+    if exceeds(
+        relative(g.report.plain_volume, plain),
+        PLAIN_VOLUME_TOLERANCE,
+    ) {
         problems.push(format!(
             "GPU plain volume {} is not the plain FFD's {plain}",
             g.report.plain_volume
@@ -548,12 +556,12 @@ pub fn compare(
     for (k, d) in case.correction.constraints.iter().enumerate() {
         let reached = d.source.position(mesh, &g.positions).unwrap();
         let miss = reached.distance(d.target) / diag;
-        if !(miss <= POSITION_TOLERANCE) {
+        if exceeds(miss, POSITION_TOLERANCE) {
             problems.push(format!("GPU drag {k} missed by {miss:.2e} × diagonal"));
         }
     }
     let lattice = max_distance(c.lattice.points(), g.lattice.points()) / diag;
-    if !(lattice <= 10.0 * POSITION_TOLERANCE) {
+    if exceeds(lattice, 10.0 * POSITION_TOLERANCE) {
         problems.push(format!(
             "corrected lattices differ by {lattice:.2e} × diagonal"
         ));

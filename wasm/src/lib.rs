@@ -158,6 +158,8 @@ struct Inner {
     cpu: Deformer,
     gpu: Option<GpuDeformer>,
     backend: &'static str,
+    /// What the caller asked for: `auto` redoes refused GPU frames on the CPU.
+    requested: &'static str,
     backend_reason: String,
     axes: Vec<Axis>,
     reference: Option<f64>,
@@ -294,10 +296,11 @@ async fn create(mesh: TriMesh, options: &str) -> Result<WasmDeformer, Error> {
             hint: "; pass preserve: 'none' for a plain FFD".into(),
         });
     }
-    let (gpu, backend, reason) = match o.backend.as_deref().unwrap_or("auto") {
-        "cpu" => (None, "cpu", "requested".to_string()),
+    let (gpu, backend, requested, reason) = match o.backend.as_deref().unwrap_or("auto") {
+        "cpu" => (None, "cpu", "cpu", "requested".to_string()),
         "webgpu" => (
             Some(open_gpu(&mesh, &lattice).await?),
+            "webgpu",
             "webgpu",
             "requested".to_string(),
         ),
@@ -305,9 +308,10 @@ async fn create(mesh: TriMesh, options: &str) -> Result<WasmDeformer, Error> {
             Ok(g) => (
                 Some(g),
                 "webgpu",
+                "auto",
                 "a WebGPU adapter is available".to_string(),
             ),
-            Err(e) => (None, "cpu", format!("WebGPU not used: {e}")),
+            Err(e) => (None, "cpu", "auto", format!("WebGPU not used: {e}")),
         },
         b => {
             return Err(arg(
@@ -326,6 +330,7 @@ async fn create(mesh: TriMesh, options: &str) -> Result<WasmDeformer, Error> {
             cpu,
             gpu,
             backend,
+            requested,
             backend_reason: reason,
             axes,
             reference: None,
@@ -403,6 +408,16 @@ impl WasmDeformer {
 
 #[wasm_bindgen]
 impl WasmDeformer {
+    /// Testing hook: from the next `update()` on, the WebGPU update kernel moves mesh vertex
+    /// `vertex` by `offset` × the bounding-box diagonal per pass, so that the frame fails its
+    /// volume check (`gpu_inaccurate`; `auto` redoes it on the CPU). No effect on the CPU.
+    #[wasm_bindgen(js_name = injectGpuFaultForTesting)]
+    pub fn inject_gpu_fault_for_testing(&self, vertex: u32, offset: f64) {
+        if let Some(g) = &mut self.inner.borrow_mut().gpu {
+            g.set_fault_for_testing(Some(isovol::gpu::GpuFault { vertex, offset }));
+        }
+    }
+
     /// Testing hook: destroys the WebGPU device (as a lost GPU would), so the next `update()`
     /// exercises the fallback to the CPU. No effect on the CPU backend.
     #[wasm_bindgen(js_name = destroyDeviceForTesting)]
@@ -770,8 +785,9 @@ impl WasmDeformer {
     }
 
     /// Deforms by the user's lattice and corrects the volume, on the current backend. If the
-    /// GPU device is lost, switches to the CPU and redoes the frame there: the lattice, drags
-    /// and settings are untouched.
+    /// GPU device is lost, or (with backend `auto`) the GPU frame is refused as inaccurate,
+    /// switches to the CPU and redoes the frame there: the lattice, drags and settings are
+    /// untouched.
     pub fn update(&self) -> Promise {
         let inner = self.inner.clone();
         wasm_bindgen_futures::future_to_promise(async move {
@@ -811,6 +827,13 @@ impl WasmDeformer {
                         i.backend = "cpu";
                         i.backend_reason =
                             format!("the WebGPU device was lost ({m}); continuing on the CPU");
+                    }
+                    // An input the f32 pipeline cannot keep to its bound will likely fail again
+                    // on the next frames of the same edit: stay on the exact CPU path.
+                    Err(e @ Error::GpuInaccurate { .. }) if inner.borrow().requested == "auto" => {
+                        let mut i = inner.borrow_mut();
+                        i.backend = "cpu";
+                        i.backend_reason = format!("{e}; this frame and the next run on the CPU");
                     }
                     Err(e) => {
                         inner.borrow_mut().gpu = Some(gpu);

@@ -13,6 +13,21 @@ wasm_bindgen_test_configure!(run_in_browser);
 
 const BUNNY: &[u8] = include_bytes!("../../assets/bunny.off");
 
+/// Whether this run must find a WebGPU adapter: `.ci/run` builds the run with WebGPU with
+/// `ISOVOL_EXPECT_WEBGPU=1` and the one without it with `=0`, so a run that silently lost its
+/// adapter fails instead of skipping the GPU checks. Unset (a local run): either is fine.
+const EXPECT_WEBGPU: Option<&str> = option_env!("ISOVOL_EXPECT_WEBGPU");
+
+async fn adapter_as_expected() -> bool {
+    let has = adapter_available().await;
+    match EXPECT_WEBGPU {
+        Some("1") => assert!(has, "this run expects a WebGPU adapter and found none"),
+        Some("0") => assert!(!has, "this run expects no WebGPU adapter and found one"),
+        _ => {}
+    }
+    has
+}
+
 async fn adapter_available() -> bool {
     let nav = js_sys::Reflect::get(&js_sys::global(), &"navigator".into()).unwrap();
     let gpu = js_sys::Reflect::get(&nav, &"gpu".into()).unwrap();
@@ -39,7 +54,7 @@ fn code(e: &JsValue) -> String {
 
 #[wasm_bindgen_test]
 async fn auto_backend_follows_the_adapter_and_keeps_the_volume() {
-    let has_gpu = adapter_available().await;
+    let has_gpu = adapter_as_expected().await;
     let d = WasmDeformer::create_from_bytes(BUNNY, Some("bunny.off"), "{}")
         .await
         .unwrap();
@@ -86,8 +101,8 @@ async fn cpu_backend_is_exact() {
 
 #[wasm_bindgen_test]
 async fn device_loss_falls_back_to_the_cpu_with_the_same_lattice() {
-    if !adapter_available().await {
-        console_log!("no WebGPU adapter in this run: nothing to lose");
+    if !adapter_as_expected().await {
+        console_log!("no WebGPU adapter in this run (as expected): nothing to lose");
         return;
     }
     let d = WasmDeformer::create_from_bytes(BUNNY, None, r#"{"backend": "webgpu"}"#)

@@ -129,6 +129,8 @@ const median = (a) => {
 const timings = {};
 
 for (const mode of modes) {
+  // The corrected volume's bound: f32 rounding on WebGPU, the f64 corrector's on the CPU.
+  const bound = mode === 'webgpu' ? 1e-5 : 1e-12;
   describe(`demo page (${mode === 'webgpu' ? 'WebGPU' : 'WebGPU disabled: CPU + WebGL2'})`, () => {
     let browser, server, url, page, logs;
     const shot = (name) => page.screenshot({ path: `${artifacts}${mode}-${name}.png` });
@@ -169,7 +171,7 @@ for (const mode of modes) {
       assert.ok(px.drawn > 0.05, `only ${(px.drawn * 100).toFixed(1)} % of the canvas is drawn`);
       assert.ok(px.grey > 0.03, `the mesh's grey covers only ${(px.grey * 100).toFixed(1)} %`);
       const r = await report(page);
-      assert.ok(r.relativeError <= 1e-5, JSON.stringify(r));
+      assert.ok(r.relativeError <= bound, JSON.stringify(r));
       await shot('01-default');
     });
 
@@ -187,7 +189,7 @@ for (const mode of modes) {
       const r = await report(page);
       const plainChange = Math.abs(r.plainFfd - r.reference) / r.reference;
       assert.ok(plainChange > 1e-4, `the drag barely changes the plain FFD volume (${plainChange})`);
-      assert.ok(r.relativeError <= 1e-5, `corrected relative error ${r.relativeError}`);
+      assert.ok(r.relativeError <= bound, `corrected relative error ${r.relativeError}`);
       const shown = Number(await page.getAttribute('#vol-err', 'data-value'));
       assert.equal(shown, r.relativeError, 'the read-out shows the report');
       assert.equal(await page.isDisabled('#undo'), false, 'the drag is one undo step');
@@ -204,13 +206,13 @@ for (const mode of modes) {
       await page.keyboard.press('Control+z');
       await idle(page);
       assert.equal(await page.isChecked('#preserve'), true, 'undo turns preservation back on');
-      assert.ok((await report(page)).relativeError <= 1e-5);
+      assert.ok((await report(page)).relativeError <= bound);
       await page.keyboard.press('Control+Shift+z');
       await idle(page);
       assert.equal(await page.isChecked('#preserve'), false, 'redo turns it off again');
       await page.check('#preserve');
       await idle(page);
-      assert.ok((await report(page)).relativeError <= 1e-5);
+      assert.ok((await report(page)).relativeError <= bound);
     });
 
     test('axis lock: X then a drag moves the handle along x only', async () => {
@@ -224,7 +226,7 @@ for (const mode of modes) {
       assert.ok(Math.abs(after[3 * n] - before[3 * n]) > 0.01, 'x moved');
       assert.equal(after[3 * n + 1], before[3 * n + 1]);
       assert.equal(after[3 * n + 2], before[3 * n + 2]);
-      assert.ok((await report(page)).relativeError <= 1e-5);
+      assert.ok((await report(page)).relativeError <= bound);
     });
 
     test('shift-click adds to the selection; ctrl-drag box-selects', async () => {
@@ -259,7 +261,7 @@ for (const mode of modes) {
       const twisted = await lattice(page);
       assert.notDeepEqual(twisted, before);
       const r = await report(page);
-      assert.ok(r.relativeError <= 1e-5, `twist relative error ${r.relativeError}`);
+      assert.ok(r.relativeError <= bound, `twist relative error ${r.relativeError}`);
       await shot('03-twist');
       await page.locator('canvas').click({ position: { x: 5, y: 5 } }); // focus the view, clear selection
       await page.keyboard.press('Control+z');
@@ -283,7 +285,7 @@ for (const mode of modes) {
       await shot('04-bounce');
       await page.click('#bounce');
       await idle(page);
-      assert.ok(Math.max(...errors) <= 1e-5, JSON.stringify(errors));
+      assert.ok(Math.max(...errors) <= bound, JSON.stringify(errors));
     });
 
     test('surface drag (direct manipulation) meets the target and keeps the volume', async () => {
@@ -292,7 +294,7 @@ for (const mode of modes) {
       // The bunny's body is at the view's centre.
       await dragFrom(page, [box.x + box.width / 2, box.y + box.height / 2 + 40], 40, -30);
       const r = await report(page);
-      assert.ok(r.relativeError <= 1e-5, JSON.stringify(r));
+      assert.ok(r.relativeError <= bound, JSON.stringify(r));
       const text = await page.textContent('#vol-out');
       assert.ok(Number(text) > 0, text);
       await shot('05-surface-drag');
@@ -314,7 +316,7 @@ for (const mode of modes) {
       assert.ok(Math.abs(after[3 * n + 1] - before[3 * n + 1]) > 0.01, 'y moved');
       assert.equal(after[3 * n], before[3 * n]);
       assert.equal(after[3 * n + 2], before[3 * n + 2]);
-      assert.ok((await report(page)).relativeError <= 1e-5);
+      assert.ok((await report(page)).relativeError <= bound);
       await page.keyboard.press('Escape');
     });
 
@@ -334,7 +336,7 @@ for (const mode of modes) {
       const diag = await page.evaluate(() => window.isovolDemo.diagonal());
       const bound = mode === 'webgpu' ? 1e-4 : 1e-9;
       assert.ok(r.constraintResidual <= bound * diag, `pin residual ${r.constraintResidual / diag} × diagonal`);
-      assert.ok(r.relativeError <= 1e-5, JSON.stringify(r));
+      assert.ok(r.relativeError <= bound, JSON.stringify(r));
       await shot('06-pin');
       await page.keyboard.press('Control+z');
       await idle(page);
@@ -359,7 +361,7 @@ for (const mode of modes) {
         await dragNode(page, n, 50, -40);
         const r = await report(page);
         assert.ok(Math.abs(r.plainFfd - r.reference) / r.reference > 1e-5, `${basis}: the drag changes the plain volume`);
-        assert.ok(r.relativeError <= 1e-5, `${basis}: ${r.relativeError}`);
+        assert.ok(r.relativeError <= bound, `${basis}: ${r.relativeError}`);
       }
       await page.click('h1');
       await page.keyboard.press('Control+z'); // the drag
@@ -406,7 +408,7 @@ for (const mode of modes) {
       await dragNode(page, n, 40, -50);
       const r = await report(page);
       assert.ok(Math.abs(r.plainFfd - r.reference) / r.reference > 1e-5, `node ${n}: ${JSON.stringify(r)}`);
-      assert.ok(r.relativeError <= 1e-5, JSON.stringify(r));
+      assert.ok(r.relativeError <= bound, JSON.stringify(r));
       await shot('07b-torus');
       await upload(page, 'bunny.stl', bunnyStl);
     });
@@ -473,7 +475,7 @@ for (const mode of modes) {
       const folds = await page.evaluate(() => window.isovolDemo.folds());
       assert.ok(folds > 0, 'a node thrown 1.5 lattice widths folds the map');
       assert.match(await page.textContent('#fold'), /Jacobian is ≤ 0 at [\d,]+ vertices/);
-      assert.ok((await report(page)).relativeError <= 1e-5);
+      assert.ok((await report(page)).relativeError <= bound);
       await shot('08-fold');
       await page.click('h1'); // leave the number field: its own undo is the browser's
       await page.keyboard.press('Control+z');
@@ -524,7 +526,7 @@ for (const mode of modes) {
       timings[mode] = t;
       writeFileSync(`${artifacts}frame-times-${mode}.json`, JSON.stringify(t, null, 2));
       console.log(`# ${mode}: 100K vertices, median frame ${t.frameMedianMs.toFixed(1)} ms (${Object.entries(t.medians).map(([k, v]) => `${k} ${v.toFixed(1)}`).join(', ')} ms), rel. error ${t.relativeError.toExponential(1)}`);
-      assert.ok(r.relativeError <= 1e-5);
+      assert.ok(r.relativeError <= bound);
       const stageSum = (r.stageMs ?? []).reduce((a, [, v]) => a + v, 0);
       assert.ok(stageSum > 0 && stageSum <= r.frameMs * 1.05 + 1, `stage times ${JSON.stringify(r.stageMs)} vs frame ${r.frameMs} ms`);
       assert.match(await page.textContent('#stage-ms'), mode === 'webgpu' ? /^GPU stages \(ms\): ffd/ : /^CPU stages \(ms\): ffd/);

@@ -48,6 +48,40 @@ try {
   check('CPU and WebGPU outputs agree (≤ 1e-4 of a ~3-unit mesh)', diff <= 1e-4, diff);
   d.dispose();
 
+  // A WebGPU frame that fails its own volume check: 'auto' redoes it on the CPU and says why;
+  // 'webgpu' throws gpu_inaccurate.
+  const f = await Deformer.create(bunny, { dims: 6 });
+  f.lattice.preset('squash', 'y', 0.7);
+  await f.update();
+  check('before the fault, the WebGPU frame is kept', f.report.backend === 'webgpu', JSON.stringify(f.report));
+  f.injectGpuFaultForTesting(10, 0.2);
+  await f.update();
+  check("an inaccurate WebGPU frame is redone on the CPU ('auto')", f.backend === 'cpu' && f.report.backend === 'cpu',
+    `${f.backend}: ${f.backendReason}`);
+  check('backendReason names the refused error', /refused.*relative volume error/.test(f.backendReason), f.backendReason);
+  const fp = f.positions64();
+  const fi = f.indices();
+  let fv = 0;
+  for (let t = 0; t < fi.length; t += 3) {
+    const [a, b, c] = [fi[t], fi[t + 1], fi[t + 2]].map((i) => [fp[3 * i], fp[3 * i + 1], fp[3 * i + 2]]);
+    fv += a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) + a[2] * (b[0] * c[1] - b[1] * c[0]);
+  }
+  fv /= 6;
+  check('the redone frame keeps the volume to 1e-12 (measured here from its positions)',
+    Math.abs(fv / f.report.reference - 1) <= 1e-12, `${fv} vs ${f.report.reference}`);
+  f.dispose();
+  const w = await Deformer.create(bunny, { dims: 6, backend: 'webgpu' });
+  w.lattice.preset('squash', 'y', 0.7);
+  w.injectGpuFaultForTesting(10, 0.2);
+  let thrown;
+  try {
+    await w.update();
+  } catch (e) {
+    thrown = e;
+  }
+  check("backend 'webgpu' throws gpu_inaccurate for it", thrown?.code === 'gpu_inaccurate', `${thrown?.code}: ${thrown?.message}`);
+  w.dispose();
+
   const c = await Deformer.create(bunny, { backend: 'cpu', dims: 6 });
   c.lattice.preset('twist', 'z', 90);
   await c.update();
