@@ -1,9 +1,9 @@
-// One level of a segmented pairwise reduction: each workgroup sums one segment of at most 64
-// consecutive inputs by a tree in workgroup memory and writes one output. On the first level
-// the inputs are the chunk partials read through the node → partials list (`source`); the
-// levels after it sum the previous level's outputs, until each node (α_n, and the volume after
-// the last node) has one value. Depth ⌈log₆₄ n⌉ levels for n partials per node, and the f32
-// rounding error grows like log₂ n, not like n as a serial sum's does.
+// One level of a segmented reduction: each invocation sums one segment of at most 64
+// consecutive inputs (in blocks of 8, then the block sums) and writes one output. On the first
+// level the inputs are the chunk partials read through the node → partials list (`source`);
+// the levels after it sum the previous level's outputs, until each node (α_n, and the volume
+// after the last node) has one value. ⌈log₆₄ n⌉ levels for n partials per node; each level adds
+// at most ~16 roundings, so the f32 error grows like log n, not like n as a serial sum's does.
 
 struct ReduceParams {
     segments: u32,
@@ -18,34 +18,29 @@ struct ReduceParams {
 @group(0) @binding(3) var<storage, read> input: array<f32>;
 @group(0) @binding(4) var<storage, read_write> output: array<f32>;
 
-var<workgroup> wg_sum: array<f32, 64>;
+const BLOCK: u32 = 8u;
+
+fn value(e: u32) -> f32 {
+    if (rp.gather == 1u) {
+        return input[source[e]];
+    }
+    return input[e];
+}
 
 @compute @workgroup_size(64)
-fn main(@builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wid: vec3<u32>,
-        @builtin(num_workgroups) nwg: vec3<u32>) {
-    let segment = wid.x + wid.y * nwg.x;
-    let t = lid.x;
-    var value = 0.0;
-    if (segment < rp.segments) {
-        let s = segments[segment];
-        if (t < s.y) {
-            let e = s.x + t;
-            if (rp.gather == 1u) {
-                value = input[source[e]];
-            } else {
-                value = input[e];
-            }
+fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
+    let segment = linear_id(gid, nwg);
+    if (segment >= rp.segments) {
+        return;
+    }
+    let s = segments[segment];
+    var total = 0.0;
+    for (var b = 0u; b < s.y; b += BLOCK) {
+        var block = 0.0;
+        for (var t = b; t < min(b + BLOCK, s.y); t++) {
+            block += value(s.x + t);
         }
+        total += block;
     }
-    wg_sum[t] = value;
-    workgroupBarrier();
-    for (var h = 32u; h > 0u; h = h >> 1u) {
-        if (t < h) {
-            wg_sum[t] += wg_sum[t + h];
-        }
-        workgroupBarrier();
-    }
-    if (t == 0u && segment < rp.segments) {
-        output[rp.out_offset + segment] = wg_sum[0] * rp.scale;
-    }
+    output[rp.out_offset + segment] = total * rp.scale;
 }

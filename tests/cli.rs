@@ -1041,3 +1041,90 @@ fn fixed_layers_stay_where_the_lattice_put_them() {
     let r = env.deform("c.ply", &["--fix", "z:5..2"]);
     assert_error(&r, "invalid_argument", &["--fix"]);
 }
+
+/// A `.lattice.json` whose box covers 60 % of the bunny along y, with its top layer sheared:
+/// `--backend gpu` must write the CPU's mesh (within f32), with the volume kept, measured here
+/// from the files.
+#[test]
+fn a_partial_lattice_file_gives_the_cpus_answer_on_the_gpu() {
+    let env = Env::new("partial");
+    let bunny = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/bunny.off");
+    let mesh = read_mesh(&bunny).unwrap();
+    let (lo, hi) = mesh.bounds().unwrap();
+    let mut frame = isovol::ffd::Frame::fit(lo, hi, 0.02);
+    frame.size.y *= 0.6;
+    let mut lattice = isovol::ffd::Lattice::new(
+        frame,
+        [5; 3],
+        isovol::spline::BasisKind::BSpline(isovol::spline::KnotKind::Uniform),
+        [3; 3],
+    )
+    .unwrap();
+    for n in 0..lattice.node_count() {
+        if lattice.ijk(n)[1] == 4 {
+            lattice.points_mut()[n].x += 0.15 * frame.size.x;
+        }
+    }
+    std::fs::write(
+        env.dir.path("partial.lattice.json"),
+        isovol::ffd::json::to_json(&lattice),
+    )
+    .unwrap();
+    let input = bunny.to_str().unwrap();
+    let rest = mesh.signed_volume();
+    let mut outputs = Vec::new();
+    for backend in ["cpu", "gpu"] {
+        let out = env.p(&format!("{backend}.ply"));
+        let args = [
+            "deform",
+            input,
+            "-o",
+            &out,
+            "--lattice",
+            "partial.lattice.json",
+            "--backend",
+            backend,
+        ];
+        env.run(&args).ok();
+        let m = read_mesh(std::path::Path::new(&out)).unwrap();
+        let err = rel(m.signed_volume(), rest);
+        println!("{backend}: relative volume error {err:.2e} (measured from the file)");
+        assert!(
+            err <= if backend == "cpu" { 1e-12 } else { 1e-6 },
+            "{err:e}"
+        );
+        outputs.push(m);
+    }
+    let worst = max_distance(&outputs[0].positions, &outputs[1].positions) / diagonal(&mesh);
+    println!("max |gpu - cpu| = {worst:.2e} × diagonal");
+    assert!(worst <= 1e-6, "{worst:e}");
+}
+
+/// A GPU frame that fails its volume check (forced by the testing hook) is a one-line
+/// `gpu_inaccurate` error with exit code 2, and no output file is written.
+#[test]
+fn an_inaccurate_gpu_frame_exits_2_and_writes_nothing() {
+    let env = Env::new("gpu-fault");
+    let out = env.p("out.ply");
+    let run = Command::new(env!("CARGO_BIN_EXE_isovol"))
+        .args(["deform", env.input(), "-o", &out, "--squash", "0.7"])
+        .args(["--backend", "gpu"])
+        .env("ISOVOL_TEST_GPU_FAULT", "100:0.05")
+        .output()
+        .unwrap();
+    let run = Run {
+        code: run.status.code().unwrap_or(-1),
+        stdout: String::from_utf8_lossy(&run.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&run.stderr)
+            .lines()
+            .filter(|l| !l.contains("XDG_RUNTIME_DIR"))
+            .collect::<Vec<_>>()
+            .join("\n"),
+    };
+    assert_error(
+        &run,
+        "gpu_inaccurate",
+        &["relative volume error", "above the bound"],
+    );
+    assert!(!std::path::Path::new(&out).exists());
+}

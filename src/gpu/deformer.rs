@@ -6,8 +6,8 @@
 //! Set-up reuses the CPU [`Deformer`]: its working vertex order (inside vertices sorted by
 //! lattice cell, then the outside ones) turns `α = Bᵀ g` into a segmented reduction — a
 //! workgroup per chunk of ≤ 64 same-cell vertices writes one partial per node of its cell, and
-//! `alpha_reduce` sums each node's partials, through a precomputed list, by a pairwise tree of
-//! depth ⌈log₆₄ n⌉. The volume `Σ x_a g / 6` runs over every vertex: vertices outside the lattice
+//! `alpha_reduce` sums each node's partials, through a precomputed list, in ⌈log₆₄ n⌉ levels of
+//! segments of at most 64. The volume `Σ x_a g / 6` runs over every vertex: vertices outside the lattice
 //! do not move, but their terms change with their neighbours inside, so they get chunks of their
 //! own that carry a volume partial and no α. No float atomics; results are deterministic.
 
@@ -131,7 +131,7 @@ struct Buffers {
     params: Vec<wgpu::Buffer>,
 }
 
-/// One level of a segmented pairwise reduction: its segments, parameters and bindings.
+/// One level of the segmented reduction: its segments, parameters and bindings.
 struct ReduceLevel {
     segments: u32,
     // Kept alive for the bind group.
@@ -140,7 +140,7 @@ struct ReduceLevel {
     bind_group: wgpu::BindGroup,
 }
 
-/// The segments of a pairwise reduction of lists of `lengths` inputs stored one after another
+/// The segments of a multi-level reduction of lists of `lengths` inputs stored one after another
 /// from `start`, level by level: each segment sums ≤ [`CHUNK`] consecutive inputs into one
 /// output; a level's outputs (a list per input list, in order) are the next level's inputs,
 /// from 0. The last level has exactly one segment per list (an empty list sums to 0).
@@ -869,7 +869,7 @@ impl GpuDeformer {
                 labels,
                 K::AlphaReduce,
                 &level.bind_group,
-                level.segments,
+                level.segments.div_ceil(CHUNK as u32),
             );
         }
     }
@@ -993,8 +993,12 @@ impl GpuDeformer {
         let corrected_volume =
             crate::mesh::signed_volume(&positions, &mesh.triangles, mesh.centroid());
         let reference = correction.reference_volume.unwrap_or(self.cpu.rest_volume);
-        let relative_error =
-            (corrected_volume - reference).abs() / reference.abs().max(f64::MIN_POSITIVE);
+        // As the CPU reports it: relative, or absolute for a zero reference.
+        let relative_error = if reference != 0.0 {
+            (corrected_volume - reference).abs() / reference.abs()
+        } else {
+            (corrected_volume - reference).abs()
+        };
         // Never return a frame that fails its own invariants: f32 rounding on an unlucky input,
         // a driver bug or a broken kernel shows up here, measured in f64 from the positions.
         if let Some(bad) = positions

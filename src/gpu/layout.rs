@@ -43,7 +43,7 @@ pub struct Params {
     pub _pad1: u32,
 }
 
-/// Parameters of one level of the segmented pairwise reduction (`ReduceParams` in
+/// Parameters of one level of the segmented multi-level reduction (`ReduceParams` in
 /// `shaders/alpha_reduce.wgsl`).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]

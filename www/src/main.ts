@@ -815,7 +815,11 @@ async function runUpdate(): Promise<void> {
   timing.upload = t2 - t1;
   lastReport = d.report;
   if (before === 'webgpu' && d.backend === 'cpu') {
-    notice('The WebGPU device was lost: the volume pipeline continues on the CPU (wasm, f64) with the same lattice.', 'warn');
+    // Device loss, or a WebGPU frame refused by its own volume/drag check (gpu_inaccurate).
+    const why = /refused/.test(d.backendReason)
+      ? 'A WebGPU frame failed its volume check and was redone'
+      : 'The WebGPU device was lost';
+    notice(`${why}: the volume pipeline continues on the CPU (wasm, f64) with the same lattice.`, 'warn');
     noticeEl.title = d.backendReason;
   }
   // Fold-over check: a Jacobian per vertex costs about as much as a frame, so while dragging

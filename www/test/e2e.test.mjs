@@ -461,6 +461,26 @@ for (const mode of modes) {
       assert.ok(Math.abs(back.rest - exported.corrected) <= 1e-9 * exported.corrected, `${back.rest} vs ${exported.corrected}`);
     });
 
+    test('a lattice box covering 60 % of the mesh (top layer sheared), loaded from a file, keeps the volume', async () => {
+      await upload(page, 'bunny.off', bunny);
+      const lat = JSON.parse((await download(page, '#export-lattice')).buffer.toString());
+      const [nu, nv] = lat.dims;
+      const origin = lat.frame.origin;
+      lat.frame.size[1] *= 0.6;
+      lat.points = lat.points.map(([x, y, z], n) => {
+        const j = Math.floor(n / nu) % nv;
+        return [x + (j === nv - 1 ? 0.15 * lat.frame.size[0] : 0), origin[1] + (y - origin[1]) * 0.6, z];
+      });
+      await page.setInputFiles('#lattice-file', { name: 'partial.lattice.json', mimeType: 'application/json', buffer: Buffer.from(JSON.stringify(lat)) });
+      await page.waitForFunction(() => /Loaded lattice/.test(document.getElementById('notice').textContent));
+      await idle(page);
+      const r = await report(page);
+      // Still on the backend it started on: a refused WebGPU frame would have fallen back.
+      assert.equal(r.backend, mode === 'webgpu' ? 'webgpu' : 'cpu', JSON.stringify(r));
+      assert.ok(Math.abs(r.plainFfd - r.reference) / r.reference > 5e-5, `the partial lattice changes the plain volume: ${JSON.stringify(r)}`);
+      assert.ok(r.relativeError <= bound, JSON.stringify(r));
+    });
+
     test('folding lattice: the Jacobian warning appears and names the vertices', async () => {
       await upload(page, 'bunny.off', bunny);
       const n = await isolatedNode(page);

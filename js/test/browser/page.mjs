@@ -4,6 +4,18 @@
 const results = [];
 const check = (name, ok, detail = '') => results.push({ name, ok: Boolean(ok), detail: String(detail) });
 
+/** Relative volume error of a deformer's output, measured here in f64 from its positions. */
+function measuredError(d) {
+  const p = d.positions64();
+  const ix = d.indices();
+  let v = 0;
+  for (let t = 0; t < ix.length; t += 3) {
+    const [a, b, c] = [ix[t], ix[t + 1], ix[t + 2]].map((i) => [p[3 * i], p[3 * i + 1], p[3 * i + 2]]);
+    v += a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) + a[2] * (b[0] * c[1] - b[1] * c[0]);
+  }
+  return Math.abs(v / 6 / d.volume.reference - 1);
+}
+
 // Capture the devices the binding creates, so that the test can destroy one (a "lost GPU").
 const devices = [];
 if (globalThis.GPUAdapter) {
@@ -59,17 +71,48 @@ try {
   check("an inaccurate WebGPU frame is redone on the CPU ('auto')", f.backend === 'cpu' && f.report.backend === 'cpu',
     `${f.backend}: ${f.backendReason}`);
   check('backendReason names the refused error', /refused.*relative volume error/.test(f.backendReason), f.backendReason);
-  const fp = f.positions64();
-  const fi = f.indices();
-  let fv = 0;
-  for (let t = 0; t < fi.length; t += 3) {
-    const [a, b, c] = [fi[t], fi[t + 1], fi[t + 2]].map((i) => [fp[3 * i], fp[3 * i + 1], fp[3 * i + 2]]);
-    fv += a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) + a[2] * (b[0] * c[1] - b[1] * c[0]);
-  }
-  fv /= 6;
   check('the redone frame keeps the volume to 1e-12 (measured here from its positions)',
-    Math.abs(fv / f.report.reference - 1) <= 1e-12, `${fv} vs ${f.report.reference}`);
+    measuredError(f) <= 1e-12, measuredError(f));
   f.dispose();
+
+  // A lattice whose box covers 60 % of the bunny along y, top layer sheared, loaded as JSON:
+  // WebGPU gives the CPU's answer.
+  const base = await Deformer.create(bunny, { dims: 5, backend: 'cpu' });
+  const partial = JSON.parse(base.lattice.userJSON());
+  const rest = base.positions64();
+  const lo = [Infinity, Infinity, Infinity];
+  const hi = [-Infinity, -Infinity, -Infinity];
+  for (let i = 0; i < rest.length; i++) {
+    lo[i % 3] = Math.min(lo[i % 3], rest[i]);
+    hi[i % 3] = Math.max(hi[i % 3], rest[i]);
+  }
+  const diagonal = Math.hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]);
+  base.dispose();
+  const [nu, nv] = partial.dims;
+  const origin = partial.frame.origin;
+  partial.frame.size[1] *= 0.6;
+  partial.points = partial.points.map(([x, y, z], n) => {
+    const j = Math.floor(n / nu) % nv;
+    return [x + (j === nv - 1 ? 0.15 * partial.frame.size[0] : 0), origin[1] + (y - origin[1]) * 0.6, z];
+  });
+  const pg = await Deformer.create(bunny, { dims: 5 });
+  const pc = await Deformer.create(bunny, { dims: 5, backend: 'cpu' });
+  for (const x of [pg, pc]) {
+    x.lattice.load(partial);
+    await x.update();
+  }
+  check('a partial lattice loaded on WebGPU keeps the volume (≤ 1e-6, measured here)',
+    pg.report.backend === 'webgpu' && measuredError(pg) <= 1e-6, `${pg.report.backend}: ${measuredError(pg)}`);
+  const pgp = pg.positions64();
+  const pcp = pc.positions64();
+  let worst = 0;
+  for (let i = 0; i < pgp.length; i += 3) {
+    worst = Math.max(worst, Math.hypot(pgp[i] - pcp[i], pgp[i + 1] - pcp[i + 1], pgp[i + 2] - pcp[i + 2]));
+  }
+  check('… and agrees with the CPU within 1e-6 × the diagonal', worst <= 1e-6 * diagonal, `${worst / diagonal} × diagonal`);
+  check('… whose own error is ≤ 1e-12', measuredError(pc) <= 1e-12, measuredError(pc));
+  pg.dispose();
+  pc.dispose();
   const w = await Deformer.create(bunny, { dims: 6, backend: 'webgpu' });
   w.lattice.preset('squash', 'y', 0.7);
   w.injectGpuFaultForTesting(10, 0.2);

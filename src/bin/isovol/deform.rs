@@ -295,6 +295,17 @@ fn run_gpu(
 ) -> Result<()> {
     let ctx = pollster::block_on(isovol::gpu::request_device())?;
     let mut gpu = isovol::gpu::GpuDeformer::new(&ctx.device, &ctx.queue, mesh, lattice)?;
+    // Testing hook (tests/cli.rs): `ISOVOL_TEST_GPU_FAULT=<vertex>:<offset>` perturbs the GPU's
+    // update kernel, so that the refusal of an inaccurate frame can be checked end to end.
+    if let Some((v, o)) = std::env::var("ISOVOL_TEST_GPU_FAULT")
+        .ok()
+        .as_deref()
+        .and_then(|s| s.split_once(':'))
+        && let (Ok(vertex), Ok(offset)) = (v.parse(), o.parse())
+    {
+        gpu.set_fault_for_testing(Some(isovol::gpu::GpuFault { vertex, offset }));
+    }
+    // An inaccurate frame is an error (exit 2): nothing is written.
     let solution = pollster::block_on(gpu.solve(lattice, correction))?;
     write_outputs(args, mesh, solution.positions, &solution.lattice)?;
     let r = &solution.report;
