@@ -1,6 +1,6 @@
-// One workgroup per chunk. The first `alpha_chunks` chunks hold at most 64 inside vertices of
+// One workgroup per chunk. The first `alpha_chunks` chunks hold at most WG inside vertices of
 // one lattice cell: each writes its share of α = Bᵀ g / 6 for the cell's `slots` nodes. Every
-// chunk (the rest hold up to 64 vertices outside the lattice, which do not move) writes its share
+// chunk (the rest hold up to WG vertices outside the lattice, which do not move) writes its share
 // of the volume Σ x_a g / 6 over all vertices, by a tree reduction in workgroup memory. No
 // atomics; the order is fixed. Partials stay unscaled; `alpha_reduce` sums them and divides by 6.
 
@@ -13,13 +13,11 @@
 // from `vol_base` on.
 @group(0) @binding(5) var<storage, read_write> partial: array<f32>;
 
-const MAX_STRIDE: u32 = 24u;    // ou + ov + ow <= 3 * 8
+var<workgroup> wg_g: array<f32, WG>;
+var<workgroup> wg_w: array<f32, WG * MAX_STRIDE>;
+var<workgroup> wg_sum: array<f32, WG>;
 
-var<workgroup> wg_g: array<f32, 64>;
-var<workgroup> wg_w: array<f32, 1536>;  // 64 * MAX_STRIDE
-var<workgroup> wg_sum: array<f32, 64>;
-
-@compute @workgroup_size(64)
+@compute @workgroup_size(WG)
 fn main(@builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wid: vec3<u32>,
         @builtin(num_workgroups) nwg: vec3<u32>) {
     let chunk = wid.x + wid.y * nwg.x;
@@ -47,7 +45,7 @@ fn main(@builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wid
     }
     wg_g[t] = gv;
     workgroupBarrier();
-    for (var h = 32u; h > 0u; h = h >> 1u) {
+    for (var h = WG / 2u; h > 0u; h = h >> 1u) {
         if (t < h) {
             wg_sum[t] += wg_sum[t + h];
         }
@@ -62,7 +60,7 @@ fn main(@builtin(local_invocation_id) lid: vec3<u32>, @builtin(workgroup_id) wid
     if (!weighted) {
         return;
     }
-    for (var s = t; s < params.slots; s += 64u) {
+    for (var s = t; s < params.slots; s += WG) {
         let i = s % params.ou;
         let j = (s / params.ou) % params.ov;
         let k = s / (params.ou * params.ov);

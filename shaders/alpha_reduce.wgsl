@@ -27,7 +27,7 @@ fn value(e: u32) -> f32 {
     return input[e];
 }
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(WG)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     let segment = linear_id(gid, nwg);
     if (segment >= rp.segments) {

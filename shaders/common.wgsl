@@ -1,5 +1,6 @@
-// Shared by every kernel (prepended to each file at load time): the per-dispatch parameters
-// and index helpers. Mirrors `gpu::layout::Params` field for field.
+// Shared by every kernel (prepended to each file at load time, after the constants generated
+// from `gpu::layout`: MAX_DRAGS, MAX_ROWS, WG, MAX_STRIDE): the per-dispatch parameters and index
+// helpers. Mirrors `gpu::layout::Params` field for field.
 
 struct Params {
     axis: u32,          // pass axis (0, 1, 2)
@@ -28,9 +29,6 @@ struct Params {
     _pad1: u32,
 }
 
-const MAX_DRAGS: u32 = 8u;
-const MAX_ROWS: u32 = 9u;
-const WG: u32 = 64u;
 
 // Linear invocation index of a 1-D grid dispatched as 2-D when it exceeds the per-dimension
 // workgroup limit.

@@ -8,7 +8,7 @@
 @group(0) @binding(4) var<storage, read> inc_face: array<u32>;
 @group(0) @binding(5) var<storage, read_write> normals: array<vec4<f32>>;
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(WG)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(num_workgroups) nwg: vec3<u32>) {
     let v = linear_id(gid, nwg);
     if (v >= params.vertices) {

@@ -21,7 +21,7 @@ const SOLVE_WG: u32 = 256u;
 const DEPENDENCE: f32 = 1e-6;
 
 var<workgroup> red: array<f32, 256>;
-var<workgroup> gram: array<f32, 81>;
+var<workgroup> gram: array<f32, MAX_ROWS * MAX_ROWS>;
 
 fn reduce(t: u32, value: f32) -> f32 {
     red[t] = value;
@@ -83,7 +83,7 @@ fn main(@builtin(local_invocation_id) lid: vec3<u32>) {
     if (t != 0u || state.status != 0u) {
         return;
     }
-    var rhs: array<f32, 9>;
+    var rhs: array<f32, MAX_ROWS>;
     if (params.volume == 1u) {
         rhs[0] = (state.v_ref - v) / f32(params.passes_left);
         state.sum_alpha2[params.pass_index] = gram[0];
@@ -99,7 +99,7 @@ fn main(@builtin(local_invocation_id) lid: vec3<u32>) {
         rhs[params.volume + k] = tgt[params.axis] - current;
     }
     // Cholesky G = L Lᵀ in the given row order.
-    var l: array<f32, 81>;
+    var l: array<f32, MAX_ROWS * MAX_ROWS>;
     for (var i = 0u; i < rows; i++) {
         let gii = gram[i * MAX_ROWS + i];
         if (!(gii > 0.0)) {
@@ -126,7 +126,7 @@ fn main(@builtin(local_invocation_id) lid: vec3<u32>) {
             }
         }
     }
-    var y: array<f32, 9>;
+    var y: array<f32, MAX_ROWS>;
     for (var i = 0u; i < rows; i++) {
         var sum = rhs[i];
         for (var p = 0u; p < i; p++) {

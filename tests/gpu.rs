@@ -122,7 +122,8 @@ fn an_inaccurate_gpu_frame_is_refused_with_the_measured_error() {
 
 /// A device whose compute grids hold 32 workgroups per dimension: every kernel of a
 /// 10,242-vertex mesh (161 vertex workgroups, ~300 chunks) runs on the 2-D grid path; a mesh
-/// that would need more than 32² workgroups is refused by name.
+/// that would need more than 32² workgroups (81,002 vertices: 1,266 per vertex dispatch) is refused
+/// by name.
 #[test]
 fn kernels_past_the_per_dimension_workgroup_limit_run_on_a_2d_grid() {
     let Some(ctx) = context() else { return };
@@ -163,7 +164,7 @@ fn kernels_past_the_per_dimension_workgroup_limit_run_on_a_2d_grid() {
     eprintln!("2-D grids: max |gpu - cpu| {worst:.2e} × diag, volume error {err:.2e}");
     assert!(worst <= parity::POSITION_TOLERANCE, "{worst:e}");
     assert!(err <= parity::VOLUME_TOLERANCE, "{err:e}");
-    let big = icosphere(48, 1.0, DVec3::ZERO);
+    let big = icosphere(90, 1.0, DVec3::ZERO);
     match GpuDeformer::new(
         &device,
         &queue,
@@ -215,8 +216,7 @@ fn gpu_reports_degenerate_systems_and_limits() {
 
 #[test]
 fn every_shader_validates_with_naga() {
-    for (name, _, _) in isovol::gpu::shaders::KERNELS {
-        let source = isovol::gpu::shaders::source(name).unwrap();
+    for (name, source) in isovol::gpu::shaders::sources() {
         let module = naga::front::wgsl::parse_str(&source)
             .unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(&source)));
         naga::valid::Validator::new(
@@ -225,6 +225,48 @@ fn every_shader_validates_with_naga() {
         )
         .validate(&module)
         .unwrap_or_else(|e| panic!("{name}: {e:?}"));
+    }
+}
+
+/// The kernel table (`isovol::gpu::kernels::KERNELS`) builds every layout and bind group: each
+/// entry must be exactly the shader's `@group(0) @binding(i)` with the same address space and
+/// access, and the shader must declare nothing else.
+#[test]
+fn the_kernel_table_matches_every_shaders_bindings() {
+    use isovol::gpu::kernels::{Access, KERNELS};
+    use naga::{AddressSpace, StorageAccess};
+    for kernel in &KERNELS {
+        let source = isovol::gpu::shaders::source(kernel);
+        let module = naga::front::wgsl::parse_str(&source).unwrap();
+        let mut declared: Vec<(u32, Access)> = module
+            .global_variables
+            .iter()
+            .filter_map(|(_, g)| {
+                let binding = g.binding.as_ref()?;
+                assert_eq!(binding.group, 0, "{}: group {}", kernel.name, binding.group);
+                let access = match g.space {
+                    AddressSpace::Uniform => Access::Uniform,
+                    AddressSpace::Storage { access } if access.contains(StorageAccess::STORE) => {
+                        Access::ReadWrite
+                    }
+                    AddressSpace::Storage { .. } => Access::Read,
+                    other => panic!("{}: binding in {other:?}", kernel.name),
+                };
+                Some((binding.binding, access))
+            })
+            .collect();
+        declared.sort_by_key(|d| d.0);
+        let table: Vec<(u32, Access)> = kernel
+            .bindings
+            .iter()
+            .enumerate()
+            .map(|(i, &(_, access))| (i as u32, access))
+            .collect();
+        assert_eq!(
+            declared, table,
+            "{}: shader bindings vs the table",
+            kernel.name
+        );
     }
 }
 

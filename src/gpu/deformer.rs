@@ -3,30 +3,30 @@
 //! compute kernels on buffers that stay on the device. The CPU only uploads the user's lattice
 //! and constraints, and reads results back when asked.
 //!
-//! Set-up reuses the CPU [`Deformer`]: its working vertex order (inside vertices sorted by
-//! lattice cell, then the outside ones) turns `α = Bᵀ g` into a segmented reduction — a
-//! workgroup per chunk of ≤ 64 same-cell vertices writes one partial per node of its cell, and
-//! `alpha_reduce` sums each node's partials, through a precomputed list, in ⌈log₆₄ n⌉ levels of
-//! segments of at most 64. The volume `Σ x_a g / 6` runs over every vertex: vertices outside the lattice
-//! do not move, but their terms change with their neighbours inside, so they get chunks of their
-//! own that carry a volume partial and no α. No float atomics; results are deterministic.
+//! Set-up reuses the CPU [`Deformer`] through its [`crate::volume::WorkingMesh`] (inside
+//! vertices sorted by lattice cell, then the outside ones): [`Plan`] turns `α = Bᵀ g` into a
+//! segmented reduction — a workgroup per chunk of ≤ 64 same-cell vertices writes one partial per
+//! node of its cell, and `alpha_reduce` sums each node's partials, through a precomputed list,
+//! in ⌈log₆₄ n⌉ levels of segments of at most 64. The volume `Σ x_a g / 6` runs over every
+//! vertex: vertices outside the lattice do not move, but their terms change with their
+//! neighbours inside, so they get chunks of their own that carry a volume partial and no α. No
+//! float atomics; results are deterministic. Pipelines and bind groups are built from the
+//! kernel table in [`super::kernels`].
 
 use std::sync::{Arc, Mutex};
 
 use glam::DVec3;
 use wgpu::util::DeviceExt;
 
+use super::kernels::{self, Buf, K, KERNELS};
 use super::layout::{MAX_DRAGS, MAX_ORDER, Params, ReduceParams, State};
 use super::readback::read_buffers;
-use super::shaders;
+use super::setup::Plan;
 use crate::ffd::Lattice;
 use crate::mesh::TriMesh;
 use crate::volume::{Correction, Deformer};
 use crate::{Axis, DegenerateKind, Error, Result};
 
-/// Vertices per chunk of the α reduction, and inputs per segment of `alpha_reduce` (the
-/// kernels' workgroup size).
-const CHUNK: usize = 64;
 /// A GPU frame whose volume, measured in f64 from its positions, misses the reference by more
 /// than this (relative) is refused with [`Error::GpuInaccurate`]. f32 frames reach ~1e-7.
 pub const GPU_VOLUME_TOLERANCE: f64 = 1e-5;
@@ -41,19 +41,8 @@ const TIMER_QUERIES: u32 = 256;
 const SLOTS: usize = 8;
 const FINAL_SLOT: usize = 6;
 const PLAIN_SLOT: usize = 7;
-
-/// Kernel indices (order of [`shaders::KERNELS`]).
-#[derive(Clone, Copy)]
-enum K {
-    Ffd = 0,
-    Gradient = 1,
-    AlphaPartial = 2,
-    AlphaReduce = 3,
-    Solve = 4,
-    Offsets = 5,
-    Update = 6,
-    Normals = 7,
-}
+/// Workgroups for one invocation per item.
+const CHUNK: usize = super::layout::CHUNK;
 
 /// A deliberate error in the GPU's output, for testing that inaccurate frames are caught
 /// ([`GpuDeformer::set_fault_for_testing`]): the update kernel moves `vertex` (a mesh vertex
@@ -107,6 +96,7 @@ pub struct GpuSolution {
     pub report: GpuReport,
 }
 
+/// The device buffers of one mesh and lattice, by role ([`Buf`]).
 struct Buffers {
     rest: wgpu::Buffer,
     x: wgpu::Buffer,
@@ -128,7 +118,86 @@ struct Buffers {
     state: wgpu::Buffer,
     delta: wgpu::Buffer,
     normals: wgpu::Buffer,
+    /// Per pass slot.
     params: Vec<wgpu::Buffer>,
+    /// The reduction's levels ping-pong between these two.
+    scratch: [wgpu::Buffer; 2],
+}
+
+impl Buffers {
+    fn upload(device: &wgpu::Device, plan: &Plan, nodes: usize) -> Buffers {
+        let zeros = |n: usize| vec![0u8; 4 * n.max(1)];
+        let vertices = plan.rest32.len();
+        Buffers {
+            rest: storage(device, "rest", bytemuck::cast_slice(&plan.rest32)),
+            x: storage(device, "x", bytemuck::cast_slice(&plan.rest32)),
+            vbase: storage(device, "vbase", bytemuck::cast_slice(&plan.bases)),
+            vweights: storage(device, "vweights", bytemuck::cast_slice(&plan.weights)),
+            disp: storage(device, "disp", &zeros(4 * nodes)),
+            tri: storage(device, "tri", bytemuck::cast_slice(&plan.triangles)),
+            inc_offset: storage(device, "inc_offset", bytemuck::cast_slice(&plan.inc_offset)),
+            inc_face: storage(device, "inc_face", bytemuck::cast_slice(&plan.inc_face)),
+            g: storage(device, "g", &zeros(vertices)),
+            chunks: storage(device, "chunks", bytemuck::cast_slice(&plan.chunks)),
+            partial: storage(device, "partial", &zeros(plan.vol_base + plan.chunks.len())),
+            node_source: storage(
+                device,
+                "node_source",
+                bytemuck::cast_slice(&plan.node_source),
+            ),
+            alpha: storage(device, "alpha", &zeros(nodes + 1)),
+            winv: storage(device, "winv", &zeros(nodes)),
+            drag_rows: storage(device, "drag_rows", &zeros(MAX_DRAGS * nodes)),
+            drag_info: storage(device, "drag_info", &zeros(4 * 2 * MAX_DRAGS)),
+            drag_ids: storage(device, "drag_ids", &zeros(4 * MAX_DRAGS)),
+            state: storage(device, "state", bytemuck::bytes_of(&State::default())),
+            delta: storage(device, "delta", &zeros(nodes)),
+            normals: storage(device, "normals", &zeros(4 * vertices)),
+            params: (0..SLOTS)
+                .map(|_| {
+                    device.create_buffer(&wgpu::BufferDescriptor {
+                        label: Some("params"),
+                        size: std::mem::size_of::<Params>() as u64,
+                        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                        mapped_at_creation: false,
+                    })
+                })
+                .collect(),
+            scratch: [
+                storage(device, "reduce scratch a", &zeros(plan.scratch_len())),
+                storage(device, "reduce scratch b", &zeros(plan.scratch_len())),
+            ],
+        }
+    }
+
+    /// The buffer bound as `role` by the kernels of pass slot `slot` (`None` for the
+    /// reduction's per-level roles).
+    fn get(&self, role: Buf, slot: usize) -> Option<&wgpu::Buffer> {
+        Some(match role {
+            Buf::Params => self.params.get(slot)?,
+            Buf::Rest => &self.rest,
+            Buf::X => &self.x,
+            Buf::VBase => &self.vbase,
+            Buf::VWeights => &self.vweights,
+            Buf::Disp => &self.disp,
+            Buf::Tri => &self.tri,
+            Buf::IncOffset => &self.inc_offset,
+            Buf::IncFace => &self.inc_face,
+            Buf::G => &self.g,
+            Buf::Chunks => &self.chunks,
+            Buf::Partial => &self.partial,
+            Buf::Alpha => &self.alpha,
+            Buf::WInv => &self.winv,
+            Buf::DragRows => &self.drag_rows,
+            Buf::DragInfo => &self.drag_info,
+            Buf::DragIds => &self.drag_ids,
+            Buf::State => &self.state,
+            Buf::Delta => &self.delta,
+            Buf::Normals => &self.normals,
+            Buf::NodeSource => &self.node_source,
+            Buf::ReduceParams | Buf::Segments | Buf::ReduceIn | Buf::ReduceOut => return None,
+        })
+    }
 }
 
 /// One level of the segmented reduction: its segments, parameters and bindings.
@@ -140,34 +209,59 @@ struct ReduceLevel {
     bind_group: wgpu::BindGroup,
 }
 
-/// The segments of a multi-level reduction of lists of `lengths` inputs stored one after another
-/// from `start`, level by level: each segment sums ≤ [`CHUNK`] consecutive inputs into one
-/// output; a level's outputs (a list per input list, in order) are the next level's inputs,
-/// from 0. The last level has exactly one segment per list (an empty list sums to 0).
-fn reduction_levels(lengths: &[usize], start: usize) -> Vec<Vec<[u32; 2]>> {
-    let mut levels = Vec::new();
-    let mut lengths = lengths.to_vec();
-    let mut first = start;
-    loop {
-        let mut segments = Vec::new();
-        let mut next = Vec::with_capacity(lengths.len());
-        let mut e = first;
-        for &len in &lengths {
-            let count = len.div_ceil(CHUNK).max(1);
-            for s in 0..count {
-                let n = len.saturating_sub(s * CHUNK).min(CHUNK);
-                segments.push([(e + s * CHUNK) as u32, n as u32]);
-            }
-            e += len;
-            next.push(count);
-        }
-        levels.push(segments);
-        if next.iter().all(|&c| c == 1) {
-            return levels;
-        }
-        lengths = next;
-        first = 0;
-    }
+/// The bind groups of a reduction's `levels`: the first reads the partials through the node
+/// lists, each next one the previous level's outputs (ping-pong scratch), and the last writes α
+/// (and the volume after it) from `out_offset`, divided by 6.
+fn reduce_levels(
+    device: &wgpu::Device,
+    layout: &wgpu::BindGroupLayout,
+    b: &Buffers,
+    levels: &[Vec<[u32; 2]>],
+    out_offset: usize,
+) -> Result<Vec<ReduceLevel>> {
+    let last = levels.len().saturating_sub(1);
+    levels
+        .iter()
+        .enumerate()
+        .map(|(i, segments)| {
+            let params = ReduceParams {
+                segments: segments.len() as u32,
+                gather: u32::from(i == 0),
+                out_offset: if i == last { out_offset as u32 } else { 0 },
+                scale: if i == last { 1.0 / 6.0 } else { 1.0 },
+            };
+            let params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("reduce params"),
+                contents: bytemuck::bytes_of(&params),
+                usage: wgpu::BufferUsages::UNIFORM,
+            });
+            let segment_buffer = storage(device, "reduce segments", bytemuck::cast_slice(segments));
+            let input = if i == 0 {
+                &b.partial
+            } else {
+                &b.scratch[(i - 1) % 2]
+            };
+            let output = if i == last {
+                &b.alpha
+            } else {
+                &b.scratch[i % 2]
+            };
+            let bind_group =
+                kernels::bind_group(device, K::AlphaReduce.kernel(), layout, |role| match role {
+                    Buf::ReduceParams => Some(&params),
+                    Buf::Segments => Some(&segment_buffer),
+                    Buf::ReduceIn => Some(input),
+                    Buf::ReduceOut => Some(output),
+                    other => b.get(other, 0),
+                })?;
+            Ok(ReduceLevel {
+                segments: segments.len() as u32,
+                _params: params,
+                _segments: segment_buffer,
+                bind_group,
+            })
+        })
+        .collect()
 }
 
 struct Timer {
@@ -175,6 +269,30 @@ struct Timer {
     resolve: wgpu::Buffer,
     capacity: u32,
     period_ns: f64,
+}
+
+impl Timer {
+    /// Timestamp queries where the device has them.
+    fn new(device: &wgpu::Device, queue: &wgpu::Queue) -> Option<Timer> {
+        device
+            .features()
+            .contains(wgpu::Features::TIMESTAMP_QUERY)
+            .then(|| Timer {
+                queries: device.create_query_set(&wgpu::QuerySetDescriptor {
+                    label: Some("stage timestamps"),
+                    ty: wgpu::QueryType::Timestamp,
+                    count: TIMER_QUERIES,
+                }),
+                resolve: device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("timestamp resolve"),
+                    size: 8 * u64::from(TIMER_QUERIES),
+                    usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+                    mapped_at_creation: false,
+                }),
+                capacity: TIMER_QUERIES,
+                period_ns: f64::from(queue.get_timestamp_period()),
+            })
+    }
 }
 
 /// A mesh and lattice on the GPU. Work functions take the device and queue it was built with
@@ -185,7 +303,7 @@ pub struct GpuDeformer {
     cpu: Deformer,
     lost: Arc<Mutex<Option<String>>>,
     pipelines: Vec<wgpu::ComputePipeline>,
-    /// `bind_groups[slot][kernel]`.
+    /// `bind_groups[slot][kernel]` (`None` for `alpha_reduce`, bound per level).
     bind_groups: Vec<Vec<Option<wgpu::BindGroup>>>,
     b: Buffers,
     /// α of every node and the volume (`alpha_reduce` levels after a volume pass' partials).
@@ -218,6 +336,91 @@ fn storage(device: &wgpu::Device, label: &str, bytes: &[u8]) -> wgpu::Buffer {
     })
 }
 
+/// Refuses, before anything is allocated, what the device cannot hold: a per-axis order past
+/// the chunk kernel's workgroup memory, a buffer past the binding limit, a dispatch past the
+/// 2-D grid.
+fn check_limits(device: &wgpu::Device, plan: &Plan, nodes: usize) -> Result<()> {
+    if let Some(&o) = plan.orders.iter().find(|&&o| o > MAX_ORDER) {
+        return Err(Error::GpuLimit {
+            what: "weights per lattice axis (degree + 1)".into(),
+            needed: o as u64,
+            limit: MAX_ORDER as u64,
+        });
+    }
+    let limits = device.limits();
+    let max_binding = limits
+        .max_storage_buffer_binding_size
+        .min(limits.max_buffer_size);
+    let vertices = plan.rest32.len();
+    for (what, bytes) in [
+        (
+            "vertex positions (16 bytes per vertex)",
+            16 * vertices as u64,
+        ),
+        (
+            "vertex weights (4 bytes per weight)",
+            4 * plan.weights.len() as u64,
+        ),
+        (
+            "triangles (12 bytes per face)",
+            4 * plan.triangles.len() as u64,
+        ),
+        (
+            "α partials (4 bytes per chunk and node)",
+            4 * (plan.vol_base + plan.chunks.len()) as u64,
+        ),
+        (
+            "drag rows (4 bytes per node and drag)",
+            4 * (MAX_DRAGS * nodes) as u64,
+        ),
+    ] {
+        if bytes > max_binding {
+            return Err(Error::GpuLimit {
+                what: format!("{what}, max_storage_buffer_binding_size"),
+                needed: bytes,
+                limit: max_binding,
+            });
+        }
+    }
+    // Dispatches run on a 2-D grid of at most max² workgroups.
+    let max_groups = u64::from(limits.max_compute_workgroups_per_dimension);
+    let widest = [
+        vertices.div_ceil(CHUNK),
+        plan.chunks.len(),
+        nodes.div_ceil(CHUNK),
+        plan.scratch_len().div_ceil(CHUNK),
+    ]
+    .into_iter()
+    .max()
+    .unwrap_or(0) as u64;
+    if widest > max_groups * max_groups {
+        return Err(Error::GpuLimit {
+            what: "workgroups per dispatch, max_compute_workgroups_per_dimension squared".into(),
+            needed: widest,
+            limit: max_groups * max_groups,
+        });
+    }
+    Ok(())
+}
+
+/// Records device loss and uncaptured errors into the returned slot (read by every call).
+fn watch(device: &wgpu::Device) -> Arc<Mutex<Option<String>>> {
+    let lost = Arc::new(Mutex::new(None));
+    let l = lost.clone();
+    device.set_device_lost_callback(move |reason, message| {
+        if let Ok(mut slot) = l.lock() {
+            *slot = Some(format!("{reason:?}: {message}"));
+        }
+    });
+    let l = lost.clone();
+    device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
+        if let Ok(mut slot) = l.lock() {
+            slot.get_or_insert_with(|| format!("GPU error: {e}"));
+        }
+    }));
+    lost
+}
+
 impl GpuDeformer {
     /// Uploads `mesh` embedded in `lattice`'s box. Checks every buffer against the adapter's
     /// limits before allocating; refuses what cannot fit with [`Error::GpuLimit`].
@@ -228,392 +431,55 @@ impl GpuDeformer {
         lattice: &Lattice,
     ) -> Result<Self> {
         let cpu = Deformer::new(mesh, lattice)?;
-        let orders = cpu.embedding.orders();
-        if let Some(&o) = orders.iter().find(|&&o| o > MAX_ORDER) {
-            return Err(Error::GpuLimit {
-                what: "weights per lattice axis (degree + 1)".into(),
-                needed: o as u64,
-                limit: MAX_ORDER as u64,
-            });
-        }
         let dims = lattice.dims();
         let nodes = lattice.node_count();
-        let vertices = mesh.vertex_count();
-        let faces = mesh.face_count();
-        let inside = cpu.embedding.inside().len();
-        let slots = orders[0] * orders[1] * orders[2];
+        let plan = Plan::new(&cpu.working(), dims);
+        check_limits(device, &plan, nodes)?;
+        let lost = watch(device);
+        let b = Buffers::upload(device, &plan, nodes);
 
-        // Chunks: runs of same-cell inside vertices, at most CHUNK long; then the outside
-        // vertices (working order puts them last), CHUNK at a time, for the volume only.
-        let bases = cpu.embedding.base();
-        let mut chunks: Vec<[u32; 2]> = Vec::new();
-        let mut chunk_base: Vec<u32> = Vec::new();
-        let mut p = 0;
-        while p < inside {
-            let mut q = p + 1;
-            while q < inside && bases[q] == bases[p] && q - p < CHUNK {
-                q += 1;
-            }
-            chunks.push([p as u32, (q - p) as u32]);
-            chunk_base.push(bases[p]);
-            p = q;
-        }
-        let alpha_chunks = chunks.len();
-        while p < vertices {
-            let q = (p + CHUNK).min(vertices);
-            chunks.push([p as u32, (q - p) as u32]);
-            p = q;
-        }
-        let vol_base = alpha_chunks * slots;
-        // Node → partials list (counting sort by node).
-        let (nu, nv) = (dims[0], dims[1]);
-        let slot_node = |b: u32, s: usize| {
-            let (i, j, k) = (
-                s % orders[0],
-                (s / orders[0]) % orders[1],
-                s / (orders[0] * orders[1]),
-            );
-            b as usize + i + j * nu + k * nu * nv
-        };
-        let mut node_offset = vec![0u32; nodes + 1];
-        for &b in &chunk_base {
-            for s in 0..slots {
-                node_offset[slot_node(b, s) + 1] += 1;
-            }
-        }
-        for n in 0..nodes {
-            node_offset[n + 1] += node_offset[n];
-        }
-        let mut fill = node_offset.clone();
-        let mut node_source = vec![0u32; vol_base + chunks.len()];
-        for (c, &b) in chunk_base.iter().enumerate() {
-            for s in 0..slots {
-                let n = slot_node(b, s);
-                node_source[fill[n] as usize] = (c * slots + s) as u32;
-                fill[n] += 1;
-            }
-        }
-        // The volume is one more list, after the nodes': every chunk's volume partial.
-        for c in 0..chunks.len() {
-            node_source[vol_base + c] = (vol_base + c) as u32;
-        }
-        let mut list_lengths: Vec<usize> = node_offset
-            .windows(2)
-            .map(|w| (w[1] - w[0]) as usize)
-            .collect();
-        list_lengths.push(chunks.len());
-        let levels_all = reduction_levels(&list_lengths, 0);
-        let levels_volume = reduction_levels(&[chunks.len()], vol_base);
-        let scratch_len = levels_all
+        let layouts: Vec<wgpu::BindGroupLayout> = KERNELS
             .iter()
-            .chain(&levels_volume)
-            .map(Vec::len)
-            .max()
-            .unwrap_or(1);
-        // Vertex → incident faces.
-        let mut inc_offset = vec![0u32; vertices + 1];
-        for t in &cpu.triangles {
-            for &v in t {
-                inc_offset[v as usize + 1] += 1;
-            }
-        }
-        for v in 0..vertices {
-            inc_offset[v + 1] += inc_offset[v];
-        }
-        let mut fill = inc_offset.clone();
-        let mut inc_face = vec![0u32; faces * 3];
-        for (f, t) in cpu.triangles.iter().enumerate() {
-            for &v in t {
-                inc_face[fill[v as usize] as usize] = f as u32;
-                fill[v as usize] += 1;
-            }
-        }
-
-        // Limits, before any allocation.
-        let limits = device.limits();
-        let max_binding = limits
-            .max_storage_buffer_binding_size
-            .min(limits.max_buffer_size);
-        let stride = orders.iter().sum::<usize>() as u64;
-        for (what, bytes) in [
-            (
-                "vertex positions (16 bytes per vertex)",
-                16 * vertices as u64,
-            ),
-            (
-                "vertex weights (4 bytes per weight)",
-                4 * stride * inside as u64,
-            ),
-            ("triangles (12 bytes per face)", 12 * faces as u64),
-            (
-                "α partials (4 bytes per chunk and node)",
-                4 * (vol_base + chunks.len()) as u64,
-            ),
-            (
-                "drag rows (4 bytes per node and drag)",
-                4 * (MAX_DRAGS * nodes) as u64,
-            ),
-        ] {
-            if bytes > max_binding {
-                return Err(Error::GpuLimit {
-                    what: format!("{what}, max_storage_buffer_binding_size"),
-                    needed: bytes,
-                    limit: max_binding,
+            .map(|k| kernels::bind_group_layout(device, k))
+            .collect();
+        let pipelines = KERNELS
+            .iter()
+            .zip(&layouts)
+            .map(|(k, layout)| kernels::pipeline(device, k, layout))
+            .collect();
+        let mut bind_groups = Vec::with_capacity(SLOTS);
+        for slot in 0..SLOTS {
+            let mut groups = Vec::with_capacity(KERNELS.len());
+            for (k, layout) in KERNELS.iter().zip(&layouts) {
+                groups.push(if k.bindings.first().map(|b| b.0) == Some(Buf::Params) {
+                    Some(kernels::bind_group(device, k, layout, |role| {
+                        b.get(role, slot)
+                    })?)
+                } else {
+                    None
                 });
             }
+            bind_groups.push(groups);
         }
-
-        // Dispatches run on a 2-D grid of at most max² workgroups.
-        let max_groups = u64::from(limits.max_compute_workgroups_per_dimension);
-        let widest = levels_all
-            .iter()
-            .chain(&levels_volume)
-            .map(Vec::len)
-            .chain([
-                vertices.div_ceil(CHUNK),
-                chunks.len(),
-                nodes.div_ceil(CHUNK),
-            ])
-            .max()
-            .unwrap_or(0) as u64;
-        if widest > max_groups * max_groups {
-            return Err(Error::GpuLimit {
-                what: "workgroups per dispatch, max_compute_workgroups_per_dimension squared"
-                    .into(),
-                needed: widest,
-                limit: max_groups * max_groups,
-            });
-        }
-
-        let lost = Arc::new(Mutex::new(None));
-        {
-            let l = lost.clone();
-            device.set_device_lost_callback(move |reason, message| {
-                if let Ok(mut slot) = l.lock() {
-                    *slot = Some(format!("{reason:?}: {message}"));
-                }
-            });
-            let l = lost.clone();
-            device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
-                if let Ok(mut slot) = l.lock() {
-                    slot.get_or_insert_with(|| format!("GPU error: {e}"));
-                }
-            }));
-        }
-
-        let rest32: Vec<[f32; 4]> = (0..vertices)
-            .map(|w| {
-                [
-                    cpu.rest[0][w] as f32,
-                    cpu.rest[1][w] as f32,
-                    cpu.rest[2][w] as f32,
-                    0.0,
-                ]
-            })
-            .collect();
-        let mut weights = Vec::with_capacity(inside * stride as usize);
-        let mut scratch = [0.0f64; 64];
-        for p in 0..inside {
-            for a in 0..3 {
-                cpu.embedding.point_weights(a, p, &mut scratch);
-                weights.extend(scratch[..orders[a]].iter().map(|&w| w as f32));
-            }
-        }
-        let tri: Vec<u32> = cpu.triangles.iter().flatten().copied().collect();
-        let zeros = |n: usize| vec![0u8; 4 * n.max(1)];
-        let b = Buffers {
-            rest: storage(device, "rest", bytemuck::cast_slice(&rest32)),
-            x: storage(device, "x", bytemuck::cast_slice(&rest32)),
-            vbase: storage(device, "vbase", bytemuck::cast_slice(&bases[..inside])),
-            vweights: storage(device, "vweights", bytemuck::cast_slice(&weights)),
-            disp: storage(device, "disp", &zeros(4 * nodes)),
-            tri: storage(device, "tri", bytemuck::cast_slice(&tri)),
-            inc_offset: storage(device, "inc_offset", bytemuck::cast_slice(&inc_offset)),
-            inc_face: storage(device, "inc_face", bytemuck::cast_slice(&inc_face)),
-            g: storage(device, "g", &zeros(vertices)),
-            chunks: storage(device, "chunks", bytemuck::cast_slice(&chunks)),
-            partial: storage(device, "partial", &zeros(vol_base + chunks.len())),
-            node_source: storage(device, "node_source", bytemuck::cast_slice(&node_source)),
-            alpha: storage(device, "alpha", &zeros(nodes + 1)),
-            winv: storage(device, "winv", &zeros(nodes)),
-            drag_rows: storage(device, "drag_rows", &zeros(MAX_DRAGS * nodes)),
-            drag_info: storage(device, "drag_info", &zeros(4 * 2 * MAX_DRAGS)),
-            drag_ids: storage(device, "drag_ids", &zeros(4 * MAX_DRAGS)),
-            state: storage(device, "state", bytemuck::bytes_of(&State::default())),
-            delta: storage(device, "delta", &zeros(nodes)),
-            normals: storage(device, "normals", &zeros(4 * vertices)),
-            params: (0..SLOTS)
-                .map(|_| {
-                    device.create_buffer(&wgpu::BufferDescriptor {
-                        label: Some("params"),
-                        size: std::mem::size_of::<Params>() as u64,
-                        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-                        mapped_at_creation: false,
-                    })
-                })
-                .collect(),
-        };
-
-        let pipelines: Vec<wgpu::ComputePipeline> = shaders::KERNELS
-            .iter()
-            .map(|(name, _, _)| {
-                let source = shaders::source(name).unwrap_or_default();
-                let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                    label: Some(name),
-                    source: wgpu::ShaderSource::Wgsl(source.into()),
-                });
-                device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                    label: Some(name),
-                    layout: None,
-                    module: &module,
-                    entry_point: Some("main"),
-                    compilation_options: Default::default(),
-                    cache: None,
-                })
-            })
-            .collect();
-        let bind_groups = (0..SLOTS)
-            .map(|slot| {
-                let kernel_buffers: [Vec<&wgpu::Buffer>; 8] = [
-                    vec![&b.rest, &b.x, &b.vbase, &b.vweights, &b.disp],
-                    vec![&b.x, &b.tri, &b.inc_offset, &b.inc_face, &b.g],
-                    vec![&b.chunks, &b.vweights, &b.g, &b.x, &b.partial],
-                    // alpha_reduce: bound per level below, not per slot.
-                    vec![],
-                    vec![
-                        &b.alpha,
-                        &b.winv,
-                        &b.drag_rows,
-                        &b.drag_info,
-                        &b.drag_ids,
-                        &b.x,
-                        &b.state,
-                    ],
-                    vec![&b.alpha, &b.drag_rows, &b.winv, &b.state, &b.delta, &b.disp],
-                    vec![&b.vbase, &b.vweights, &b.delta, &b.x],
-                    vec![&b.x, &b.tri, &b.inc_offset, &b.inc_face, &b.normals],
-                ];
-                kernel_buffers
-                    .iter()
-                    .enumerate()
-                    .map(|(k, bufs)| {
-                        if k == K::AlphaReduce as usize {
-                            return None;
-                        }
-                        let mut entries = vec![wgpu::BindGroupEntry {
-                            binding: 0,
-                            resource: b.params[slot].as_entire_binding(),
-                        }];
-                        entries.extend(bufs.iter().enumerate().map(|(i, buf)| {
-                            wgpu::BindGroupEntry {
-                                binding: i as u32 + 1,
-                                resource: buf.as_entire_binding(),
-                            }
-                        }));
-                        Some(device.create_bind_group(&wgpu::BindGroupDescriptor {
-                            label: Some(shaders::KERNELS[k].0),
-                            layout: &pipelines[k].get_bind_group_layout(0),
-                            entries: &entries,
-                        }))
-                    })
-                    .collect()
-            })
-            .collect();
-        // The reduction's levels ping-pong between two scratch buffers; the last writes α (and
-        // the volume after it).
-        let scratch = [
-            storage(device, "reduce scratch a", &zeros(scratch_len)),
-            storage(device, "reduce scratch b", &zeros(scratch_len)),
-        ];
-        let reduce_layout = pipelines[K::AlphaReduce as usize].get_bind_group_layout(0);
-        let reduce_levels = |levels: &[Vec<[u32; 2]>], out_offset: usize| -> Vec<ReduceLevel> {
-            let last = levels.len() - 1;
-            levels
-                .iter()
-                .enumerate()
-                .map(|(i, segments)| {
-                    let params = ReduceParams {
-                        segments: segments.len() as u32,
-                        gather: u32::from(i == 0),
-                        out_offset: if i == last { out_offset as u32 } else { 0 },
-                        scale: if i == last { 1.0 / 6.0 } else { 1.0 },
-                    };
-                    let params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                        label: Some("reduce params"),
-                        contents: bytemuck::bytes_of(&params),
-                        usage: wgpu::BufferUsages::UNIFORM,
-                    });
-                    let segment_buffer =
-                        storage(device, "reduce segments", bytemuck::cast_slice(segments));
-                    let input = if i == 0 {
-                        &b.partial
-                    } else {
-                        &scratch[(i - 1) % 2]
-                    };
-                    let output = if i == last { &b.alpha } else { &scratch[i % 2] };
-                    let entries: Vec<wgpu::BindGroupEntry> =
-                        [&params, &segment_buffer, &b.node_source, input, output]
-                            .iter()
-                            .enumerate()
-                            .map(|(binding, buf)| wgpu::BindGroupEntry {
-                                binding: binding as u32,
-                                resource: buf.as_entire_binding(),
-                            })
-                            .collect();
-                    let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                        label: Some("alpha_reduce level"),
-                        layout: &reduce_layout,
-                        entries: &entries,
-                    });
-                    ReduceLevel {
-                        segments: segments.len() as u32,
-                        _params: params,
-                        _segments: segment_buffer,
-                        bind_group,
-                    }
-                })
-                .collect()
-        };
-        let reduce_all = reduce_levels(&levels_all, 0);
-        let reduce_volume = reduce_levels(&levels_volume, nodes);
-
-        let timer = device
-            .features()
-            .contains(wgpu::Features::TIMESTAMP_QUERY)
-            .then(|| {
-                let capacity = TIMER_QUERIES;
-                Timer {
-                    queries: device.create_query_set(&wgpu::QuerySetDescriptor {
-                        label: Some("stage timestamps"),
-                        ty: wgpu::QueryType::Timestamp,
-                        count: capacity,
-                    }),
-                    resolve: device.create_buffer(&wgpu::BufferDescriptor {
-                        label: Some("timestamp resolve"),
-                        size: 8 * u64::from(capacity),
-                        usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
-                        mapped_at_creation: false,
-                    }),
-                    capacity,
-                    period_ns: f64::from(queue.get_timestamp_period()),
-                }
-            });
+        let reduce_layout = &layouts[K::AlphaReduce as usize];
+        let reduce_all = reduce_levels(device, reduce_layout, &b, &plan.levels_all, 0)?;
+        let reduce_volume = reduce_levels(device, reduce_layout, &b, &plan.levels_volume, nodes)?;
 
         let base = Params {
-            inside: inside as u32,
-            vertices: vertices as u32,
-            faces: faces as u32,
+            inside: cpu.embedding().inside().len() as u32,
+            vertices: mesh.vertex_count() as u32,
+            faces: mesh.face_count() as u32,
             nodes: nodes as u32,
-            chunks: chunks.len() as u32,
-            alpha_chunks: alpha_chunks as u32,
-            vol_base: vol_base as u32,
+            chunks: plan.chunks.len() as u32,
+            alpha_chunks: plan.alpha_chunks as u32,
+            vol_base: plan.vol_base as u32,
             fault_vertex: u32::MAX,
-            ou: orders[0] as u32,
-            ov: orders[1] as u32,
-            ow: orders[2] as u32,
-            nu: nu as u32,
-            nv: nv as u32,
-            slots: slots as u32,
+            ou: plan.orders[0] as u32,
+            ov: plan.orders[1] as u32,
+            ow: plan.orders[2] as u32,
+            nu: dims[0] as u32,
+            nv: dims[1] as u32,
+            slots: plan.slots as u32,
             ..Default::default()
         };
         let gpu = GpuDeformer {
@@ -627,9 +493,9 @@ impl GpuDeformer {
             reduce_all,
             reduce_volume,
             base,
-            rest32,
-            timer,
-            max_groups: limits.max_compute_workgroups_per_dimension,
+            rest32: plan.rest32,
+            timer: Timer::new(device, queue),
+            max_groups: device.limits().max_compute_workgroups_per_dimension,
             fault: None,
         };
         gpu.check_lost()?;
@@ -722,7 +588,7 @@ impl GpuDeformer {
             ids[k][3] = src.len().min(3) as u32;
         }
         let state = State {
-            v_ref: (self.cpu.orientation * prepared.reference) as f32,
+            v_ref: (self.cpu.working().orientation * prepared.reference) as f32,
             ..Default::default()
         };
         let q = &self.queue;
@@ -745,7 +611,7 @@ impl GpuDeformer {
                     .mesh
                     .bounds()
                     .map_or(0.0, |(lo, hi)| lo.distance(hi));
-                let working = self.cpu.rank.get(f.vertex as usize).copied();
+                let working = self.cpu.working().rank.get(f.vertex as usize).copied();
                 (working.unwrap_or(u32::MAX), (f.offset * diagonal) as f32)
             }
             None => (u32::MAX, 0.0),
@@ -895,7 +761,7 @@ impl GpuDeformer {
         bind_group: &wgpu::BindGroup,
         groups: u32,
     ) {
-        let name = shaders::KERNELS[kernel as usize].0;
+        let name = kernel.kernel().name;
         let index = labels.len() as u32;
         let timestamp_writes = self.timer.as_ref().and_then(|t| {
             (2 * index + 1 < t.capacity).then_some(wgpu::ComputePassTimestampWrites {
@@ -921,7 +787,7 @@ impl GpuDeformer {
         let bytes = read_buffers(&self.device, &self.queue, &[(&self.b.state, 144)]).await?;
         self.check_lost()?;
         let state: State = bytemuck::pod_read_unaligned(&bytes[0]);
-        Ok(self.cpu.orientation * f64::from(state.v_final))
+        Ok(self.cpu.working().orientation * f64::from(state.v_final))
     }
 
     /// Runs a frame ([`GpuDeformer::submit`]) and reads the results back: world positions, the
@@ -968,8 +834,8 @@ impl GpuDeformer {
         }
         let x: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&bytes[0]);
         let disp: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&bytes[2]);
-        let r = self.cpu.rotation;
-        let mut positions = self.cpu.mesh.positions.clone();
+        let r = self.cpu.working().rotation;
+        let mut positions = self.cpu.working().mesh.positions.clone();
         let inside = self.base.inside as usize;
         for w in 0..inside {
             let d = DVec3::new(
@@ -977,7 +843,7 @@ impl GpuDeformer {
                 f64::from(x[w][1] - self.rest32[w][1]),
                 f64::from(x[w][2] - self.rest32[w][2]),
             );
-            positions[self.cpu.order[w] as usize] += r * d;
+            positions[self.cpu.working().order[w] as usize] += r * d;
         }
         let user = lattice.local_displacements();
         let mut corrected = lattice.clone();
@@ -989,10 +855,12 @@ impl GpuDeformer {
             );
             *p += r * offset;
         }
-        let mesh = &self.cpu.mesh;
+        let mesh = &self.cpu.working().mesh;
         let corrected_volume =
             crate::mesh::signed_volume(&positions, &mesh.triangles, mesh.centroid());
-        let reference = correction.reference_volume.unwrap_or(self.cpu.rest_volume);
+        let reference = correction
+            .reference_volume
+            .unwrap_or(self.cpu.working().rest_volume);
         // As the CPU reports it: relative, or absolute for a zero reference.
         let relative_error = if reference != 0.0 {
             (corrected_volume - reference).abs() / reference.abs()
@@ -1044,7 +912,8 @@ impl GpuDeformer {
         for (w, n) in gpu_normals.iter().enumerate() {
             let local = DVec3::new(f64::from(n[0]), f64::from(n[1]), f64::from(n[2]));
             // A mirrored frame mirrors normals too; outward stays outward after the rotation.
-            normals[self.cpu.order[w] as usize] = r * (local * self.cpu.orientation);
+            normals[self.cpu.working().order[w] as usize] =
+                r * (local * self.cpu.working().orientation);
         }
         if let (Some(t), Some(raw)) = (&self.timer, bytes.get(4)) {
             let ticks: Vec<u64> = bytemuck::pod_collect_to_vec(raw);
@@ -1069,10 +938,10 @@ impl GpuDeformer {
             normals,
             lattice: corrected,
             report: GpuReport {
-                rest_volume: self.cpu.rest_volume,
+                rest_volume: self.cpu.working().rest_volume,
                 reference_volume: reference,
-                plain_volume: self.cpu.orientation * f64::from(state.v_plain),
-                gpu_volume: self.cpu.orientation * f64::from(state.v_final),
+                plain_volume: self.cpu.working().orientation * f64::from(state.v_plain),
+                gpu_volume: self.cpu.working().orientation * f64::from(state.v_final),
                 corrected_volume,
                 relative_error,
                 constraint_residual,
@@ -1080,45 +949,5 @@ impl GpuDeformer {
                 stage_ms,
             },
         })
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::{CHUNK, reduction_levels};
-
-    /// Replays the levels on the CPU (exact integer sums) and checks each list's total, the
-    /// depth (⌈log₆₄ n⌉ levels, at least one) and the segment sizes.
-    #[test]
-    fn reduction_levels_sum_every_list_once_with_logarithmic_depth() {
-        let lengths = [0usize, 1, 63, 64, 65, 4096, 4097, 300_000, 7];
-        let start = 11;
-        let inputs: Vec<u64> = (0..start + lengths.iter().sum::<usize>())
-            .map(|i| i as u64 * 7 + 3)
-            .collect();
-        let levels = reduction_levels(&lengths, start);
-        assert_eq!(
-            levels.len(),
-            4,
-            "300,000 entries need ⌈log₆₄ 300000⌉ = 4 levels"
-        );
-        let mut values = inputs.clone();
-        for level in &levels {
-            assert!(level.iter().all(|s| s[1] as usize <= CHUNK));
-            values = level
-                .iter()
-                .map(|&[first, count]| values[first as usize..][..count as usize].iter().sum())
-                .collect();
-        }
-        let mut first = start;
-        for (list, &len) in lengths.iter().enumerate() {
-            let want: u64 = inputs[first..first + len].iter().sum();
-            assert_eq!(values[list], want, "list {list}");
-            first += len;
-        }
-        assert_eq!(values.len(), lengths.len());
-        // Short lists take one level.
-        assert_eq!(reduction_levels(&[5, 64], 0).len(), 1);
-        assert_eq!(reduction_levels(&[0], 3), vec![vec![[3, 0]]]);
     }
 }

@@ -3,6 +3,9 @@
 
 use bytemuck::{Pod, Zeroable};
 
+/// Vertices per chunk of the α reduction, inputs per segment of `alpha_reduce`, and the
+/// kernels' workgroup size (`WG` in WGSL).
+pub const CHUNK: usize = 64;
 /// Most drag constraints the GPU solve takes at once.
 pub const MAX_DRAGS: usize = 8;
 /// Most weights per axis on the GPU (`degree + 1`; the alpha kernel's workgroup memory).

@@ -211,6 +211,30 @@ pub(crate) struct Prepared {
     pub passes: Vec<(Axis, bool)>,
 }
 
+/// A [`Deformer`]'s set-up in its working vertex order, by name: what another backend (the GPU
+/// pipeline) uploads to run the same frame.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct WorkingMesh<'a> {
+    /// The rest mesh (original order).
+    pub mesh: &'a TriMesh,
+    /// `order[working] = original`; inside vertices first, sorted by cell.
+    pub order: &'a [u32],
+    /// `rank[original] = working`.
+    pub rank: &'a [u32],
+    /// Triangles in working indices.
+    pub triangles: &'a [[u32; 3]],
+    /// Rest coordinates, local and centred, per axis.
+    pub rest: &'a [Vec<f64>; 3],
+    /// The inside vertices' cells and basis weights.
+    pub embedding: &'a Embedding,
+    /// Local → world rotation of the lattice frame.
+    pub rotation: DMat3,
+    /// `det(axes)` = ±1 (a left-handed frame mirrors local volumes).
+    pub orientation: f64,
+    /// World volume of the rest mesh.
+    pub rest_volume: f64,
+}
+
 /// A mesh embedded in a lattice, ready to be deformed any number of times by lattices with the
 /// same frame, dims and basis. Holds scratch buffers, so solves allocate little.
 #[derive(Debug, Clone)]
@@ -319,6 +343,21 @@ impl Deformer {
     /// Volume of the rest mesh.
     pub fn rest_volume(&self) -> f64 {
         self.rest_volume
+    }
+
+    /// The set-up in working order, for the GPU pipeline.
+    pub(crate) fn working(&self) -> WorkingMesh<'_> {
+        WorkingMesh {
+            mesh: &self.mesh,
+            order: &self.order,
+            rank: &self.rank,
+            triangles: &self.triangles,
+            rest: &self.rest,
+            embedding: &self.embedding,
+            rotation: self.rotation,
+            orientation: self.orientation,
+            rest_volume: self.rest_volume,
+        }
     }
 
     /// The embedding (per-vertex set-up data), in the deformer's working vertex order.
