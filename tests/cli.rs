@@ -1128,3 +1128,29 @@ fn an_inaccurate_gpu_frame_exits_2_and_writes_nothing() {
     );
     assert!(!std::path::Path::new(&out).exists());
 }
+
+/// A point cloud (no faces) deforms with preservation off; the text report has no NaN where it
+/// has no volume to compare against.
+#[test]
+fn a_point_cloud_report_prints_no_nan() {
+    let env = Env::new("points");
+    std::fs::write(
+        env.dir.path("points.off"),
+        "OFF\n4 0 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n",
+    )
+    .unwrap();
+    let run = env
+        .run(&[
+            "deform",
+            "points.off",
+            "-o",
+            "out.ply",
+            "--preserve",
+            "none",
+            "--twist",
+            "30",
+        ])
+        .ok();
+    assert!(run.stdout.contains("plain FFD"), "{}", run.stdout);
+    assert!(!run.stdout.contains("NaN"), "{}", run.stdout);
+}

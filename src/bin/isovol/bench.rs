@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use clap::Args;
-use isovol::ffd::{Lattice, LatticeOptions, presets};
+use isovol::ffd::Lattice;
 use isovol::mesh::TriMesh;
 use isovol::mesh::io::{MeshFormat, read_mesh, read_mesh_bytes};
 use isovol::mesh::primitives::{icosphere, icosphere_frequency_for, subdivide_midpoint};
@@ -12,7 +12,7 @@ use isovol::volume::{Correction, Deformer, Report};
 use isovol::{Axis, DVec3, Error, Result};
 use serde::Serialize;
 
-use crate::deform::BUNNY_OFF;
+use crate::common::{BUNNY_OFF, bench_lattice, median};
 
 #[derive(Args)]
 pub struct BenchArgs {
@@ -75,42 +75,17 @@ struct BaselineRow {
     max_position_difference: f64,
 }
 
-pub fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n == 0 {
-        return f64::NAN;
-    }
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
-}
-
 fn now() -> std::time::Instant {
     std::time::Instant::now()
 }
 
 /// The benchmark's user deformation: squash and twist along z, moving every node.
-pub fn user_lattice(mesh: &TriMesh, dims: usize) -> Result<Lattice> {
-    let (lo, hi) = mesh
-        .bounds()
-        .ok_or_else(|| Error::InvalidMesh("empty mesh".into()))?;
-    let mut options = LatticeOptions::default();
-    options.dims = [dims; 3];
-    let mut l = Lattice::fit(lo, hi, &options)?;
-    presets::squash(&mut l, Axis::W, 0.7);
-    presets::twist(&mut l, Axis::W, 60.0);
-    Ok(l)
-}
-
 fn sum_stage(r: &Report, f: impl Fn(&isovol::volume::PassTimes) -> f64) -> f64 {
     r.times.passes.iter().map(f).sum()
 }
 
 fn bench_case(name: String, mesh: &TriMesh, args: &BenchArgs) -> Result<Row> {
-    let lattice = user_lattice(mesh, args.dims)?;
+    let lattice = bench_lattice(mesh, args.dims)?;
     let t = now();
     let mut deformer = Deformer::new(mesh, &lattice)?;
     let setup_ms = t.elapsed().as_secs_f64() * 1e3;
@@ -256,7 +231,7 @@ pub fn cases(args: &BenchArgs) -> Result<Vec<(String, TriMesh)>> {
 pub fn run(args: BenchArgs) -> Result<()> {
     let cases = cases(&args)?;
     if args.backend == crate::Backend::Gpu {
-        return crate::bench_gpu::run(cases, &args);
+        return crate::bench_gpu::run(cases, args.dims, args.frames, args.json.as_deref());
     }
     println!(
         "isovol bench: lattice {0}x{0}x{0} uniform cubic B-spline, squash 0.7 + twist 60 deg, full xyz correction, median of {1} frames, 1 thread\n",

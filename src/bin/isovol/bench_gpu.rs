@@ -11,7 +11,7 @@ use isovol::volume::{Correction, Deformer};
 use isovol::{Error, Result};
 use serde::Serialize;
 
-use crate::bench::{BenchArgs, median, user_lattice};
+use crate::common::{bench_lattice, median};
 
 #[derive(Serialize)]
 struct GpuRow {
@@ -32,7 +32,13 @@ struct GpuRow {
     max_position_difference_over_diagonal: f64,
 }
 
-pub fn run(cases: Vec<(String, TriMesh)>, args: &BenchArgs) -> Result<()> {
+/// Runs every case; `json` also writes the rows there.
+pub fn run(
+    cases: Vec<(String, TriMesh)>,
+    dims: usize,
+    frames: usize,
+    json: Option<&std::path::Path>,
+) -> Result<()> {
     let ctx = pollster::block_on(request_device())?;
     let a = &ctx.adapter;
     println!(
@@ -40,20 +46,20 @@ pub fn run(cases: Vec<(String, TriMesh)>, args: &BenchArgs) -> Result<()> {
         a.name,
         a.backend,
         a.device_type,
-        d = args.dims,
-        f = args.frames,
+        d = dims,
+        f = frames,
     );
     let mut rows = Vec::new();
     let mut header_done = false;
     for (name, mesh) in cases {
-        let lattice = user_lattice(&mesh, args.dims)?;
+        let lattice = bench_lattice(&mesh, dims)?;
         let correction = Correction::default();
         let t = Instant::now();
         let mut gpu = GpuDeformer::new(&ctx.device, &ctx.queue, &mesh, &lattice)?;
         let first = pollster::block_on(gpu.solve(&lattice, &correction))?;
         let setup_ms = t.elapsed().as_secs_f64() * 1e3;
         let mut times = Vec::new();
-        for _ in 0..args.frames.max(1) {
+        for _ in 0..frames.max(1) {
             let t = Instant::now();
             gpu.submit(&lattice, &correction)?;
             pollster::block_on(gpu.read_volume())?;
@@ -62,7 +68,7 @@ pub fn run(cases: Vec<(String, TriMesh)>, args: &BenchArgs) -> Result<()> {
         let mut cpu = Deformer::new(&mesh, &lattice)?;
         let mut cpu_times = Vec::new();
         let mut cpu_positions = Vec::new();
-        for _ in 0..args.frames.clamp(1, 5) {
+        for _ in 0..frames.clamp(1, 5) {
             let s = cpu.solve(&lattice, &correction)?;
             let t = &s.report.times;
             cpu_times.push(
@@ -138,7 +144,7 @@ pub fn run(cases: Vec<(String, TriMesh)>, args: &BenchArgs) -> Result<()> {
         );
         rows.push(row);
     }
-    if let Some(path) = &args.json {
+    if let Some(path) = json {
         let v = serde_json::json!({
             "adapter": {"name": a.name, "backend": format!("{:?}", a.backend), "type": format!("{:?}", a.device_type)},
             "rows": rows,

@@ -12,6 +12,7 @@ use isovol::volume::{
 };
 use isovol::{Axis, Error, Result};
 
+use crate::common::{BUNNY_OFF, ReportArg};
 use crate::parse;
 use crate::report::print_text;
 
@@ -27,12 +28,6 @@ pub enum BasisArg {
 pub enum KnotsArg {
     Uniform,
     Clamped,
-}
-
-#[derive(Clone, Copy, ValueEnum, PartialEq)]
-pub enum ReportArg {
-    Text,
-    Json,
 }
 
 #[derive(Args)]
@@ -360,7 +355,6 @@ fn run_gpu(
 }
 
 /// The embedded default mesh: the Stanford bunny (public domain, npm `bunny@1.0.1`).
-pub const BUNNY_OFF: &[u8] = include_bytes!("../../../assets/bunny.off");
 
 #[derive(Args)]
 pub struct DemoArgs {

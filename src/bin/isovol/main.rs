@@ -2,6 +2,7 @@
 
 mod bench;
 mod bench_gpu;
+mod common;
 mod deform;
 mod info;
 mod parse;
@@ -47,6 +48,7 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    quiet_vulkan_loader();
     let cli = Cli::parse();
     let (result, json) = match cli.command {
         Command::Info(a) => {
@@ -82,5 +84,17 @@ fn main() -> ExitCode {
             }
             ExitCode::from(2)
         }
+    }
+}
+
+/// On a machine without a desktop session, Mesa's Vulkan device-selection layer tries to reach
+/// a Wayland compositor and prints `XDG_RUNTIME_DIR is invalid` to stderr on every GPU run. wgpu
+/// picks its adapter itself, so that layer is switched off unless the user set it.
+fn quiet_vulkan_loader() {
+    if std::env::var_os("NODEVICE_SELECT").is_none()
+        && std::env::var_os("XDG_RUNTIME_DIR").is_none()
+    {
+        // SAFETY: called first thing in `main`, before any other thread exists.
+        unsafe { std::env::set_var("NODEVICE_SELECT", "1") };
     }
 }

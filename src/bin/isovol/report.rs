@@ -9,11 +9,16 @@ pub fn print_text(r: &Report, vertices: usize, faces: usize) {
     );
     println!("volume      rest       {}", r.rest_volume);
     println!("            reference  {}", r.reference_volume);
-    println!(
-        "            plain FFD  {}  ({:+.3}%)",
-        r.plain_volume,
-        100.0 * (r.plain_volume / r.reference_volume - 1.0)
-    );
+    if r.reference_volume != 0.0 {
+        println!(
+            "            plain FFD  {}  ({:+.3}%)",
+            r.plain_volume,
+            100.0 * (r.plain_volume / r.reference_volume - 1.0)
+        );
+    } else {
+        // A point cloud or an open mesh with preservation off: nothing to compare against.
+        println!("            plain FFD  {}", r.plain_volume);
+    }
     println!("            corrected  {}", r.corrected_volume);
     println!("            relative error {:.3e}", r.relative_error);
     if r.constraint_residual > 0.0

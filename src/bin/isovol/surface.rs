@@ -11,6 +11,7 @@ use isovol::surface::{EditOptions, EditReport, EditTarget, Editor, Extent, Scale
 use isovol::{DVec3, Error, Result};
 use serde::Serialize;
 
+use crate::common::{ReportArg, median};
 use crate::parse;
 
 #[derive(Args)]
@@ -49,12 +50,6 @@ pub enum ExampleName {
     Cube,
     /// Closed vase of revolution, three bi-quadratic patches with fine ripples.
     Vase,
-}
-
-#[derive(Clone, Copy, ValueEnum, PartialEq)]
-pub enum ReportArg {
-    Text,
-    Json,
 }
 
 #[derive(Args)]
@@ -476,15 +471,6 @@ fn info(args: InfoArgs) -> Result<()> {
         topology.check_closed(&surface)?;
     }
     Ok(())
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    match v.len() {
-        0 => f64::NAN,
-        n if n % 2 == 1 => v[n / 2],
-        n => 0.5 * (v[n / 2 - 1] + v[n / 2]),
-    }
 }
 
 #[derive(Serialize, Clone)]
