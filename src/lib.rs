@@ -72,10 +72,18 @@ pub use error::{DegenerateKind, Error, Result};
 pub use glam::{DMat3, DVec3};
 pub use mesh::TriMesh;
 
-/// The README's code blocks, compiled as doctests so they stay true.
+/// The README's and the reference's code blocks, compiled as doctests so they stay true.
 #[cfg(doctest)]
-#[doc = include_str!("../README.md")]
-pub struct ReadmeDoctests;
+pub mod doc_examples {
+    #[doc = include_str!("../README.md")]
+    pub struct Readme;
+    #[doc = include_str!("../docs/library.md")]
+    pub struct Library;
+    #[doc = include_str!("../docs/gpu.md")]
+    pub struct Gpu;
+    #[doc = include_str!("../docs/surfaces.md")]
+    pub struct Surfaces;
+}
 
 /// One of the lattice frame's three axes (`U`, `V`, `W`; world x, y, z for an axis-aligned
 /// lattice).

@@ -1,4 +1,4 @@
-//! The documented limits (README, "Security and limits"), each refused with an error that names
+//! The documented limits (docs/limits.md, "Security and limits"), each refused with an error that names
 //! the limit and the value; and a 2M-vertex mesh, which runs (or is refused cleanly) on the CPU
 //! and on the GPU.
 //!

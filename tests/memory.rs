@@ -1,6 +1,6 @@
 //! Memory per vertex, measured with a counting global allocator (this test binary only): what a
 //! `Deformer` keeps (set-up data and working buffers), its peak while being built, and what a
-//! solve allocates on top. The README's limits table quotes these numbers; this test keeps
+//! solve allocates on top. The limits table of docs/limits.md quotes these numbers; this test keeps
 //! them true (`cargo test --release --test memory -- --nocapture` prints them).
 
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -125,7 +125,7 @@ fn bytes_per_vertex() {
             per(solve_peak as f64),
         ));
     }
-    // What the README quotes. Kept: the mesh copy (48: 24 per vertex + 12 per face, two faces
+    // What docs/limits.md quotes. Kept: the mesh copy (48: 24 per vertex + 12 per face, two faces
     // per vertex), working triangles (24), order and rank (8), rest and current coordinates
     // (48), the gradient (8) and the embedding: 136 + embedding bytes per vertex. While being
     // built, validation's sorted half-edges and the sort keys add about 76 + embedding.

@@ -1,4 +1,4 @@
-//! Degenerate and hostile meshes: what each does, asserted (the README's "Security and limits"
+//! Degenerate and hostile meshes: what each does, asserted (docs/limits.md, "Security and limits"
 //! section states the same). Zero-area faces, duplicate vertices (welded or not), inside-out
 //! meshes, disconnected shells, nested and intersecting shells, a self-intersecting shell,
 //! vertices outside the lattice, and lattices that fold.

@@ -13,7 +13,7 @@ pub use validate::{Shell, Validation, overlapping_shells, shell_volumes, shells,
 /// Most vertices a [`TriMesh`] may have ([`TriMesh::check`], so every reader, writer and
 /// deformer): 100 million, the same as the readers' header limit
 /// ([`io::MAX_ELEMENTS`]). About 170 bytes per vertex of CPU working memory at this size is
-/// ~17 GB (see the README's limits table).
+/// ~17 GB (see the limits table in docs/limits.md).
 pub const MAX_VERTICES: usize = 100_000_000;
 
 /// Most triangles a [`TriMesh`] may have: 100 million.

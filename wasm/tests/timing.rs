@@ -1,5 +1,5 @@
 //! Not a test: the measured time of `update()` on the CPU path in the browser (wasm) for the
-//! issue's mesh sizes, printed for the README. Run with
+//! benchmark's mesh sizes, printed for docs/demo.md. Run with
 //! `cargo test -p isovol-wasm --target wasm32-unknown-unknown --release --test timing -- --include-ignored --nocapture`.
 #![cfg(target_arch = "wasm32")]
 
