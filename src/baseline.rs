@@ -331,13 +331,7 @@ impl PaperBaseline {
         let t_start = Instant::now();
         self.check_lattice(lattice)?;
         if !axes.is_empty() && !self.validation.closed {
-            let v = &self.validation;
-            return Err(Error::NotClosed {
-                boundary_edges: v.boundary_edges,
-                non_manifold_edges: v.non_manifold_edges,
-                inconsistent_edges: v.inconsistent_edges,
-                hint: String::new(),
-            });
+            return Err(Error::not_closed(&self.validation));
         }
         let reference = self.rest_volume;
         let nodes = self.rows();

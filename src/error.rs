@@ -167,7 +167,8 @@ pub enum Error {
     #[error(
         "volume preservation needs a closed, consistently oriented mesh, but this one has \
          {boundary_edges} boundary edge(s), {non_manifold_edges} non-manifold edge(s) and \
-         {inconsistent_edges} inconsistently oriented edge(s){hint}"
+         {inconsistent_edges} inconsistently oriented edge(s){}",
+        if hint.is_empty() { String::new() } else { format!("; {hint}") }
     )]
     NotClosed {
         /// Edges used by one face only.
@@ -176,7 +177,7 @@ pub enum Error {
         non_manifold_edges: usize,
         /// Edges whose two faces traverse them in the same direction.
         inconsistent_edges: usize,
-        /// Extra advice (e.g. "; the mesh has no faces").
+        /// Extra advice, e.g. `it has no faces (a point cloud): ...`; empty for none.
         hint: String,
     },
     /// A lattice description is invalid; names the field (JSON key, CLI flag or API argument).
@@ -263,6 +264,46 @@ impl Error {
             Error::DeviceLost(_) => "device_lost",
             Error::GpuInaccurate { .. } => "gpu_inaccurate",
             Error::Internal(_) => "internal",
+        }
+    }
+
+    /// [`Error::NotClosed`] for a mesh's validation, with the advice that follows from it (a
+    /// point cloud, non-finite vertices).
+    pub fn not_closed(v: &crate::mesh::Validation) -> Self {
+        Error::NotClosed {
+            boundary_edges: v.boundary_edges,
+            non_manifold_edges: v.non_manifold_edges,
+            inconsistent_edges: v.inconsistent_edges,
+            hint: if v.faces == 0 {
+                "it has no faces (a point cloud): deform it with preservation off".into()
+            } else if v.non_finite_vertices > 0 {
+                format!("{} vertices are not finite", v.non_finite_vertices)
+            } else {
+                String::new()
+            },
+        }
+    }
+
+    /// The same error with `advice` added to a [`Error::NotClosed`]'s hint (other errors are
+    /// returned unchanged).
+    pub fn with_hint(self, advice: &str) -> Self {
+        match self {
+            Error::NotClosed {
+                boundary_edges,
+                non_manifold_edges,
+                inconsistent_edges,
+                hint,
+            } => Error::NotClosed {
+                boundary_edges,
+                non_manifold_edges,
+                inconsistent_edges,
+                hint: if hint.is_empty() {
+                    advice.to_string()
+                } else {
+                    format!("{hint}; {advice}")
+                },
+            },
+            other => other,
         }
     }
 

@@ -154,13 +154,13 @@ impl Topology {
             }
         };
         let hint = if let Some(&s) = self.open_sides.first() {
-            format!("; {} is shared with no other patch", side(s))
+            format!("{} is shared with no other patch", side(s))
         } else if let Some(&s) = self.non_manifold_sides.first() {
-            format!("; {} is shared by more than two patches", side(s))
+            format!("{} is shared by more than two patches", side(s))
         } else if let Some(&s) = self.inconsistent_seams.first() {
             let [a, b] = self.seams[s].sides;
             format!(
-                "; {} and {} run the same way round (flip one patch)",
+                "{} and {} run the same way round (flip one patch)",
                 side(a),
                 side(b)
             )
@@ -171,7 +171,11 @@ impl Topology {
             boundary_edges: self.open_sides.len(),
             non_manifold_edges: self.non_manifold_sides.len(),
             inconsistent_edges: self.inconsistent_seams.len(),
-            hint: format!(" (counting patch sides){hint}"),
+            hint: if hint.is_empty() {
+                "counting patch sides".into()
+            } else {
+                format!("counting patch sides: {hint}")
+            },
         })
     }
 

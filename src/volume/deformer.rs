@@ -486,19 +486,7 @@ impl Deformer {
         let nodes = lattice.node_count();
         let volume_axes = &correction.axes;
         if !volume_axes.is_empty() && !self.validation.closed {
-            let v = &self.validation;
-            return Err(Error::NotClosed {
-                boundary_edges: v.boundary_edges,
-                non_manifold_edges: v.non_manifold_edges,
-                inconsistent_edges: v.inconsistent_edges,
-                hint: if self.mesh.triangles.is_empty() {
-                    "; it has no faces (a point cloud): deform it with preservation off".into()
-                } else if v.non_finite_vertices > 0 {
-                    format!("; {} vertices are not finite", v.non_finite_vertices)
-                } else {
-                    String::new()
-                },
-            });
+            return Err(Error::not_closed(&self.validation));
         }
         if correction.constraints.len() > MAX_CONSTRAINTS {
             return Err(Error::LimitExceeded {

@@ -288,13 +288,9 @@ async fn create(mesh: TriMesh, options: &str) -> Result<WasmDeformer, Error> {
         None => Vec::new(),
     };
     if !axes.is_empty() && !closed {
-        let v = cpu.validation();
-        return Err(Error::NotClosed {
-            boundary_edges: v.boundary_edges,
-            non_manifold_edges: v.non_manifold_edges,
-            inconsistent_edges: v.inconsistent_edges,
-            hint: "; pass preserve: 'none' for a plain FFD".into(),
-        });
+        return Err(
+            Error::not_closed(cpu.validation()).with_hint("pass preserve: 'none' for a plain FFD")
+        );
     }
     let (gpu, backend, requested, reason) = match o.backend.as_deref().unwrap_or("auto") {
         "cpu" => (None, "cpu", "cpu", "requested".to_string()),
@@ -652,13 +648,7 @@ impl WasmDeformer {
         let parsed = parse_axes(axes).map_err(to_js)?;
         let mut i = self.inner.borrow_mut();
         if !parsed.is_empty() && !i.cpu.validation().closed {
-            let v = i.cpu.validation();
-            return Err(to_js(Error::NotClosed {
-                boundary_edges: v.boundary_edges,
-                non_manifold_edges: v.non_manifold_edges,
-                inconsistent_edges: v.inconsistent_edges,
-                hint: String::new(),
-            }));
+            return Err(to_js(Error::not_closed(i.cpu.validation())));
         }
         i.axes = parsed;
         Ok(())
