@@ -57,7 +57,6 @@
 //!
 //! The math modules import no GPU or web code.
 
-pub mod baseline;
 pub mod error;
 pub mod ffd;
 #[cfg(feature = "gpu")]

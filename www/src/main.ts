@@ -1123,7 +1123,10 @@ const testHooks = {
     return out;
   },
 };
-(window as unknown as { isovolDemo: typeof testHooks }).isovolDemo = testHooks;
+// The hooks exist only on a page opened for tests (`?test`), not on the page users get.
+if (new URLSearchParams(location.search).has('test')) {
+  (window as unknown as { isovolDemo: typeof testHooks }).isovolDemo = testHooks;
+}
 
 async function main(): Promise<void> {
   wire();

@@ -29,7 +29,8 @@ export async function openDemo(browser, url, { width = 1280, height = 800, initS
   const logs = [];
   page.on('console', (m) => logs.push(`${m.type()}: ${m.text()}`));
   page.on('pageerror', (e) => logs.push(`pageerror: ${e.message}`));
-  await page.goto(url);
+  // `?test` exposes the page's test hooks (window.isovolDemo).
+  await page.goto(`${url}${url.includes('?') ? '&' : '?'}test`);
   await page.waitForFunction(() => {
     const s = document.getElementById('status')?.dataset.ready;
     return s === '1' || s === 'error';

@@ -151,7 +151,7 @@ fn baseline_case(
     fast_frame_ms: f64,
     frames: usize,
 ) -> Result<BaselineRow> {
-    use isovol::baseline::PaperBaseline;
+    use crate::baseline::PaperBaseline;
     let t = now();
     let mut b = PaperBaseline::new(mesh, lattice)?;
     let setup_ms = t.elapsed().as_secs_f64() * 1e3;

@@ -1,5 +1,6 @@
 //! `isovol`: volume-preserving free-form deformation from the command line.
 
+mod baseline;
 mod bench;
 mod bench_gpu;
 mod common;

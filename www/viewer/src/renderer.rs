@@ -6,8 +6,8 @@
 use bytemuck::{Pod, Zeroable};
 use wgpu::util::DeviceExt;
 
-/// The shader of every pipeline (`shaders/viewer.wgsl`).
-pub const SHADER: &str = include_str!("../../../shaders/viewer.wgsl");
+/// The shader of every pipeline (`www/viewer/shaders/viewer.wgsl`, beside this crate).
+pub const SHADER: &str = include_str!("../shaders/viewer.wgsl");
 
 /// Floats per line vertex: x, y, z, r, g, b, a.
 pub const LINE_FLOATS: usize = 7;
