@@ -11,5 +11,4 @@ pub use deformer::{
     Correction, Deformer, MAX_CONSTRAINTS, PassReport, PassTimes, Report, Solution, Timings,
     parse_axes,
 };
-pub use gram::solve_gram;
 pub use weights::NodeWeights;
