@@ -186,10 +186,14 @@ export interface Lattice {
   userJSON(): string;
   /**
    * Loads a `.lattice.json` (text or parsed object) as the user's lattice. If its box, dims,
-   * basis or degree differ, the mesh is re-embedded and drags, pins and fixed nodes are cleared.
+   * basis or degree differ, the mesh is re-embedded and the fixed nodes are dropped (they name
+   * nodes of the old lattice); drags and pins stay (they name points of the mesh).
    */
   load(json: string | object): void;
-  /** Replaces the lattice by a new one at rest; clears drags, pins, fixed nodes and the selection. */
+  /**
+   * Replaces the lattice by a new one at rest; drops the fixed nodes and (if the dims change)
+   * the selection; drags and pins stay.
+   */
   configure(options: LatticeOptions): void;
   /** The node index of `(i, j, k)`. */
   index(i: number, j: number, k: number): number;
@@ -567,8 +571,8 @@ export class Deformer {
         throw toIsovolError(e, lastPanic);
       }
       const report = this.#call((r) => JSON.parse(r.report()) as Report | null);
-      // The binding times the frame with `performance` only on Window and Worker globals
-      // (Node's global is neither): measure here where it reports 0.
+      // A frame shorter than the binding's clock resolution (browsers coarsen
+      // `performance.now`) reads 0: time it here, around the whole call, instead.
       if (report !== null && report.frameMs === 0) report.frameMs = now() - t0;
       this.#report = report;
     };

@@ -173,6 +173,25 @@ test('weights: falloff keeps far nodes nearly still; fixed nodes do not move', a
   assert.equal(both.out[0], 0);
 });
 
+test('lattice.configure and lattice.load keep drags and pins; the new lattice meets them', async () => {
+  const sphere = icosphere(3);
+  const d = await Deformer.create(sphere, { dims: 5 });
+  const source = vertex(sphere.positions, 7);
+  const target = [source[0] * 1.1, source[1] * 1.1, source[2] * 1.1];
+  d.drag(source, target);
+  d.lattice.configure({ dims: [6, 7, 5] });
+  d.lattice.preset('twist', 'y', 40);
+  await d.update();
+  assert.ok(dist(vertex(d.positions64(), 7), target) <= 1e-9, 'the drag survived configure');
+  const saved = d.lattice.userJSON();
+  d.lattice.configure({ dims: 4 });
+  d.lattice.load(saved);
+  await d.update();
+  assert.ok(dist(vertex(d.positions64(), 7), target) <= 1e-9, 'the drag survived load');
+  assert.ok(measuredError(d) <= 1e-12);
+  d.dispose();
+});
+
 test('lattice: select/move, setPoints, index/ijk, toJSON/userJSON → load round trip, configure', async () => {
   const sphere = icosphere(2);
   const a = await Deformer.create(sphere, { dims: [4, 5, 6] });

@@ -5,9 +5,9 @@
 //!
 //! Storage per inside vertex: the index of its first influencing node, plus either the `d+1`
 //! weights per axis, or — for the uniform cubic B-spline — just the three local span
-//! parameters, from which the weights are recomputed in a few flops. The kernels are limited by
-//! memory traffic, not arithmetic: 28 bytes per vertex instead of 100 makes the cubic path
-//! about twice as fast on large meshes (see `isovol bench`).
+//! parameters, from which the weights are recomputed in a few flops: 32 bytes per vertex instead
+//! of 100, three times less memory at the same speed (measured with `isovol bench`; see
+//! ARCHITECTURE.md).
 
 // Index loops mirror the tensor-product sums and unroll for constant orders.
 #![allow(clippy::needless_range_loop)]

@@ -10,7 +10,11 @@ const DEPENDENCE_TOLERANCE: f64 = 1e-12;
 /// Solves `G λ = rhs` for symmetric positive semi-definite `G` (row-major `k×k`) by Cholesky in
 /// the given row order, so that a dependency is reported at the first row that causes it.
 /// `volume_row` says whether row 0 is the volume gradient (for naming the failure).
-pub(crate) fn solve_gram(g: &[f64], rhs: &[f64], volume_row: bool) -> Result<Vec<f64>, DegenerateKind> {
+pub(crate) fn solve_gram(
+    g: &[f64],
+    rhs: &[f64],
+    volume_row: bool,
+) -> Result<Vec<f64>, DegenerateKind> {
     let k = rhs.len();
     let mut l = vec![0.0; k * k];
     for i in 0..k {

@@ -49,7 +49,6 @@
 //!
 //! [`Deformer`]: isovol::volume::Deformer
 #![cfg(not(target_arch = "wasm32"))]
-
 // A complete report of the scheme: the bench reads its timings, the tests most of the rest.
 #![allow(dead_code)]
 

@@ -234,8 +234,10 @@ pub fn run(args: BenchArgs) -> Result<()> {
         return crate::bench_gpu::run(cases, args.dims, args.frames, args.json.as_deref());
     }
     println!(
-        "isovol bench: lattice {0}x{0}x{0} uniform cubic B-spline, squash 0.7 + twist 60 deg, full xyz correction, median of {1} frames, 1 thread\n",
-        args.dims, args.frames
+        "isovol bench on {2}: lattice {0}x{0}x{0} uniform cubic B-spline, squash 0.7 + twist 60 deg, full xyz correction, median of {1} frames, 1 thread\n",
+        args.dims,
+        args.frames,
+        crate::common::machine()
     );
     println!(
         "| mesh | vertices | faces | setup ms | ffd | gradient ×3 | alpha ×3 | solve ×3 | update ×3 | **frame ms** | rel. error | paper CSR frame ms | nnz(B) | speedup |"

@@ -42,10 +42,11 @@ pub fn run(
     let ctx = pollster::block_on(request_device())?;
     let a = &ctx.adapter;
     println!(
-        "isovol bench --backend gpu: {} ({:?}, {:?}); lattice {d}x{d}x{d} uniform cubic, squash 0.7 + twist 60 deg, full xyz correction, median of {f} frames",
+        "isovol bench --backend gpu: {} ({:?}, {:?}) on {}; lattice {d}x{d}x{d} uniform cubic, squash 0.7 + twist 60 deg, full xyz correction, median of {f} frames",
         a.name,
         a.backend,
         a.device_type,
+        crate::common::machine(),
         d = dims,
         f = frames,
     );
