@@ -8,7 +8,7 @@ mod common;
 mod parity;
 
 use common::*;
-use isovol::ffd::{LatticeOptions, presets};
+use isovol::ffd::{Lattice, LatticeOptions, presets};
 use isovol::gpu::{GpuContext, GpuDeformer, GpuFault, request_device};
 use isovol::mesh::TriMesh;
 use isovol::mesh::primitives::icosphere;
@@ -75,15 +75,23 @@ fn gpu_gives_the_cpus_answer_on_every_case_of_the_parity_matrix() {
     parity::finish(&backend, results, |s| eprintln!("{s}"));
 }
 
-#[test]
-fn an_inaccurate_gpu_frame_is_refused_with_the_measured_error() {
-    let Some(ctx) = context() else { return };
-    let mesh = icosphere(12, 1.0, DVec3::ZERO);
+/// An icosphere of `frequency` in a fitted lattice squashed to 0.7 along z, on the GPU, after
+/// one good frame (relative volume error ≤ 1e-6, measured from its positions).
+fn squashed_sphere(ctx: &GpuContext, frequency: u32) -> (TriMesh, Lattice, GpuDeformer) {
+    let mesh = icosphere(frequency, 1.0, DVec3::ZERO);
     let mut lattice = fit(&mesh, &LatticeOptions::default());
     presets::squash(&mut lattice, Axis::W, 0.7);
     let mut gpu = GpuDeformer::new(&ctx.device, &ctx.queue, &mesh, &lattice).unwrap();
     let good = pollster::block_on(gpu.solve(&lattice, &Correction::default())).unwrap();
-    assert!(good.report.relative_error <= 1e-6);
+    let v = isovol::mesh::signed_volume(&good.positions, &mesh.triangles, mesh.centroid());
+    assert!((v / mesh.signed_volume() - 1.0).abs() <= 1e-6);
+    (mesh, lattice, gpu)
+}
+
+#[test]
+fn an_inaccurate_gpu_frame_is_refused_with_the_measured_error() {
+    let Some(ctx) = context() else { return };
+    let (mesh, lattice, mut gpu) = squashed_sphere(&ctx, 12);
     // One vertex pushed out by 5 % of the diagonal per pass, after the kernels' solve.
     let v = 100u32;
     gpu.set_fault_for_testing(Some(GpuFault {
@@ -273,11 +281,7 @@ fn the_kernel_table_matches_every_shaders_bindings() {
 #[test]
 fn device_loss_is_an_error_the_caller_recovers_from() {
     let Some(ctx) = context() else { return };
-    let mesh = icosphere(8, 1.0, DVec3::ZERO);
-    let mut lattice = fit(&mesh, &LatticeOptions::default());
-    presets::squash(&mut lattice, Axis::W, 0.7);
-    let mut gpu = GpuDeformer::new(&ctx.device, &ctx.queue, &mesh, &lattice).unwrap();
-    assert!(pollster::block_on(gpu.solve(&lattice, &Correction::default())).is_ok());
+    let (mesh, lattice, mut gpu) = squashed_sphere(&ctx, 8);
     ctx.device.destroy();
     match pollster::block_on(gpu.solve(&lattice, &Correction::default())) {
         Err(Error::DeviceLost(message)) => eprintln!("device lost, as expected: {message}"),
