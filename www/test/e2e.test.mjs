@@ -479,6 +479,7 @@ for (const mode of modes) {
       assert.equal(r.backend, mode === 'webgpu' ? 'webgpu' : 'cpu', JSON.stringify(r));
       assert.ok(Math.abs(r.plainFfd - r.reference) / r.reference > 5e-5, `the partial lattice changes the plain volume: ${JSON.stringify(r)}`);
       assert.ok(r.relativeError <= bound, JSON.stringify(r));
+      await shot('08b-partial-lattice');
     });
 
     test('folding lattice: the Jacobian warning appears and names the vertices', async () => {
