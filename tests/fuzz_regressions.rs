@@ -202,3 +202,44 @@ fn fuzz_seed_corpus_is_valid() {
     }
     assert!(seeds("deform").len() >= 4);
 }
+
+/// Found by the `deform` target once it measured the output itself: a mesh 2^40 of its sizes
+/// from the origin. The correction is exact in the lattice's centred coordinates (the report),
+/// but the output is world f64 coordinates, rounded to ε·|coordinate| — here ~1e-4 of the mesh —
+/// so the volume measured from them is only that good. The documented bound (docs/limits.md):
+/// |ΔV| ≤ 2ε · max |coordinate| · area.
+#[test]
+fn a_mesh_far_from_the_origin_keeps_its_volume_up_to_the_rounding_of_world_coordinates() {
+    use isovol::ffd::presets;
+    let far = DVec3::new(-125.0, -39.0, 33.0) * 2f64.powi(33);
+    let mesh = icosphere(24, 1.0, far);
+    let (lo, hi) = mesh.bounds().unwrap();
+    let mut lattice = Lattice::fit(lo, hi, &LatticeOptions::default()).unwrap();
+    presets::squash(&mut lattice, Axis::W, 0.6);
+    let s = Deformer::new(&mesh, &lattice)
+        .unwrap()
+        .solve(&lattice, &Correction::default())
+        .unwrap();
+    assert!(s.report.relative_error <= 1e-12);
+    let rest = mesh.signed_volume();
+    let out = isovol::mesh::signed_volume(&s.positions, &mesh.triangles, mesh.centroid());
+    let largest = s
+        .positions
+        .iter()
+        .fold(0.0f64, |m, p| m.max(p.abs().max_element()));
+    let area: f64 = mesh
+        .triangles
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| s.positions[i as usize]);
+            0.5 * (b - a).cross(c - a).length()
+        })
+        .sum();
+    let bound = 2.0 * f64::EPSILON * largest * area;
+    println!(
+        "world output volume off by {:.2e} relative (bound {:.2e})",
+        (out - rest).abs() / rest.abs(),
+        bound / rest.abs()
+    );
+    assert!((out - rest).abs() <= bound + 1e-12 * rest.abs());
+}

@@ -483,11 +483,20 @@ pub fn deform(data: &[u8]) -> &'static str {
     if !correction.axes.is_empty() {
         // Measured here from the output positions (not the solver's own report), against a
         // tolerance that also allows for the rounding of the measurement itself (a thin mesh's
-        // volume is a small difference of large face terms).
+        // volume is a small difference of large face terms) and for the rounding of the output
+        // to world f64 coordinates: a vertex moves by up to ε·|coordinate| per axis, which can
+        // change the volume by up to that times the area (a mesh 2^40 of its sizes from the
+        // origin holds its volume to ~1e-4 only; tests/fuzz_regressions.rs).
         let centre = mesh.centroid();
         let (mut sum, mut compensation, mut magnitude) = (0.0f64, 0.0f64, 0.0f64);
+        let mut area = 0.0f64;
+        let largest = solution
+            .positions
+            .iter()
+            .fold(0.0f64, |m, p| m.max(p.abs().max_element()));
         for t in &mesh.triangles {
             let [a, b, c] = t.map(|i| solution.positions[i as usize] - centre);
+            area += 0.5 * (b - a).cross(c - a).length();
             let term = a.dot(b.cross(c));
             // Two-sum compensation, written out here so the check shares no code with isovol.
             let next = sum + term;
@@ -504,7 +513,8 @@ pub fn deform(data: &[u8]) -> &'static str {
             .reference_volume
             .unwrap_or_else(|| mesh.signed_volume());
         let error = (volume - reference).abs();
-        let tolerance = 1e-6 * reference.abs() + 1e-12 * magnitude;
+        let tolerance =
+            1e-6 * reference.abs() + 1e-12 * magnitude + 2.0 * f64::EPSILON * largest * area;
         assert!(
             error <= tolerance,
             "output volume {volume:e} misses the reference {reference:e} by {error:e} (tolerance {tolerance:e})"

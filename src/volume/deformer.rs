@@ -213,6 +213,7 @@ pub(crate) struct Prepared {
 
 /// A [`Deformer`]'s set-up in its working vertex order, by name: what another backend (the GPU
 /// pipeline) uploads to run the same frame.
+#[cfg(feature = "gpu")]
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct WorkingMesh<'a> {
     /// The rest mesh (original order).
@@ -346,6 +347,7 @@ impl Deformer {
     }
 
     /// The set-up in working order, for the GPU pipeline.
+    #[cfg(feature = "gpu")]
     pub(crate) fn working(&self) -> WorkingMesh<'_> {
         WorkingMesh {
             mesh: &self.mesh,

@@ -6,6 +6,7 @@ mod gram;
 mod weights;
 
 pub use constraint::{PointConstraint, SurfacePoint, closest_on_triangle};
+#[cfg(feature = "gpu")]
 pub(crate) use deformer::WorkingMesh;
 pub use deformer::{
     Correction, Deformer, MAX_CONSTRAINTS, PassReport, PassTimes, Report, Solution, Timings,
