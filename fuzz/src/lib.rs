@@ -482,14 +482,16 @@ pub fn deform(data: &[u8]) -> &'static str {
     assert!(solution.lattice.points().iter().all(|p| p.is_finite()));
     if !correction.axes.is_empty() {
         // Measured here from the output positions (not the solver's own report), against a
-        // tolerance that also allows for the rounding of the measurement itself (a thin mesh's
-        // volume is a small difference of large face terms) and for the rounding of the output
-        // to world f64 coordinates: a vertex moves by up to ε·|coordinate| per axis, which can
-        // change the volume by up to that times the area (a mesh 2^40 of its sizes from the
-        // origin holds its volume to ~1e-4 only; tests/fuzz_regressions.rs).
+        // tolerance that also allows for the rounding of the measurement itself — each face term
+        // a·(b×c) is good to a few ε·|a||b||c| (a lattice node thrown 1e6 away stretches faces
+        // into long slivers whose terms cancel) — and for the rounding of the output to world
+        // f64 coordinates: a vertex moves by up to ε·|coordinate| per axis, which can change the
+        // volume by up to that times the area (a mesh 2^40 of its sizes from the origin holds
+        // its volume to ~1e-4 only; tests/fuzz_regressions.rs).
         let centre = mesh.centroid();
         let (mut sum, mut compensation, mut magnitude) = (0.0f64, 0.0f64, 0.0f64);
         let mut area = 0.0f64;
+        let mut norms = 0.0f64;
         let largest = solution
             .positions
             .iter()
@@ -498,6 +500,7 @@ pub fn deform(data: &[u8]) -> &'static str {
             let [a, b, c] = t.map(|i| solution.positions[i as usize] - centre);
             area += 0.5 * (b - a).cross(c - a).length();
             let term = a.dot(b.cross(c));
+            norms += a.length() * b.length() * c.length();
             // Two-sum compensation, written out here so the check shares no code with isovol.
             let next = sum + term;
             compensation += if sum.abs() >= term.abs() {
@@ -513,8 +516,10 @@ pub fn deform(data: &[u8]) -> &'static str {
             .reference_volume
             .unwrap_or_else(|| mesh.signed_volume());
         let error = (volume - reference).abs();
-        let tolerance =
-            1e-6 * reference.abs() + 1e-12 * magnitude + 2.0 * f64::EPSILON * largest * area;
+        let tolerance = 1e-6 * reference.abs()
+            + 1e-12 * magnitude
+            + 16.0 * f64::EPSILON * norms / 6.0
+            + 2.0 * f64::EPSILON * largest * area;
         assert!(
             error <= tolerance,
             "output volume {volume:e} misses the reference {reference:e} by {error:e} (tolerance {tolerance:e})"
