@@ -608,7 +608,7 @@ impl GpuDeformer {
             Some(f) => {
                 let diagonal = self
                     .cpu
-                    .mesh
+                    .mesh()
                     .bounds()
                     .map_or(0.0, |(lo, hi)| lo.distance(hi));
                 let working = self.cpu.working().rank.get(f.vertex as usize).copied();
