@@ -34,6 +34,21 @@ fn context() -> Option<GpuContext> {
     }
 }
 
+/// A device on the default adapter with its limits changed by `limits` (lowered, to reach the
+/// paths and refusals that big meshes reach on real hardware).
+fn device_with(limits: impl FnOnce(wgpu::Limits) -> wgpu::Limits) -> (wgpu::Device, wgpu::Queue) {
+    let instance =
+        wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+    let adapter =
+        pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions::default()))
+            .unwrap();
+    pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+        required_limits: limits(adapter.limits()),
+        ..Default::default()
+    }))
+    .unwrap()
+}
+
 /// Meshes of `data/meshes/` in the parity matrix (fetched by `scripts/fetch-meshes.sh`).
 fn real_meshes() -> Vec<(String, TriMesh)> {
     let dir = std::path::Path::new("data/meshes");
@@ -136,20 +151,10 @@ fn an_inaccurate_gpu_frame_is_refused_with_the_measured_error() {
 fn kernels_past_the_per_dimension_workgroup_limit_run_on_a_2d_grid() {
     let Some(ctx) = context() else { return };
     drop(ctx);
-    let instance =
-        wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
-    let adapter =
-        pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions::default()))
-            .unwrap();
-    let limits = wgpu::Limits {
+    let (device, queue) = device_with(|l| wgpu::Limits {
         max_compute_workgroups_per_dimension: 32,
-        ..adapter.limits()
-    };
-    let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
-        required_limits: limits,
-        ..Default::default()
-    }))
-    .unwrap();
+        ..l
+    });
     let mesh = icosphere(32, 1.0, DVec3::new(0.1, 0.2, 0.0));
     let mut lattice = fit(&mesh, &LatticeOptions::default());
     presets::twist(&mut lattice, Axis::V, 70.0);
@@ -304,20 +309,10 @@ fn meshes_past_the_binding_limit_are_refused_by_name() {
     drop(ctx);
     // A device whose storage bindings hold 64 KiB: a 10K-vertex mesh (160 KiB of positions)
     // must be refused before anything is allocated.
-    let instance =
-        wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
-    let adapter =
-        pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions::default()))
-            .unwrap();
-    let limits = wgpu::Limits {
+    let (device, queue) = device_with(|l| wgpu::Limits {
         max_storage_buffer_binding_size: 1 << 16,
-        ..adapter.limits()
-    };
-    let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
-        required_limits: limits,
-        ..Default::default()
-    }))
-    .unwrap();
+        ..l
+    });
     let mesh = icosphere(32, 1.0, DVec3::ZERO);
     let lattice = fit(&mesh, &LatticeOptions::default());
     match GpuDeformer::new(&device, &queue, &mesh, &lattice) {
