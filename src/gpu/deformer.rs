@@ -41,6 +41,8 @@ const TIMER_QUERIES: u32 = 256;
 const SLOTS: usize = 8;
 const FINAL_SLOT: usize = 6;
 const PLAIN_SLOT: usize = 7;
+/// The passes of a frame in order: (axis, carries the volume constraint).
+type PassPlan = Vec<(Axis, bool)>;
 /// Workgroups for one invocation per item.
 const CHUNK: usize = super::layout::CHUNK;
 
@@ -554,6 +556,16 @@ impl GpuDeformer {
         lattice: &Lattice,
         correction: &Correction,
     ) -> Result<Vec<&'static str>> {
+        Ok(self.submit_frame(lattice, correction)?.0)
+    }
+
+    /// [`GpuDeformer::submit`], also returning the pass plan (axis, carries the volume) that
+    /// [`GpuDeformer::solve`] needs to name a degenerate pass.
+    fn submit_frame(
+        &mut self,
+        lattice: &Lattice,
+        correction: &Correction,
+    ) -> Result<(Vec<&'static str>, PassPlan)> {
         self.check_lost()?;
         let prepared = self.cpu.prepare(lattice, correction)?;
         if prepared.rows.len() > MAX_DRAGS {
@@ -714,7 +726,7 @@ impl GpuDeformer {
         }
         self.queue.submit([encoder.finish()]);
         self.check_lost()?;
-        Ok(labels)
+        Ok((labels, prepared.passes))
     }
 
     /// The `alpha_reduce` levels: α of every node and the volume (`all`), or the volume only.
@@ -797,7 +809,7 @@ impl GpuDeformer {
         lattice: &Lattice,
         correction: &Correction,
     ) -> Result<GpuSolution> {
-        let labels = self.submit(lattice, correction)?;
+        let (labels, prepared_passes) = self.submit_frame(lattice, correction)?;
         let vertices = self.base.vertices as u64;
         let nodes = self.base.nodes as u64;
         let mut sources = vec![
@@ -815,7 +827,6 @@ impl GpuDeformer {
         let bytes = read_buffers(&self.device, &self.queue, &sources).await?;
         self.check_lost()?;
         let state: State = bytemuck::pod_read_unaligned(&bytes[1]);
-        let prepared_passes = self.cpu.prepare(lattice, correction)?.passes;
         if state.status != 0 {
             let pass = state.status_pass as usize;
             let axis = prepared_passes.get(pass).map(|p| p.0).unwrap_or(Axis::U);
@@ -834,16 +845,17 @@ impl GpuDeformer {
         }
         let x: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&bytes[0]);
         let disp: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&bytes[2]);
-        let r = self.cpu.working().rotation;
-        let mut positions = self.cpu.working().mesh.positions.clone();
+        let w = self.cpu.working();
+        let r = w.rotation;
+        let mut positions = w.mesh.positions.clone();
         let inside = self.base.inside as usize;
-        for w in 0..inside {
+        for v in 0..inside {
             let d = DVec3::new(
-                f64::from(x[w][0] - self.rest32[w][0]),
-                f64::from(x[w][1] - self.rest32[w][1]),
-                f64::from(x[w][2] - self.rest32[w][2]),
+                f64::from(x[v][0] - self.rest32[v][0]),
+                f64::from(x[v][1] - self.rest32[v][1]),
+                f64::from(x[v][2] - self.rest32[v][2]),
             );
-            positions[self.cpu.working().order[w] as usize] += r * d;
+            positions[w.order[v] as usize] += r * d;
         }
         let user = lattice.local_displacements();
         let mut corrected = lattice.clone();
@@ -855,12 +867,10 @@ impl GpuDeformer {
             );
             *p += r * offset;
         }
-        let mesh = &self.cpu.working().mesh;
+        let mesh = w.mesh;
         let corrected_volume =
             crate::mesh::signed_volume(&positions, &mesh.triangles, mesh.centroid());
-        let reference = correction
-            .reference_volume
-            .unwrap_or(self.cpu.working().rest_volume);
+        let reference = correction.reference_volume.unwrap_or(w.rest_volume);
         // As the CPU reports it: relative, or absolute for a zero reference.
         let relative_error = if reference != 0.0 {
             (corrected_volume - reference).abs() / reference.abs()
@@ -869,15 +879,11 @@ impl GpuDeformer {
         };
         // Never return a frame that fails its own invariants: f32 rounding on an unlucky input,
         // a driver bug or a broken kernel shows up here, measured in f64 from the positions.
-        if let Some(bad) = positions
-            .iter()
-            .filter(|p| !p.is_finite())
-            .count()
-            .checked_sub(1)
-        {
+        let non_finite = positions.iter().filter(|p| !p.is_finite()).count();
+        if non_finite > 0 {
             return Err(Error::GpuInaccurate {
                 what: "non-finite positions".into(),
-                measured: (bad + 1) as f64,
+                measured: non_finite as f64,
                 bound: 0.0,
             });
         }
@@ -909,11 +915,10 @@ impl GpuDeformer {
         let mut stage_ms: Vec<(String, f64)> = Vec::new();
         let gpu_normals: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&bytes[3]);
         let mut normals = vec![DVec3::Z; positions.len()];
-        for (w, n) in gpu_normals.iter().enumerate() {
+        for (v, n) in gpu_normals.iter().enumerate() {
             let local = DVec3::new(f64::from(n[0]), f64::from(n[1]), f64::from(n[2]));
             // A mirrored frame mirrors normals too; outward stays outward after the rotation.
-            normals[self.cpu.working().order[w] as usize] =
-                r * (local * self.cpu.working().orientation);
+            normals[w.order[v] as usize] = r * (local * w.orientation);
         }
         if let (Some(t), Some(raw)) = (&self.timer, bytes.get(4)) {
             let ticks: Vec<u64> = bytemuck::pod_collect_to_vec(raw);
@@ -938,10 +943,10 @@ impl GpuDeformer {
             normals,
             lattice: corrected,
             report: GpuReport {
-                rest_volume: self.cpu.working().rest_volume,
+                rest_volume: w.rest_volume,
                 reference_volume: reference,
-                plain_volume: self.cpu.working().orientation * f64::from(state.v_plain),
-                gpu_volume: self.cpu.working().orientation * f64::from(state.v_final),
+                plain_volume: w.orientation * f64::from(state.v_plain),
+                gpu_volume: w.orientation * f64::from(state.v_final),
                 corrected_volume,
                 relative_error,
                 constraint_residual,
