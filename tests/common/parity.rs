@@ -130,6 +130,20 @@ fn mixed(lattice: &mut Lattice) {
     presets::twist(lattice, Axis::V, 80.0);
 }
 
+/// A 5³ uniform cubic lattice in `frame`, squashed and twisted ([`mixed`]).
+fn mixed_in(frame: Frame) -> Lattice {
+    let mut l = cubic(frame, 5);
+    mixed(&mut l);
+    l
+}
+
+/// A 5³ uniform cubic lattice in `frame` with its top layer sheared ([`shear_top`]).
+fn sheared_in(frame: Frame) -> Lattice {
+    let mut l = cubic(frame, 5);
+    shear_top(&mut l);
+    l
+}
+
 /// Moves the top layer (largest j) along the frame's first axis by 15 % of the box.
 fn shear_top(lattice: &mut Lattice) {
     let frame = *lattice.frame();
@@ -219,9 +233,7 @@ pub fn cases(real: &[(String, TriMesh)]) -> Vec<Case> {
     let partial = |mesh: &TriMesh| {
         let mut frame = oriented_frame(mesh, world);
         frame.size.y *= 0.6;
-        let mut l = cubic(frame, 5);
-        shear_top(&mut l);
-        l
+        sheared_in(frame)
     };
     out.push(case(
         "partial: box 60 % along y, top layer sheared (bunny)",
@@ -265,11 +277,7 @@ pub fn cases(real: &[(String, TriMesh)]) -> Vec<Case> {
     out.push(case(
         "rotated frame",
         &bunny,
-        {
-            let mut l = cubic(oriented_frame(&bunny, rotated), 5);
-            mixed(&mut l);
-            l
-        },
+        mixed_in(oriented_frame(&bunny, rotated)),
         Correction::default(),
     ));
     out.push(case(
@@ -278,9 +286,7 @@ pub fn cases(real: &[(String, TriMesh)]) -> Vec<Case> {
         {
             let mut frame = oriented_frame(&sphere, rotated);
             frame.size.z *= 0.55;
-            let mut l = cubic(frame, 5);
-            shear_top(&mut l);
-            l
+            sheared_in(frame)
         },
         Correction::default(),
     ));
@@ -288,11 +294,7 @@ pub fn cases(real: &[(String, TriMesh)]) -> Vec<Case> {
     out.push(case(
         "left-handed frame",
         &bunny,
-        {
-            let mut l = cubic(oriented_frame(&bunny, mirrored), 5);
-            mixed(&mut l);
-            l
-        },
+        mixed_in(oriented_frame(&bunny, mirrored)),
         Correction::default(),
     ));
     out.push(case(
@@ -301,9 +303,7 @@ pub fn cases(real: &[(String, TriMesh)]) -> Vec<Case> {
         {
             let mut frame = oriented_frame(&ring, mirrored);
             frame.size.y *= 0.7;
-            let mut l = cubic(frame, 5);
-            shear_top(&mut l);
-            l
+            sheared_in(frame)
         },
         axes("yx"),
     ));
@@ -313,9 +313,7 @@ pub fn cases(real: &[(String, TriMesh)]) -> Vec<Case> {
         {
             let mut frame = oriented_frame(&sphere, world);
             frame.origin += DVec3::new(3.0 * frame.size.x, 0.0, 0.0);
-            let mut l = cubic(frame, 5);
-            mixed(&mut l);
-            l
+            mixed_in(frame)
         },
         Correction::default(),
     ));
