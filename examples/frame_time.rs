@@ -3,9 +3,9 @@
 
 use isovol::Axis;
 use isovol::DVec3;
+use isovol::corrector::{Correction, Deformer};
 use isovol::ffd::{Lattice, LatticeOptions, presets};
 use isovol::mesh::primitives::{icosphere, icosphere_frequency_for};
-use isovol::volume::{Correction, Deformer};
 
 fn main() {
     let n: usize = std::env::args()
@@ -22,7 +22,7 @@ fn main() {
         let s = d.solve(&lattice, &Correction::default()).unwrap();
         let t = &s.report.times;
         let sum =
-            |f: &dyn Fn(&isovol::volume::PassTimes) -> f64| t.passes.iter().map(f).sum::<f64>();
+            |f: &dyn Fn(&isovol::corrector::PassTimes) -> f64| t.passes.iter().map(f).sum::<f64>();
         println!(
             "{} verts: ffd {:.2} grad {:.2} alpha {:.2} solve {:.2} update {:.2} measure {:.2} output {:.2} total {:.2} ms, err {:.1e}",
             mesh.vertex_count(),

@@ -10,7 +10,7 @@
 //! ```
 //! use isovol::ffd::{Lattice, LatticeOptions, presets};
 //! use isovol::mesh::primitives::icosphere;
-//! use isovol::volume::{Correction, Deformer};
+//! use isovol::corrector::{Correction, Deformer};
 //! use isovol::{Axis, DVec3};
 //!
 //! let mesh = icosphere(8, 1.0, DVec3::ZERO);
@@ -53,10 +53,11 @@
 //!   volume-preserving editing (Sauvage, Hahmann, Bonneau, Elber, CAGD 2008).
 //! - [`ffd`]: the lattice (frame, bases, control points), per-vertex embedding, presets, the
 //!   `.lattice.json` format.
-//! - [`volume`]: the closed-form corrector (paper problems 1 and 2, weighted, with fixed nodes).
+//! - [`corrector`]: the closed-form volume corrector (paper problems 1 and 2, weighted, with fixed nodes).
 //!
 //! The math modules import no GPU or web code.
 
+pub mod corrector;
 pub mod error;
 pub mod ffd;
 #[cfg(feature = "gpu")]
@@ -65,7 +66,6 @@ pub mod mesh;
 pub mod spline;
 pub mod surface;
 pub mod time;
-pub mod volume;
 
 pub use error::{DegenerateKind, Error, Result};
 pub use glam::{DMat3, DVec3};

@@ -9,11 +9,11 @@ use std::process::{Command, Output};
 
 use common::*;
 use isovol::DVec3;
+use isovol::corrector::SurfacePoint;
 use isovol::mesh::TriMesh;
 use isovol::mesh::io::{read_mesh, write_mesh};
 use isovol::mesh::primitives::icosphere;
 use isovol::mesh::validate;
-use isovol::volume::SurfacePoint;
 use serde_json::Value;
 
 fn sphere() -> TriMesh {

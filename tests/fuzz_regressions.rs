@@ -4,11 +4,11 @@
 
 use std::path::Path;
 
+use isovol::corrector::{Correction, Deformer, PointConstraint, SurfacePoint};
 use isovol::ffd::{Lattice, LatticeOptions, json};
 use isovol::mesh::io::{MeshFormat, read_mesh_bytes};
 use isovol::mesh::primitives::{icosphere, torus};
 use isovol::spline::BasisKind;
-use isovol::volume::{Correction, Deformer, PointConstraint, SurfacePoint};
 use isovol::{Axis, DVec3, DegenerateKind, Error};
 
 fn parse_message(result: isovol::Result<isovol::TriMesh>) -> String {

@@ -8,11 +8,11 @@ mod common;
 mod parity;
 
 use common::*;
+use isovol::corrector::{Correction, Deformer, NodeWeights, PointConstraint, SurfacePoint};
 use isovol::ffd::{Lattice, LatticeOptions, presets};
 use isovol::gpu::{GpuContext, GpuDeformer, GpuFault, request_device};
 use isovol::mesh::TriMesh;
 use isovol::mesh::primitives::icosphere;
-use isovol::volume::{Correction, Deformer, NodeWeights, PointConstraint, SurfacePoint};
 use isovol::{Axis, DVec3, Error};
 
 fn context() -> Option<GpuContext> {

@@ -11,10 +11,10 @@ mod common;
 mod parity;
 
 use common::*;
+use isovol::corrector::{Correction, Deformer};
 use isovol::ffd::{LatticeOptions, presets};
 use isovol::gpu::{GpuDeformer, GpuFault, request_device};
 use isovol::mesh::primitives::{icosphere, torus};
-use isovol::volume::{Correction, Deformer};
 use isovol::{Axis, DVec3, Error};
 use wasm_bindgen_test::*;
 

@@ -8,13 +8,13 @@ use std::process::Command;
 
 use common::*;
 use glam::{DQuat, EulerRot};
+use isovol::corrector::Deformer;
 use isovol::ffd::json::{MAX_LATTICE_JSON_BYTES, from_json, to_json};
 use isovol::ffd::{Frame, Lattice, LatticeOptions, presets};
 use isovol::mesh::TriMesh;
 use isovol::mesh::io::{read_mesh, write_mesh};
 use isovol::mesh::primitives::icosphere;
 use isovol::spline::{BasisKind, KnotKind};
-use isovol::volume::Deformer;
 use isovol::{Axis, DVec3, Error};
 use serde_json::{Value, json};
 
@@ -562,7 +562,7 @@ fn left_handed_frame_keeps_world_volumes() {
     assert!(world > 0.0);
     let mut d = Deformer::new(&mesh, &lattice).unwrap();
     let s = d
-        .solve(&lattice, &isovol::volume::Correction::default())
+        .solve(&lattice, &isovol::corrector::Correction::default())
         .unwrap();
     let measured = isovol::mesh::signed_volume(&s.positions, &mesh.triangles, DVec3::ZERO);
     assert!((measured - world).abs() <= 1e-12 * world);
@@ -574,7 +574,7 @@ fn left_handed_frame_keeps_world_volumes() {
     );
     assert!(s.report.plain_volume > 0.0, "{}", s.report.plain_volume);
     // A reference volume is a world volume.
-    let mut c = isovol::volume::Correction::default();
+    let mut c = isovol::corrector::Correction::default();
     c.reference_volume = Some(1.2 * world);
     let s = d.solve(&lattice, &c).unwrap();
     let measured = isovol::mesh::signed_volume(&s.positions, &mesh.triangles, DVec3::ZERO);
@@ -643,7 +643,7 @@ fn cli_deforms_with_a_rotated_lattice_file_like_the_library() {
         presets::twist(&mut expected, Axis::V, 60.0);
         let mut d = Deformer::new(&mesh, &expected).unwrap();
         let s = d
-            .solve(&expected, &isovol::volume::Correction::default())
+            .solve(&expected, &isovol::corrector::Correction::default())
             .unwrap();
         let got = read_mesh(&out).unwrap();
         assert_eq!(got.positions, s.positions, "{kind:?}");

@@ -11,12 +11,12 @@ mod common;
 use std::sync::OnceLock;
 
 use common::*;
+use isovol::corrector::{Correction, Deformer, MAX_CONSTRAINTS, PointConstraint, SurfacePoint};
 use isovol::ffd::{Lattice, LatticeOptions, json, presets};
 use isovol::mesh::io::{MAX_ELEMENTS, MAX_FILE_BYTES, MeshFormat, read_mesh_bytes};
 use isovol::mesh::primitives::icosphere;
 use isovol::mesh::{MAX_FACES, MAX_VERTICES, TriMesh};
 use isovol::spline::{BasisKind, KnotKind, MAX_BSPLINE_DEGREE, MAX_POINTS, MIN_POINTS};
-use isovol::volume::{Correction, Deformer, MAX_CONSTRAINTS, PointConstraint, SurfacePoint};
 use isovol::{Axis, DVec3, Error};
 
 /// `n` zero positions without touching their memory: `[f64; 3]` zeros are `calloc`ed, and

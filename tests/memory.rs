@@ -8,10 +8,10 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use isovol::Axis;
 use isovol::DVec3;
+use isovol::corrector::{Correction, Deformer};
 use isovol::ffd::{Lattice, LatticeOptions, presets};
 use isovol::mesh::primitives::icosphere;
 use isovol::spline::{BasisKind, KnotKind};
-use isovol::volume::{Correction, Deformer};
 
 struct Counting;
 

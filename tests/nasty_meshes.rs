@@ -6,12 +6,12 @@
 mod common;
 
 use common::*;
+use isovol::corrector::{Correction, Deformer};
 use isovol::ffd::{Frame, Lattice, LatticeOptions, presets};
 use isovol::mesh::io::{MeshFormat, read_mesh_bytes, write_mesh, write_mesh_bytes};
 use isovol::mesh::primitives::{icosphere, unit_cube};
 use isovol::mesh::{TriMesh, overlapping_shells, shell_volumes, shells, validate};
 use isovol::spline::{BasisKind, KnotKind};
-use isovol::volume::{Correction, Deformer};
 use isovol::{Axis, DVec3, DegenerateKind, Error};
 
 fn squash_twist(mesh: &TriMesh) -> Lattice {
@@ -21,7 +21,7 @@ fn squash_twist(mesh: &TriMesh) -> Lattice {
     lattice
 }
 
-fn solve(mesh: &TriMesh, lattice: &Lattice) -> isovol::Result<isovol::volume::Solution> {
+fn solve(mesh: &TriMesh, lattice: &Lattice) -> isovol::Result<isovol::corrector::Solution> {
     Deformer::new(mesh, lattice)?.solve(lattice, &Correction::default())
 }
 

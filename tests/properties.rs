@@ -16,12 +16,12 @@
 mod common;
 
 use common::*;
+use isovol::corrector::{Correction, Deformer, NodeWeights, PointConstraint, SurfacePoint};
 use isovol::ffd::{Lattice, LatticeOptions};
 use isovol::mesh::TriMesh;
 use isovol::mesh::io::{MeshFormat, read_mesh_bytes, write_mesh_bytes, write_ply_ascii};
 use isovol::mesh::primitives::{icosphere, torus};
 use isovol::spline::{BasisKind, KnotKind};
-use isovol::volume::{Correction, Deformer, NodeWeights, PointConstraint, SurfacePoint};
 use isovol::{Axis, DVec3};
 use proptest::prelude::*;
 

@@ -10,11 +10,11 @@ mod common;
 use std::path::{Path, PathBuf};
 
 use common::*;
+use isovol::corrector::{Correction, Deformer, NodeWeights, PointConstraint, SurfacePoint};
 use isovol::ffd::{Lattice, LatticeOptions, presets};
 use isovol::mesh::io::read_mesh;
 use isovol::mesh::{TriMesh, signed_volume, validate};
 use isovol::spline::{BasisKind, KnotKind};
-use isovol::volume::{Correction, Deformer, NodeWeights, PointConstraint, SurfacePoint};
 use isovol::{Axis, DVec3};
 
 /// The closed meshes: the seven the brief names first, then the other closed ones the fetch
@@ -257,7 +257,7 @@ fn localised_drag_on_the_armadillo() {
     }
 
     // Node moves against distance from the drag source.
-    let moves = |s: &isovol::volume::Solution| -> Vec<(f64, f64)> {
+    let moves = |s: &isovol::corrector::Solution| -> Vec<(f64, f64)> {
         lattice
             .points()
             .iter()

@@ -10,7 +10,7 @@ use isovol::spline::{FilterBank, Theta};
 use isovol::surface::examples::{VaseOptions, cube, sphere_cube, vase};
 use isovol::surface::json::{from_json, to_json};
 use isovol::surface::{
-    Edge, EditOptions, EditTarget, Editor, Extent, Multiresolution, Scale, Surface, edit,
+    Edge, EditOptions, EditTarget, Editor, Extent, Multiresolution, Scale, Surface, measured_edit,
 };
 use isovol::{Axis, DVec3, DegenerateKind, Error};
 
@@ -117,7 +117,7 @@ fn volume_of_fine_tessellations_converges_quadratically() {
 #[test]
 fn tessellations_are_closed_consistently_oriented_and_welded() {
     let mut edited = paper_cube();
-    edit(&mut edited, PAPER_POINT, PAPER_T, &EditOptions::default()).unwrap();
+    measured_edit(&mut edited, PAPER_POINT, PAPER_T, &EditOptions::default()).unwrap();
     for s in [
         paper_cube(),
         edited,
@@ -206,7 +206,7 @@ fn open_surfaces_are_refused_for_volume() {
 #[test]
 fn surface_json_round_trips_bit_exactly() {
     let mut edited = nonuniform_vase();
-    edit(
+    measured_edit(
         &mut edited,
         EditTarget::SurfacePoint {
             patch: 1,
@@ -331,7 +331,7 @@ fn the_papers_cube_edit_keeps_the_volume_and_reaches_the_target() {
         (Scale::EveryNthKnot(4), Extent::Rings(1)),
     ] {
         let mut s = paper_cube();
-        let r = edit(
+        let r = measured_edit(
             &mut s,
             PAPER_POINT,
             PAPER_T,
@@ -352,7 +352,7 @@ fn the_papers_cube_edit_keeps_the_volume_and_reaches_the_target() {
         let mut plain = paper_cube();
         let mut o = options(scale, extent);
         o.preserve_volume = false;
-        let rp = edit(&mut plain, PAPER_POINT, PAPER_T, &o).unwrap();
+        let rp = measured_edit(&mut plain, PAPER_POINT, PAPER_T, &o).unwrap();
         assert!(rp.volume_after > 1.01, "{tag}: {}", rp.volume_after);
         assert!(rp.reach_error <= 1e-12);
     }
@@ -372,7 +372,7 @@ fn control_point_edits_land_exactly() {
         let editor = Editor::new(&s, &scale).unwrap();
         let [nu, nv] = editor.coarse_size(0);
         let index = editor.coarse_index(0, nu / 2, nv / 2 + 1);
-        let r = edit(
+        let r = measured_edit(
             &mut s,
             EditTarget::ControlPoint { index },
             DVec3::new(0.05, -0.1, 0.3),
@@ -477,7 +477,8 @@ fn two_scale_edits_on_non_uniform_knots() {
                 ),
             ] {
                 let mut s = s0.clone();
-                let r = edit(&mut s, target, t, &options(scale.clone(), extent.clone())).unwrap();
+                let r = measured_edit(&mut s, target, t, &options(scale.clone(), extent.clone()))
+                    .unwrap();
                 let tag = format!("{scale:?} {extent:?} {target:?}");
                 assert!((r.volume_before - v0).abs() < 1e-14 * v0);
                 assert!(r.relative_error <= 1e-12, "{tag}: {:e}", r.relative_error);
@@ -924,7 +925,7 @@ fn shared_points_are_single_entries_and_seams_stay_c0() {
         ),
     ] {
         let mut s = s0.clone();
-        let r = edit(
+        let r = measured_edit(
             &mut s,
             target,
             DVec3::new(0.1, -0.2, 0.05),
@@ -960,7 +961,7 @@ fn singular_cases_are_typed_errors() {
     let bottom_middle = editor.coarse_index(1, 7, 7);
     // Cause 1: the free points' basis functions all vanish at the point.
     let mut s = s0.clone();
-    let r = edit(
+    let r = measured_edit(
         &mut s,
         PAPER_POINT,
         PAPER_T,
@@ -974,14 +975,14 @@ fn singular_cases_are_typed_errors() {
         u: 0.5,
         v: 0.5,
     };
-    let r = edit(
+    let r = measured_edit(
         &mut s0.clone(),
         center,
         PAPER_T,
         &options(Scale::Fine, Extent::Rings(0)),
     );
     assert_eq!(degenerate(r), (Axis::U, DegenerateKind::NoVolumeSupport));
-    let r = edit(
+    let r = measured_edit(
         &mut s0.clone(),
         EditTarget::ControlPoint { index: top(7, 7) },
         PAPER_T,
@@ -992,7 +993,7 @@ fn singular_cases_are_typed_errors() {
     );
     assert_eq!(degenerate(r), (Axis::U, DegenerateKind::NoVolumeSupport));
     // …but moving only along z works there, and without volume preservation anything works.
-    edit(
+    measured_edit(
         &mut s0.clone(),
         center,
         DVec3::new(0.0, 0.0, 0.3),
@@ -1001,7 +1002,7 @@ fn singular_cases_are_typed_errors() {
     .unwrap();
     let mut o = options(Scale::Fine, Extent::Rings(0));
     o.preserve_volume = false;
-    edit(&mut s0.clone(), center, PAPER_T, &o).unwrap();
+    measured_edit(&mut s0.clone(), center, PAPER_T, &o).unwrap();
     // Cause 3: a single free point on the seam with the +x face: φ and Θ̃ are colinear
     // (1-vectors), so position and volume cannot both be met.
     let near_edge = EditTarget::SurfacePoint {
@@ -1009,7 +1010,7 @@ fn singular_cases_are_typed_errors() {
         u: 0.98,
         v: 0.5,
     };
-    let r = edit(
+    let r = measured_edit(
         &mut s0.clone(),
         near_edge,
         PAPER_T,

@@ -4,11 +4,11 @@
 mod common;
 
 use common::*;
+use isovol::corrector::{Correction, Deformer, NodeWeights, PointConstraint, SurfacePoint};
 use isovol::ffd::{Frame, Lattice, LatticeOptions, presets};
 use isovol::mesh::TriMesh;
 use isovol::mesh::primitives::{icosphere, torus};
 use isovol::spline::{BasisKind, KnotKind};
-use isovol::volume::{Correction, Deformer, NodeWeights, PointConstraint, SurfacePoint};
 use isovol::{Axis, DVec3, DegenerateKind, Error};
 
 fn sphere() -> TriMesh {
@@ -237,7 +237,7 @@ fn falloff_weights_keep_far_nodes_still_and_fixed_nodes_fixed() {
     let center = mesh.positions[0];
     let far = |p: &DVec3| p.distance(center) > 1.5;
     let mut d = Deformer::new(&mesh, &lattice).unwrap();
-    let moved = |s: &isovol::volume::Solution| -> (f64, f64) {
+    let moved = |s: &isovol::corrector::Solution| -> (f64, f64) {
         let mut near_max: f64 = 0.0;
         let mut far_max: f64 = 0.0;
         for (p, q) in lattice.points().iter().zip(s.lattice.points()) {

@@ -8,7 +8,7 @@ use isovol::mesh::io::{MeshFormat, read_mesh_bytes, write_mesh_bytes};
 use isovol::mesh::primitives::{cuboid, icosphere, torus};
 use isovol::mesh::{TriMesh, shell_volumes, validate};
 use isovol::spline::{BasisKind, KnotKind};
-use isovol::volume::{Correction, Deformer, NodeWeights, PointConstraint, SurfacePoint};
+use isovol::corrector::{Correction, Deformer, NodeWeights, PointConstraint, SurfacePoint};
 use isovol::{Axis, DVec3, Error};
 
 /// Reads `data` as `format`; on success checks the mesh and round-trips it through the writer.

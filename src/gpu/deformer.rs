@@ -3,7 +3,7 @@
 //! compute kernels on buffers that stay on the device. The CPU only uploads the user's lattice
 //! and constraints, and reads results back when asked.
 //!
-//! Set-up reuses the CPU [`Deformer`] through its [`crate::volume::WorkingMesh`] (inside
+//! Set-up reuses the CPU [`Deformer`] through its [`crate::corrector::WorkingMesh`] (inside
 //! vertices sorted by lattice cell, then the outside ones): [`Plan`] turns `α = Bᵀ g` into a
 //! segmented reduction — a workgroup per chunk of ≤ 64 same-cell vertices writes one partial per
 //! node of its cell, and `alpha_reduce` sums each node's partials, through a precomputed list,
@@ -22,9 +22,9 @@ use super::kernels::{self, Buf, K, KERNELS};
 use super::layout::{MAX_DRAGS, MAX_ORDER, Params, ReduceParams, State};
 use super::readback::read_buffers;
 use super::setup::Plan;
+use crate::corrector::{Correction, Deformer};
 use crate::ffd::Lattice;
 use crate::mesh::TriMesh;
-use crate::volume::{Correction, Deformer};
 use crate::{Axis, DegenerateKind, Error, Result};
 
 /// A GPU frame whose volume, measured in f64 from its positions, misses the reference by more

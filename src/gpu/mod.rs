@@ -1,5 +1,5 @@
 //! The volume pipeline as WebGPU compute shaders, through `wgpu` (Vulkan, Metal, DX12 natively;
-//! WebGPU in the browser). Same answers as [`crate::volume`] within f32.
+//! WebGPU in the browser). Same answers as [`crate::corrector`] within f32.
 //!
 //! - [`GpuDeformer`] owns the device buffers of one mesh and lattice; [`GpuDeformer::solve`]
 //!   runs a frame and reads the result back, [`GpuDeformer::submit`] runs one without reading.

@@ -4,7 +4,7 @@
 //! data, no device.
 
 use super::layout::CHUNK;
-use crate::volume::WorkingMesh;
+use crate::corrector::WorkingMesh;
 
 /// The host-side plan of a [`super::GpuDeformer`], in working vertex order.
 pub(crate) struct Plan {

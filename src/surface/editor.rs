@@ -114,7 +114,7 @@ struct Scratch {
 /// A target and extent made ready for repeated edits (paper steps iii–iv): the free set `F`,
 /// the coarse basis values at the point, and which patches each pass visits.
 #[derive(Debug, Clone)]
-pub struct Prepared {
+pub struct PreparedTarget {
     target: EditTarget,
     free: Vec<u32>,
     /// `slot[g] = k + 1` when `free[k] = g`.
@@ -127,7 +127,7 @@ pub struct Prepared {
     tolerances: Tolerances,
 }
 
-impl Prepared {
+impl PreparedTarget {
     /// The target.
     pub fn target(&self) -> EditTarget {
         self.target
@@ -143,7 +143,7 @@ impl Prepared {
         self.fixed
     }
 
-    /// Coarse basis values at the displaced surface point, aligned with [`Prepared::free`]
+    /// Coarse basis values at the displaced surface point, aligned with [`PreparedTarget::free`]
     /// (empty for a control-point target).
     pub fn phi(&self) -> &[f64] {
         &self.phi
@@ -152,7 +152,7 @@ impl Prepared {
 
 /// One axis pass, for reports.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct PassReport {
+pub struct AxisPass {
     /// The axis whose coordinates this pass moved (`"x"`, `"y"`, `"z"` in JSON).
     #[serde(serialize_with = "axis_name")]
     pub axis: Axis,
@@ -193,7 +193,7 @@ pub struct EditTimes {
 #[derive(Debug, Clone, PartialEq)]
 pub struct EditOutcome {
     /// The x, y and z passes.
-    pub passes: Vec<PassReport>,
+    pub passes: Vec<AxisPass>,
     /// The coarse displacement `δ̃` (or `δ^e`) of every moved coarse point: `(index, δ)`.
     pub coarse_displacement: Vec<(u32, DVec3)>,
     /// Stage times.
@@ -447,7 +447,7 @@ impl Editor {
         surface: &Surface,
         target: EditTarget,
         extent: &Extent,
-    ) -> Result<Prepared> {
+    ) -> Result<PreparedTarget> {
         self.check_surface(surface)?;
         let (center, size) = surface.center_and_size();
         let (seeds, phi_entries, fixed) = match target {
@@ -531,7 +531,7 @@ impl Editor {
             ));
         }
         let size = size.max(f64::MIN_POSITIVE);
-        Ok(Prepared {
+        Ok(PreparedTarget {
             target,
             free,
             slot,
@@ -558,7 +558,7 @@ impl Editor {
     pub fn edit(
         &mut self,
         surface: &mut Surface,
-        prepared: &Prepared,
+        prepared: &PreparedTarget,
         displacement: DVec3,
         preserve_volume: bool,
     ) -> Result<EditOutcome> {
@@ -586,7 +586,7 @@ impl Editor {
             let t = displacement[axis];
             let ax = Axis::from_index(axis).unwrap_or(Axis::U);
             if t == 0.0 {
-                passes.push(PassReport {
+                passes.push(AxisPass {
                     axis: ax,
                     skipped: true,
                     sum_theta2: 0.0,
@@ -628,7 +628,7 @@ impl Editor {
             times.gradient_ms += t1 - t0;
             times.solve_ms += t2 - t1;
             times.apply_ms += t3 - t2;
-            passes.push(PassReport {
+            passes.push(AxisPass {
                 axis: ax,
                 skipped: false,
                 sum_theta2: sums.theta2,
@@ -689,7 +689,7 @@ impl Editor {
     fn coarse_gradient(
         &mut self,
         surface: &Surface,
-        prepared: &Prepared,
+        prepared: &PreparedTarget,
         axis: usize,
         theta: &mut [f64],
         theta_fixed: &mut f64,
@@ -758,7 +758,7 @@ impl Editor {
     fn apply(
         &mut self,
         surface: &mut Surface,
-        prepared: &Prepared,
+        prepared: &PreparedTarget,
         axis: usize,
         delta: &[f64],
         t: f64,
@@ -822,7 +822,7 @@ impl Editor {
     }
 }
 
-/// Options of [`edit`].
+/// Options of [`measured_edit`].
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
 pub struct EditOptions {
@@ -872,7 +872,7 @@ mod vec3 {
     }
 }
 
-/// Everything [`edit`] measured.
+/// Everything [`measured_edit`] measured.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct EditReport {
     /// The target.
@@ -910,7 +910,7 @@ pub struct EditReport {
     /// not change).
     pub max_detail_change: Option<f64>,
     /// The passes.
-    pub passes: Vec<PassReport>,
+    pub passes: Vec<AxisPass>,
     /// Times of the set-up (step iii, [`Editor::new`]) and preparation (step iv) in ms.
     pub setup_ms: f64,
     /// Preparation time in ms.
@@ -923,7 +923,7 @@ pub struct EditReport {
 
 /// Sets up, prepares and runs one edit of `surface` and measures it: the one-call form of
 /// [`Editor::new`], [`Editor::prepare`] and [`Editor::edit`].
-pub fn edit(
+pub fn measured_edit(
     surface: &mut Surface,
     target: EditTarget,
     displacement: DVec3,

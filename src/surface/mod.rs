@@ -31,7 +31,8 @@ mod topology;
 mod volume;
 
 pub use editor::{
-    EditOptions, EditOutcome, EditReport, EditTarget, EditTimes, Editor, PassReport, Prepared, edit,
+    AxisPass, EditOptions, EditOutcome, EditReport, EditTarget, EditTimes, Editor, PreparedTarget,
+    measured_edit,
 };
 pub use extent::Extent;
 pub use multipatch::{MAX_PATCHES, MAX_SURFACE_POINTS, Surface};

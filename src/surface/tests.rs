@@ -59,7 +59,7 @@ fn cube_edit_smoke() {
             extent: extent.clone(),
             ..Default::default()
         };
-        let r = edit(
+        let r = measured_edit(
             &mut s,
             EditTarget::SurfacePoint {
                 patch: 0,

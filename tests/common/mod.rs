@@ -174,10 +174,10 @@ impl Lcg {
 pub fn check_kkt_minimal_norm(
     mesh: &TriMesh,
     lattice: &Lattice,
-    correction: &isovol::volume::Correction,
+    correction: &isovol::corrector::Correction,
     name: &str,
 ) {
-    let mut d = isovol::volume::Deformer::new(mesh, lattice).unwrap();
+    let mut d = isovol::corrector::Deformer::new(mesh, lattice).unwrap();
     let s = d.solve(lattice, correction).unwrap();
     let inv: Vec<f64> = match &correction.weights {
         Some(w) => w.inverse().to_vec(),

@@ -8,11 +8,11 @@
 
 use std::rc::Rc;
 
+use isovol::corrector::{Correction, NodeWeights, PointConstraint, Solution, SurfacePoint};
 use isovol::ffd::{Frame, Lattice, LatticeOptions, presets};
 use isovol::mesh::TriMesh;
 use isovol::mesh::primitives::{icosphere, torus};
 use isovol::spline::{BasisKind, KnotKind};
-use isovol::volume::{Correction, NodeWeights, PointConstraint, Solution, SurfacePoint};
 use isovol::{Axis, DMat3, DVec3, Error};
 
 use crate::common::{all_lattice_options, diagonal, fit, max_distance};
@@ -532,7 +532,7 @@ pub fn compare(
         problems.push(format!("GPU volume error {:.2e}", row.gpu_volume));
     }
     // The plain FFD's volume, recomputed from the plain positions.
-    let plain = isovol::volume::Deformer::new(mesh, &case.lattice)
+    let plain = isovol::corrector::Deformer::new(mesh, &case.lattice)
         .and_then(|mut d| d.deform(&case.lattice))
         .map(|p| volume(&p))
         .map_err(|e| e.to_string())?;

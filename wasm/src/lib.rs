@@ -9,14 +9,14 @@ use std::cell::RefCell;
 use std::rc::Rc;
 
 use glam::DVec3;
+use isovol::corrector::{
+    Correction, Deformer, NodeWeights, PointConstraint, SurfacePoint, parse_axes,
+};
 use isovol::ffd::{Lattice, LatticeOptions, json, presets};
 use isovol::gpu::GpuDeformer;
 use isovol::mesh::io::{MeshFormat, read_mesh_bytes, write_mesh_bytes};
 use isovol::mesh::{TriMesh, validate, vertex_normals};
 use isovol::spline::{BasisKind, KnotKind};
-use isovol::volume::{
-    Correction, Deformer, NodeWeights, PointConstraint, SurfacePoint, parse_axes,
-};
 use isovol::{Axis, Error};
 use js_sys::{Float32Array, Float64Array, Promise, Uint8Array, Uint32Array};
 use wasm_bindgen::prelude::*;
@@ -836,7 +836,7 @@ impl WasmDeformer {
             let r = &s.report;
             let t = &r.times;
             let passes =
-                |f: fn(&isovol::volume::PassTimes) -> f64| t.passes.iter().map(f).sum::<f64>();
+                |f: fn(&isovol::corrector::PassTimes) -> f64| t.passes.iter().map(f).sum::<f64>();
             let stages = serde_json::json!([
                 ["ffd", t.ffd_ms],
                 ["gradient", passes(|p| p.gradient_ms)],

@@ -47,7 +47,7 @@
 //!
 //! Stage times use [`std::time::Instant`]; the module is native-only.
 //!
-//! [`Deformer`]: isovol::volume::Deformer
+//! [`Deformer`]: isovol::corrector::Deformer
 #![cfg(not(target_arch = "wasm32"))]
 // A complete report of the scheme: the bench reads its timings, the tests most of the rest.
 #![allow(dead_code)]
@@ -625,10 +625,10 @@ mod tests {
 #[cfg(test)]
 mod against_the_deformer {
     use super::PaperBaseline;
+    use isovol::corrector::{Correction, Deformer};
     use isovol::ffd::{Lattice, LatticeOptions, presets};
     use isovol::mesh::primitives::{icosphere, torus};
     use isovol::mesh::{TriMesh, signed_volume};
-    use isovol::volume::{Correction, Deformer};
     use isovol::{Axis, DVec3, DegenerateKind, Error};
 
     fn fit(mesh: &TriMesh) -> Lattice {

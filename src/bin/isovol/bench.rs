@@ -4,11 +4,11 @@
 use std::path::PathBuf;
 
 use clap::Args;
+use isovol::corrector::{Correction, Deformer, Report};
 use isovol::ffd::Lattice;
 use isovol::mesh::TriMesh;
 use isovol::mesh::io::{MeshFormat, read_mesh, read_mesh_bytes};
 use isovol::mesh::primitives::{icosphere, icosphere_frequency_for, subdivide_midpoint};
-use isovol::volume::{Correction, Deformer, Report};
 use isovol::{Axis, DVec3, Error, Result};
 use serde::Serialize;
 
@@ -80,7 +80,7 @@ fn now() -> std::time::Instant {
 }
 
 /// The benchmark's user deformation: squash and twist along z, moving every node.
-fn sum_stage(r: &Report, f: impl Fn(&isovol::volume::PassTimes) -> f64) -> f64 {
+fn sum_stage(r: &Report, f: impl Fn(&isovol::corrector::PassTimes) -> f64) -> f64 {
     r.times.passes.iter().map(f).sum()
 }
 

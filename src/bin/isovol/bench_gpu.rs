@@ -5,9 +5,9 @@
 
 use std::time::Instant;
 
+use isovol::corrector::{Correction, Deformer};
 use isovol::gpu::{GpuDeformer, request_device};
 use isovol::mesh::TriMesh;
-use isovol::volume::{Correction, Deformer};
 use isovol::{Error, Result};
 use serde::Serialize;
 

@@ -3,13 +3,13 @@
 use std::path::PathBuf;
 
 use clap::{Args, ValueEnum};
+use isovol::corrector::{
+    Correction, Deformer, NodeWeights, PointConstraint, SurfacePoint, parse_axes,
+};
 use isovol::ffd::{Lattice, LatticeOptions, json, presets};
 use isovol::mesh::TriMesh;
 use isovol::mesh::io::{MeshFormat, read_mesh, read_mesh_bytes, write_mesh};
 use isovol::spline::{BasisKind, KnotKind};
-use isovol::volume::{
-    Correction, Deformer, NodeWeights, PointConstraint, SurfacePoint, parse_axes,
-};
 use isovol::{Axis, Error, Result};
 
 use crate::common::{BUNNY_OFF, ReportArg};

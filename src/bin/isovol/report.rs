@@ -1,6 +1,6 @@
 //! Human-readable report of a solve.
 
-use isovol::volume::Report;
+use isovol::corrector::Report;
 
 pub fn print_text(r: &Report, vertices: usize, faces: usize) {
     println!(

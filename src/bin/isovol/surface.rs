@@ -7,7 +7,9 @@ use clap::{Args, Subcommand, ValueEnum};
 use isovol::mesh::io::write_mesh;
 use isovol::surface::examples::{VaseOptions, cube, sphere_cube, vase};
 use isovol::surface::json::{read_surface, write_surface};
-use isovol::surface::{EditOptions, EditReport, EditTarget, Editor, Extent, Scale, Surface, edit};
+use isovol::surface::{
+    EditOptions, EditReport, EditTarget, Editor, Extent, Scale, Surface, measured_edit,
+};
 use isovol::{DVec3, Error, Result};
 use serde::Serialize;
 
@@ -323,7 +325,7 @@ fn edit_command(args: EditArgs) -> Result<()> {
     options.scale = scale.clone();
     options.extent = extent_arg(&args.extent)?;
     options.preserve_volume = !args.no_preserve;
-    let report = edit(&mut surface, target, displacement, &options)?;
+    let report = measured_edit(&mut surface, target, displacement, &options)?;
     write_surface(&surface, &args.output)?;
     let faces = match &args.mesh {
         Some(path) => Some(write_tessellation(&surface, path, args.samples)?),

@@ -195,7 +195,7 @@ pub struct Solution {
 
 /// A solve's checked inputs, shared by the CPU and GPU backends (see [`Deformer::prepare`]).
 #[derive(Debug, Clone)]
-pub(crate) struct Prepared {
+pub(crate) struct SolveInputs {
     pub nodes: usize,
     /// Reference volume (world).
     pub reference: f64,
@@ -483,7 +483,11 @@ impl Deformer {
     /// targets in local centred coordinates, and the pass plan. Drag-only passes run first on
     /// the axes without volume correction, then the volume passes, so the volume is the last
     /// thing fixed and both hold exactly at the end.
-    pub(crate) fn prepare(&self, lattice: &Lattice, correction: &Correction) -> Result<Prepared> {
+    pub(crate) fn prepare(
+        &self,
+        lattice: &Lattice,
+        correction: &Correction,
+    ) -> Result<SolveInputs> {
         self.check_lattice(lattice)?;
         let nodes = lattice.node_count();
         let volume_axes = &correction.axes;
@@ -555,7 +559,7 @@ impl Deformer {
             );
         }
         passes.extend(volume_axes.iter().map(|&a| (a, true)));
-        Ok(Prepared {
+        Ok(SolveInputs {
             nodes,
             reference,
             inv_w,
@@ -569,7 +573,7 @@ impl Deformer {
     /// Deforms by `lattice`, then corrects per `correction`.
     pub fn solve(&mut self, lattice: &Lattice, correction: &Correction) -> Result<Solution> {
         let t_start = now_ms();
-        let Prepared {
+        let SolveInputs {
             nodes,
             reference,
             inv_w,
