@@ -5,7 +5,7 @@
 import { Deformer, IsovolError, gpuSupported, init, type MeshFormat, type PresetName, type Report } from 'isovol';
 import initViewer, { WasmViewer } from 'isovol-viewer';
 import { OrbitCamera, type Ray, type V3, add, len, rayLine, rayPlane, raycastMesh, scale, sub } from './camera.js';
-import { History } from './history.js';
+import { type Pin, type Snapshot, AppState } from './state.js';
 import { SAMPLES } from './samples.js';
 import { COLORS, Lines, Points, handleSize, latticeEdges, moveWidget, node } from './overlay.js';
 
@@ -43,50 +43,8 @@ function describeError(e: unknown): string {
 // ---------------------------------------------------------------------------------------------
 // State
 
-/** A pinned rest-surface point and the rest vertex nearest to it (where its marker is drawn). */
-interface Pin {
-  source: V3;
-  vertex: number;
-}
-
-interface Snapshot {
-  lattice: string;
-  pins: Pin[];
-  /** Preservation checkbox and axes, e.g. `on:xz`; falloff slider value. */
-  preserve: string;
-  falloff: string;
-}
-
 const params = new URLSearchParams(location.search);
-const camera = new OrbitCamera();
-let canvas: HTMLCanvasElement = $<HTMLCanvasElement>('canvas');
-let viewer: WasmViewer | null = null;
-let deformer: Deformer | null = null;
-let meshName = 'bunny';
-let rest: Float32Array = new Float32Array(0); // rest positions (drag and pin sources are rest-surface points)
-let shown: Float32Array = new Float32Array(0); // positions on screen (ray casts)
-let indices: Uint32Array = new Uint32Array(0);
-let closed = true;
-let restDiagonal = 1; // bounding-box diagonal of the rest mesh (falloff radius and residual units)
-let selection = new Set<number>();
-let hovered = -1;
-let axisLock = -1; // -1 free, 0/1/2: x/y/z
-let pins: Pin[] = [];
-let dragMarker: V3 | null = null;
-let history = new History<Snapshot>({ lattice: '', pins: [], preserve: '', falloff: '' });
-let dirty = true; // lattice or settings changed: run an update
-let redraw = true; // camera or overlay changed: draw
-let updating = false;
-let lastReport: Report | null = null;
-let foldCount = 0;
-let lastFoldCheck = 0;
-let bouncing = false;
-let bounceBase: Float64Array = new Float64Array(0);
-let bounceT0 = 0;
-const frameTimes: number[] = [];
-
-/** Timings of the page's own work, per frame (ms). */
-const timing = { update: 0, upload: 0, jacobian: 0, render: 0 };
+const app = new AppState($<HTMLCanvasElement>('canvas'));
 
 // ---------------------------------------------------------------------------------------------
 // Viewer (renderer)
@@ -97,12 +55,12 @@ async function openViewer(): Promise<WasmViewer> {
   let last: unknown = null;
   for (const backend of order) {
     // A canvas that had one kind of context cannot get another: start each try on a fresh one.
-    const fresh = canvas.cloneNode(false) as HTMLCanvasElement;
-    canvas.replaceWith(fresh);
-    canvas = fresh;
+    const fresh = app.canvas.cloneNode(false) as HTMLCanvasElement;
+    app.canvas.replaceWith(fresh);
+    app.canvas = fresh;
     resizeCanvas();
     try {
-      const opened = await WasmViewer.create(canvas, backend);
+      const opened = await WasmViewer.create(app.canvas, backend);
       attachPointer();
       return opened;
     } catch (e) {
@@ -115,12 +73,12 @@ async function openViewer(): Promise<WasmViewer> {
 function resizeCanvas(): void {
   const rect = viewport.getBoundingClientRect();
   const dpr = Math.min(window.devicePixelRatio || 1, 2);
-  camera.width = Math.max(rect.width, 1);
-  camera.height = Math.max(rect.height, 1);
-  canvas.width = Math.max(1, Math.round(rect.width * dpr));
-  canvas.height = Math.max(1, Math.round(rect.height * dpr));
-  viewer?.resize(canvas.width, canvas.height);
-  redraw = true;
+  app.camera.width = Math.max(rect.width, 1);
+  app.camera.height = Math.max(rect.height, 1);
+  app.canvas.width = Math.max(1, Math.round(rect.width * dpr));
+  app.canvas.height = Math.max(1, Math.round(rect.height * dpr));
+  app.viewer?.resize(app.canvas.width, app.canvas.height);
+  app.redraw = true;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -146,28 +104,28 @@ async function loadMesh(bytes: MeshSource, name: string): Promise<void> {
   // Build the new deformer first: if the file is bad the current mesh and edits stay.
   const next = await Deformer.create(bytes, { ...latticeOptionsFromForm(), backend, ...(bytes instanceof Uint8Array ? { name } : {}) });
   stopBounce();
-  await quiesce();
-  const old = deformer;
-  deformer = next;
+  await app.quiesce();
+  const old = app.deformer;
+  app.deformer = next;
   old?.dispose();
-  meshName = name.replace(/\.[^.]*$/, '') || 'mesh';
+  app.meshName = name.replace(/\.[^.]*$/, '') || 'mesh';
   const v = next.validation;
-  closed = v.closed;
-  rest = next.positions();
-  shown = rest;
-  indices = next.indices();
-  const restBounds = bounds(rest);
-  restDiagonal = len(sub(restBounds.max, restBounds.min));
-  pins = [];
-  selection.clear();
-  dragMarker = null;
-  viewer?.setMesh(rest, next.normals(), indices);
+  app.closed = v.closed;
+  app.rest = next.positions();
+  app.shown = app.rest;
+  app.indices = next.indices();
+  const restBounds = bounds(app.rest);
+  app.restDiagonal = len(sub(restBounds.max, restBounds.min));
+  app.pins = [];
+  app.selection.clear();
+  app.dragMarker = null;
+  app.viewer?.setMesh(app.rest, next.normals(), app.indices);
   frameAll();
   setText('mesh-name', name);
   setText('counts', `${v.vertices.toLocaleString()} vertices · ${v.faces.toLocaleString()} faces · ${v.shells} shell${v.shells === 1 ? '' : 's'}`);
   const preserveBox = input('preserve');
-  preserveBox.disabled = !closed;
-  if (!closed) {
+  preserveBox.disabled = !app.closed;
+  if (!app.closed) {
     preserveBox.checked = false;
     const why: string[] = [];
     if (v.boundaryEdges > 0) why.push(`${v.boundaryEdges} boundary edges (open)`);
@@ -188,17 +146,17 @@ async function loadMesh(bytes: MeshSource, name: string): Promise<void> {
   applyPreserve();
   applyFalloff();
   onPresetKind(); // the slider starts at the neutral amount for the new lattice
-  history.reset(snapshot());
+  app.history.reset(snapshot());
   updateHistoryButtons();
   setText('load-ms', `${(performance.now() - t0).toFixed(0)} ms to load`);
-  dirty = true;
-  redraw = true;
+  app.dirty = true;
+  app.redraw = true;
 }
 
 /** Frames the mesh and its lattice (the handles must be reachable). */
 function frameAll(): void {
-  const a = bounds(shown);
-  const b = deformer !== null ? bounds(deformer.lattice.points()) : a;
+  const a = bounds(app.shown);
+  const b = app.deformer !== null ? bounds(app.deformer.lattice.points()) : a;
   const min: V3 = [0, 0, 0];
   const max: V3 = [0, 0, 0];
   for (let i = 0; i < 3; i++) {
@@ -206,7 +164,7 @@ function frameAll(): void {
     min[i] = Math.min(a.min[i] as number, 0.5 * ((a.min[i] as number) + (b.min[i] as number)));
     max[i] = Math.max(a.max[i] as number, 0.5 * ((a.max[i] as number) + (b.max[i] as number)));
   }
-  camera.frame(min, max);
+  app.camera.frame(min, max);
 }
 
 function bounds(p: ArrayLike<number>): { min: V3; max: V3 } {
@@ -223,9 +181,6 @@ function bounds(p: ArrayLike<number>): { min: V3; max: V3 } {
   return { min, max };
 }
 
-/** Finished loads, successful or not (tests wait on it). */
-let loadsDone = 0;
-
 async function fetchBytes(url: string): Promise<Uint8Array> {
   const res = await fetch(url);
   if (!res.ok) throw new Error(`${url}: HTTP ${res.status}`);
@@ -240,7 +195,7 @@ async function loadFrom(label: string, name: string, produce: () => Promise<Mesh
   } catch (e) {
     notice(`Could not load ${label}: ${describeError(e)}. The current mesh is unchanged.`, 'error');
   } finally {
-    loadsDone++;
+    app.loadsDone++;
   }
 }
 
@@ -264,93 +219,87 @@ function preserveState(): string {
 
 function snapshot(): Snapshot {
   return {
-    lattice: deformer?.lattice.userJSON() ?? '',
-    pins: pins.map((p) => ({ source: [...p.source] as V3, vertex: p.vertex })),
+    lattice: app.deformer?.lattice.userJSON() ?? '',
+    pins: app.pins.map((p) => ({ source: [...p.source] as V3, vertex: p.vertex })),
     preserve: preserveState(),
     falloff: input('falloff').value,
   };
 }
 
 function commit(): void {
-  if (deformer === null) return;
-  history.commit(
+  if (app.deformer === null) return;
+  app.history.commit(
     snapshot(),
     (a, b) => a.lattice === b.lattice && a.preserve === b.preserve && a.falloff === b.falloff && JSON.stringify(a.pins) === JSON.stringify(b.pins),
   );
   updateHistoryButtons();
 }
 
-/** Waits out the update in flight: structural changes (load, configure, a new mesh) need it. */
-async function quiesce(): Promise<void> {
-  while (updating) await new Promise((r) => setTimeout(r, 2));
-}
-
 async function restore(s: Snapshot | null): Promise<void> {
-  if (s === null || deformer === null) return;
+  if (s === null || app.deformer === null) return;
   stopBounce();
-  await quiesce();
-  const before = deformer.lattice.dims.join('x');
-  deformer.lattice.load(s.lattice);
-  if (deformer.lattice.dims.join('x') !== before) selection.clear();
-  pins = s.pins.map((p) => ({ source: [...p.source] as V3, vertex: p.vertex }));
+  await app.quiesce();
+  const before = app.deformer.lattice.dims.join('x');
+  app.deformer.lattice.load(s.lattice);
+  if (app.deformer.lattice.dims.join('x') !== before) app.selection.clear();
+  app.pins = s.pins.map((p) => ({ source: [...p.source] as V3, vertex: p.vertex }));
   reapplyPins();
   const [on, axes] = s.preserve.split(':') as [string, string];
-  input('preserve').checked = on === 'on' && closed;
+  input('preserve').checked = on === 'on' && app.closed;
   for (const a of ['x', 'y', 'z']) input(`axis-${a}`).checked = axes.includes(a);
   applyPreserve();
   input('falloff').value = s.falloff;
   applyFalloff();
   syncLatticeForm();
-  dirty = true;
+  app.dirty = true;
   updateHistoryButtons();
 }
 
 function reapplyPins(): void {
-  if (deformer === null) return;
-  deformer.clearDrags();
+  if (app.deformer === null) return;
+  app.deformer.clearDrags();
   // Pins are kept where the current output shows them; after an undo the output is the one of
   // the restored lattice, so re-pin from their rest points' targets recorded at pin time.
-  for (const p of pins) deformer.pin(p.source);
+  for (const p of app.pins) app.deformer.pin(p.source);
 }
 
 function updateHistoryButtons(): void {
-  $<HTMLButtonElement>('undo').disabled = !history.canUndo;
-  $<HTMLButtonElement>('redo').disabled = !history.canRedo;
+  $<HTMLButtonElement>('undo').disabled = !app.history.canUndo;
+  $<HTMLButtonElement>('redo').disabled = !app.history.canRedo;
 }
 
 function applyPreserve(): void {
-  if (deformer === null) return;
-  const on = input('preserve').checked && closed;
+  if (app.deformer === null) return;
+  const on = input('preserve').checked && app.closed;
   const axes = ['x', 'y', 'z'].filter((a) => input(`axis-${a}`).checked).join('');
   try {
-    deformer.preserve = (on && axes !== '' ? axes : 'none') as never;
+    app.deformer.preserve = (on && axes !== '' ? axes : 'none') as never;
   } catch (e) {
     notice(describeError(e), 'error');
   }
-  dirty = true;
+  app.dirty = true;
 }
 
 
-let falloffCenter: V3 | null = null;
 function applyFalloff(): void {
-  if (deformer === null) return;
+  if (app.deformer === null) return;
   const r = Number(input('falloff').value);
   setText('falloff-value', r > 0 ? `${r.toFixed(2)} × diagonal` : 'off (global)');
   if (r > 0) {
-    const c = falloffCenter ?? selectionCenter() ?? camera.target;
-    deformer.weights({ falloff: { center: c, radius: r * restDiagonal } });
+    const c = app.falloffCenter ?? selectionCenter() ?? app.camera.target;
+    app.deformer.weights({ falloff: { center: c, radius: r * app.restDiagonal } });
   } else {
-    deformer.weights({});
+    app.deformer.weights({});
   }
-  dirty = true;
+  app.dirty = true;
 }
 
 function selectionCenter(): V3 | null {
-  if (deformer === null || selection.size === 0) return null;
-  const pts = deformer.lattice.points();
+  if (app.deformer === null || app.selection.size === 0) return null;
+  const pts = app.deformer.lattice.points();
   let c: V3 = [0, 0, 0];
-  for (const n of selection) c = add(c, node(pts, n));
-  return scale(c, 1 / selection.size);
+  for (const n of app.selection) c = add(c, node(pts, n));
+  return scale(c, 1 / app.selection.size);
 }
 
 function syncNumeric(): void {
@@ -360,12 +309,12 @@ function syncNumeric(): void {
     el.disabled = c === null;
     if (document.activeElement !== el) el.value = c === null ? '' : (c[a] as number).toPrecision(6);
   }
-  setText('selection', selection.size === 0 ? 'no control points selected' : `${selection.size} control point${selection.size === 1 ? '' : 's'} selected`);
+  setText('selection', app.selection.size === 0 ? 'no control points selected' : `${app.selection.size} control point${app.selection.size === 1 ? '' : 's'} selected`);
 }
 
 function syncLatticeForm(): void {
-  if (deformer === null) return;
-  const [u, v, w] = deformer.lattice.dims;
+  if (app.deformer === null) return;
+  const [u, v, w] = app.deformer.lattice.dims;
   input('dim-u').value = String(u);
   input('dim-v').value = String(v);
   input('dim-w').value = String(w);
@@ -374,29 +323,20 @@ function syncLatticeForm(): void {
 // ---------------------------------------------------------------------------------------------
 // Pointer: orbit / pan / zoom, select, box-select, drag handles, drag the surface
 
-type Gesture =
-  | { kind: 'orbit' | 'pan'; x: number; y: number; moved: boolean }
-  | { kind: 'box'; x0: number; y0: number; x: number; y: number; add: boolean }
-  | { kind: 'nodes'; start: Float64Array; center: V3; plane: V3; hit0: V3 | null; t0: number | null; axis: number; moved: boolean }
-  | { kind: 'surface'; index: number; source: V3; hit: V3; plane: V3; moved: boolean };
-
-let gesture: Gesture | null = null;
-let boxMode = false;
-
 function local(e: PointerEvent | WheelEvent | MouseEvent): [number, number] {
-  const r = canvas.getBoundingClientRect();
+  const r = app.canvas.getBoundingClientRect();
   return [e.clientX - r.left, e.clientY - r.top];
 }
 
 function pickNode(x: number, y: number): number {
-  if (deformer === null || !input('show-lattice').checked) return -1;
-  const pts = deformer.lattice.points();
-  const vp = camera.viewProj();
-  const radius = handleSize(deformer.lattice.nodeCount) / 2 + 3;
+  if (app.deformer === null || !input('show-lattice').checked) return -1;
+  const pts = app.deformer.lattice.points();
+  const vp = app.camera.viewProj();
+  const radius = handleSize(app.deformer.lattice.nodeCount) / 2 + 3;
   let best = -1;
   let bestDepth = Infinity;
   for (let n = 0; n < pts.length / 3; n++) {
-    const [px, py, w] = camera.project(node(pts, n), vp);
+    const [px, py, w] = app.camera.project(node(pts, n), vp);
     if (w <= 0) continue;
     const d = Math.hypot(px - x, py - y);
     // The nearest to the eye among those under the cursor.
@@ -410,19 +350,19 @@ function pickNode(x: number, y: number): number {
 
 function widgetLength(center: V3): number {
   // A constant ~90 px on screen.
-  const w = camera.project(center)[2];
-  return (90 * 2 * Math.tan(camera.fovY / 2) * Math.max(w, 1e-9)) / camera.height;
+  const w = app.camera.project(center)[2];
+  return (90 * 2 * Math.tan(app.camera.fovY / 2) * Math.max(w, 1e-9)) / app.camera.height;
 }
 
 function pickWidgetAxis(x: number, y: number): number {
   const c = selectionCenter();
   if (c === null) return -1;
   const l = widgetLength(c);
-  const [cx, cy] = camera.project(c);
+  const [cx, cy] = app.camera.project(c);
   for (let a = 0; a < 3; a++) {
     const tip: V3 = [...c];
     tip[a] = (tip[a] as number) + l;
-    const [tx, ty] = camera.project(tip);
+    const [tx, ty] = app.camera.project(tip);
     // Distance to the projected segment.
     const dx = tx - cx, dy = ty - cy;
     const L2 = dx * dx + dy * dy;
@@ -433,76 +373,76 @@ function pickWidgetAxis(x: number, y: number): number {
 }
 
 function hitSurface(ray: Ray): { point: V3; source: V3 } | null {
-  const hit = raycastMesh(ray, shown, indices);
+  const hit = raycastMesh(ray, app.shown, app.indices);
   if (hit === null) return null;
   const point = add(ray.origin, scale(ray.dir, hit.t));
   const w = [1 - hit.u - hit.v, hit.u, hit.v];
   let source: V3 = [0, 0, 0];
   for (let k = 0; k < 3; k++) {
-    const i = (indices[3 * hit.face + k] as number) * 3;
-    source = add(source, scale([rest[i] as number, rest[i + 1] as number, rest[i + 2] as number], w[k] as number));
+    const i = (app.indices[3 * hit.face + k] as number) * 3;
+    source = add(source, scale([app.rest[i] as number, app.rest[i + 1] as number, app.rest[i + 2] as number], w[k] as number));
   }
   return { point, source };
 }
 
 function onPointerDown(e: PointerEvent): void {
-  if (deformer === null) return;
-  canvas.setPointerCapture(e.pointerId);
+  if (app.deformer === null) return;
+  app.canvas.setPointerCapture(e.pointerId);
   const [x, y] = local(e);
   stopBounce();
   if (e.button === 2 || e.button === 1 || (e.button === 0 && e.shiftKey && !e.ctrlKey && pickNode(x, y) < 0 && !surfaceMode())) {
-    gesture = { kind: 'pan', x, y, moved: false };
+    app.gesture = { kind: 'pan', x, y, moved: false };
     return;
   }
   if (e.button !== 0) return;
-  if (e.ctrlKey || e.metaKey || boxMode) {
-    gesture = { kind: 'box', x0: x, y0: y, x, y, add: e.shiftKey };
+  if (e.ctrlKey || e.metaKey || app.boxMode) {
+    app.gesture = { kind: 'box', x0: x, y0: y, x, y, add: e.shiftKey };
     return;
   }
-  const ray = camera.ray(x, y);
+  const ray = app.camera.ray(x, y);
   if (surfaceMode()) {
     const hit = hitSurface(ray);
     if (hit === null) {
-      gesture = { kind: 'orbit', x, y, moved: false };
+      app.gesture = { kind: 'orbit', x, y, moved: false };
       return;
     }
     if (e.shiftKey) {
-      pins.push({ source: hit.source, vertex: nearestRestVertex(hit.source) });
-      deformer.pin(hit.source);
+      app.pins.push({ source: hit.source, vertex: nearestRestVertex(hit.source) });
+      app.deformer.pin(hit.source);
       commit();
-      dirty = true;
+      app.dirty = true;
       return;
     }
-    falloffCenter = hit.point;
+    app.falloffCenter = hit.point;
     applyFalloff();
-    const index = deformer.drag(hit.source, hit.point);
-    dragMarker = hit.point;
-    gesture = { kind: 'surface', index, source: hit.source, hit: hit.point, plane: camera.back(), moved: false };
+    const index = app.deformer.drag(hit.source, hit.point);
+    app.dragMarker = hit.point;
+    app.gesture = { kind: 'surface', index, source: hit.source, hit: hit.point, plane: app.camera.back(), moved: false };
     return;
   }
   let axis = pickWidgetAxis(x, y);
   const n = axis >= 0 ? -1 : pickNode(x, y);
   if (axis < 0 && n < 0) {
-    gesture = { kind: 'orbit', x, y, moved: false };
+    app.gesture = { kind: 'orbit', x, y, moved: false };
     return;
   }
   if (n >= 0) {
     if (e.shiftKey) {
-      if (selection.has(n)) selection.delete(n);
-      else selection.add(n);
-    } else if (!selection.has(n)) {
-      selection = new Set([n]);
+      if (app.selection.has(n)) app.selection.delete(n);
+      else app.selection.add(n);
+    } else if (!app.selection.has(n)) {
+      app.selection = new Set([n]);
     }
-    axis = axisLock;
+    axis = app.axisLock;
   }
-  if (selection.size === 0) return;
+  if (app.selection.size === 0) return;
   const center = selectionCenter() as V3;
-  falloffCenter = center;
+  app.falloffCenter = center;
   applyFalloff();
-  const plane = camera.back();
-  gesture = {
+  const plane = app.camera.back();
+  app.gesture = {
     kind: 'nodes',
-    start: deformer.lattice.points(),
+    start: app.deformer.lattice.points(),
     center,
     plane,
     hit0: rayPlane(ray, center, plane),
@@ -511,7 +451,7 @@ function onPointerDown(e: PointerEvent): void {
     moved: false,
   };
   syncNumeric();
-  redraw = true;
+  app.redraw = true;
 }
 
 function unit(a: number): V3 {
@@ -522,25 +462,25 @@ function unit(a: number): V3 {
 
 function onPointerMove(e: PointerEvent): void {
   const [x, y] = local(e);
-  if (gesture === null) {
+  if (app.gesture === null) {
     const h = surfaceMode() ? -1 : pickNode(x, y);
-    if (h !== hovered) {
-      hovered = h;
-      redraw = true;
+    if (h !== app.hovered) {
+      app.hovered = h;
+      app.redraw = true;
     }
     return;
   }
-  if (deformer === null) return;
-  const g = gesture;
+  if (app.deformer === null) return;
+  const g = app.gesture;
   switch (g.kind) {
     case 'orbit':
     case 'pan': {
-      if (g.kind === 'orbit') camera.orbit(x - g.x, y - g.y);
-      else camera.pan(x - g.x, y - g.y);
+      if (g.kind === 'orbit') app.camera.orbit(x - g.x, y - g.y);
+      else app.camera.pan(x - g.x, y - g.y);
       g.x = x;
       g.y = y;
       g.moved = true;
-      redraw = true;
+      app.redraw = true;
       break;
     }
     case 'box': {
@@ -551,7 +491,7 @@ function onPointerMove(e: PointerEvent): void {
       break;
     }
     case 'nodes': {
-      const ray = camera.ray(x, y);
+      const ray = app.camera.ray(x, y);
       let delta: V3 | null = null;
       if (g.axis >= 0 && g.t0 !== null) {
         const t = rayLine(ray, g.center, unit(g.axis));
@@ -562,52 +502,52 @@ function onPointerMove(e: PointerEvent): void {
       }
       if (delta === null) break;
       const pts = g.start.slice();
-      for (const n of selection) {
+      for (const n of app.selection) {
         for (let a = 0; a < 3; a++) pts[3 * n + a] = (pts[3 * n + a] as number) + (delta[a] as number);
       }
-      deformer.lattice.setPoints(pts);
+      app.deformer.lattice.setPoints(pts);
       g.moved = true;
-      dirty = true;
+      app.dirty = true;
       break;
     }
     case 'surface': {
-      const p = rayPlane(camera.ray(x, y), g.hit, g.plane);
+      const p = rayPlane(app.camera.ray(x, y), g.hit, g.plane);
       if (p === null) break;
       let target = p;
-      if (axisLock >= 0) target = add(g.hit, scale(unit(axisLock), (p[axisLock] as number) - (g.hit[axisLock] as number)));
-      deformer.setDragTarget(g.index, target);
-      dragMarker = target;
+      if (app.axisLock >= 0) target = add(g.hit, scale(unit(app.axisLock), (p[app.axisLock] as number) - (g.hit[app.axisLock] as number)));
+      app.deformer.setDragTarget(g.index, target);
+      app.dragMarker = target;
       g.moved = true;
-      dirty = true;
+      app.dirty = true;
       break;
     }
   }
 }
 
 function onPointerUp(e: PointerEvent): void {
-  const g = gesture;
-  gesture = null;
-  if (g === null || deformer === null) return;
+  const g = app.gesture;
+  app.gesture = null;
+  if (g === null || app.deformer === null) return;
   const [x, y] = local(e);
   if (g.kind === 'orbit' && !g.moved && !e.shiftKey) {
-    if (selection.size > 0) {
-      selection.clear();
-      redraw = true;
+    if (app.selection.size > 0) {
+      app.selection.clear();
+      app.redraw = true;
     }
   } else if (g.kind === 'box') {
     boxEl.style.display = 'none';
     const [l, r] = [Math.min(g.x0, x), Math.max(g.x0, x)];
     const [t, b] = [Math.min(g.y0, y), Math.max(g.y0, y)];
-    if (!g.add) selection.clear();
-    const pts = deformer.lattice.points();
-    const vp = camera.viewProj();
+    if (!g.add) app.selection.clear();
+    const pts = app.deformer.lattice.points();
+    const vp = app.camera.viewProj();
     for (let n = 0; n < pts.length / 3; n++) {
-      const [px, py, w] = camera.project(node(pts, n), vp);
-      if (w > 0 && px >= l && px <= r && py >= t && py <= b) selection.add(n);
+      const [px, py, w] = app.camera.project(node(pts, n), vp);
+      if (w > 0 && px >= l && px <= r && py >= t && py <= b) app.selection.add(n);
     }
-    boxMode = false;
+    app.boxMode = false;
     $('box-mode').classList.remove('on');
-    redraw = true;
+    app.redraw = true;
   } else if (g.kind === 'nodes' && g.moved) {
     commit();
   } else if (g.kind === 'surface') {
@@ -618,13 +558,13 @@ function onPointerUp(e: PointerEvent): void {
 
 /** A surface drag becomes a lattice edit: the corrected lattice that met it is kept. */
 async function finishSurfaceDrag(moved: boolean): Promise<void> {
-  if (deformer === null) return;
-  await whenIdle();
-  if (moved) deformer.lattice.setPoints(deformer.lattice.correctedPoints());
-  dragMarker = null;
+  if (app.deformer === null) return;
+  await app.whenIdle();
+  if (moved) app.deformer.lattice.setPoints(app.deformer.lattice.correctedPoints());
+  app.dragMarker = null;
   reapplyPins();
   commit();
-  dirty = true;
+  app.dirty = true;
 }
 
 function surfaceMode(): boolean {
@@ -633,17 +573,17 @@ function surfaceMode(): boolean {
 
 function onWheel(e: WheelEvent): void {
   e.preventDefault();
-  camera.zoom(e.deltaY * (e.deltaMode === 1 ? 30 : 1));
-  redraw = true;
+  app.camera.zoom(e.deltaY * (e.deltaMode === 1 ? 30 : 1));
+  app.redraw = true;
 }
 
 function attachPointer(): void {
-  canvas.addEventListener('pointerdown', onPointerDown);
-  canvas.addEventListener('pointermove', onPointerMove);
-  canvas.addEventListener('pointerup', onPointerUp);
-  canvas.addEventListener('pointercancel', onPointerUp);
-  canvas.addEventListener('wheel', onWheel, { passive: false });
-  canvas.addEventListener('contextmenu', (e) => e.preventDefault());
+  app.canvas.addEventListener('pointerdown', onPointerDown);
+  app.canvas.addEventListener('pointermove', onPointerMove);
+  app.canvas.addEventListener('pointerup', onPointerUp);
+  app.canvas.addEventListener('pointercancel', onPointerUp);
+  app.canvas.addEventListener('wheel', onWheel, { passive: false });
+  app.canvas.addEventListener('contextmenu', (e) => e.preventDefault());
 }
 
 function onKey(e: KeyboardEvent): void {
@@ -652,29 +592,29 @@ function onKey(e: KeyboardEvent): void {
   const k = e.key.toLowerCase();
   if ((e.ctrlKey || e.metaKey) && k === 'z') {
     e.preventDefault();
-    void restore(e.shiftKey ? history.redo() : history.undo());
+    void restore(e.shiftKey ? app.history.redo() : app.history.undo());
   } else if ((e.ctrlKey || e.metaKey) && k === 'y') {
     e.preventDefault();
-    void restore(history.redo());
+    void restore(app.history.redo());
   } else if (k === 'x' || k === 'y' || k === 'z') {
     const a = 'xyz'.indexOf(k);
-    axisLock = axisLock === a ? -1 : a;
-    setText('axis-lock', axisLock < 0 ? 'free (view plane)' : `locked to ${k.toUpperCase()}`);
-    redraw = true;
+    app.axisLock = app.axisLock === a ? -1 : a;
+    setText('axis-lock', app.axisLock < 0 ? 'free (view plane)' : `locked to ${k.toUpperCase()}`);
+    app.redraw = true;
   } else if (k === 'escape') {
-    axisLock = -1;
+    app.axisLock = -1;
     setText('axis-lock', 'free (view plane)');
-    selection.clear();
+    app.selection.clear();
     syncNumeric();
-    redraw = true;
-  } else if (k === 'a' && (e.ctrlKey || e.metaKey) && deformer !== null) {
+    app.redraw = true;
+  } else if (k === 'a' && (e.ctrlKey || e.metaKey) && app.deformer !== null) {
     e.preventDefault();
-    selection = new Set(Array.from({ length: deformer.lattice.nodeCount }, (_, i) => i));
+    app.selection = new Set(Array.from({ length: app.deformer.lattice.nodeCount }, (_, i) => i));
     syncNumeric();
-    redraw = true;
+    app.redraw = true;
   } else if (k === 'f') {
     frameAll();
-    redraw = true;
+    app.redraw = true;
   }
 }
 
@@ -683,21 +623,20 @@ function onKey(e: KeyboardEvent): void {
 
 // Slider moves re-apply the preset to the points it started from (points only: a structural
 // `load` would have to wait for the update in flight).
-let presetBase: Float64Array | null = null;
 function onPresetInput(): void {
-  if (deformer === null) return;
+  if (app.deformer === null) return;
   stopBounce();
-  presetBase ??= deformer.lattice.points();
+  app.presetBase ??= app.deformer.lattice.points();
   const name = select('preset').value as PresetName;
   const amount = Number(input('preset-amount').value);
   setText('preset-value', presetLabel(name, amount));
-  deformer.lattice.setPoints(presetBase);
-  deformer.lattice.preset(name, select('preset-axis').value as 'x' | 'y' | 'z', amount);
-  dirty = true;
+  app.deformer.lattice.setPoints(app.presetBase);
+  app.deformer.lattice.preset(name, select('preset-axis').value as 'x' | 'y' | 'z', amount);
+  app.dirty = true;
 }
 
 function onPresetChange(): void {
-  presetBase = null;
+  app.presetBase = null;
   commit();
 }
 
@@ -719,74 +658,74 @@ function onPresetKind(): void {
   const el = input('preset-amount');
   Object.assign(el, { min: String(min), max: String(max), step: String(step) });
   el.value = String(neutral);
-  presetBase = null;
+  app.presetBase = null;
   setText('preset-value', presetLabel(name, neutral));
 }
 
 function startBounce(): void {
-  if (deformer === null) return;
-  bouncing = true;
-  bounceBase = deformer.lattice.points();
-  bounceT0 = performance.now();
-  frameTimes.length = 0;
+  if (app.deformer === null) return;
+  app.bouncing = true;
+  app.bounceBase = app.deformer.lattice.points();
+  app.bounceT0 = performance.now();
+  app.frameTimes.length = 0;
   $('bounce').classList.add('on');
 }
 
 function stopBounce(): void {
-  if (!bouncing || deformer === null) return;
-  bouncing = false;
-  deformer.lattice.setPoints(bounceBase);
+  if (!app.bouncing || app.deformer === null) return;
+  app.bouncing = false;
+  app.deformer.lattice.setPoints(app.bounceBase);
   $('bounce').classList.remove('on');
-  dirty = true;
+  app.dirty = true;
 }
 
 function bounceFrame(now: number): void {
-  if (!bouncing || deformer === null) return;
+  if (!app.bouncing || app.deformer === null) return;
   // Squash and stretch along y with a bounce's rhythm: |sin| keeps the contact phase short.
-  const t = (now - bounceT0) / 1000;
+  const t = (now - app.bounceT0) / 1000;
   const s = 1 - 0.35 * Math.abs(Math.sin(Math.PI * 1.2 * t)) + 0.12;
-  deformer.lattice.setPoints(bounceBase);
-  deformer.lattice.preset('squash', 'y', s);
-  dirty = true;
+  app.deformer.lattice.setPoints(app.bounceBase);
+  app.deformer.lattice.preset('squash', 'y', s);
+  app.dirty = true;
 }
 
 // ---------------------------------------------------------------------------------------------
 // Frame loop
 
 function drawOverlay(): void {
-  if (viewer === null || deformer === null) return;
+  if (app.viewer === null || app.deformer === null) return;
   const lines = new Lines();
   const points = new Points();
   if (input('show-lattice').checked && !surfaceMode()) {
-    const pts = deformer.lattice.points();
-    const dims = deformer.lattice.dims;
+    const pts = app.deformer.lattice.points();
+    const dims = app.deformer.lattice.dims;
     latticeEdges(lines, pts, dims);
-    const size = handleSize(deformer.lattice.nodeCount);
+    const size = handleSize(app.deformer.lattice.nodeCount);
     for (let n = 0; n < pts.length / 3; n++) {
-      const c = selection.has(n) ? COLORS.selected : n === hovered ? COLORS.hovered : COLORS.handle;
-      points.point(node(pts, n), selection.has(n) ? size + 3 : size, c);
+      const c = app.selection.has(n) ? COLORS.selected : n === app.hovered ? COLORS.hovered : COLORS.handle;
+      points.point(node(pts, n), app.selection.has(n) ? size + 3 : size, c);
     }
     const c = selectionCenter();
-    if (c !== null) moveWidget(lines, points, c, widgetLength(c), gesture?.kind === 'nodes' && gesture.axis >= 0 ? gesture.axis : axisLock);
+    if (c !== null) moveWidget(lines, points, c, widgetLength(c), app.gesture?.kind === 'nodes' && app.gesture.axis >= 0 ? app.gesture.axis : app.axisLock);
   } else if (input('show-lattice').checked) {
-    latticeEdges(lines, deformer.lattice.correctedPoints(), deformer.lattice.dims);
+    latticeEdges(lines, app.deformer.lattice.correctedPoints(), app.deformer.lattice.dims);
   }
-  for (const p of pins) {
+  for (const p of app.pins) {
     // The exact pinned point is constrained; its marker sits on the nearest vertex as shown.
     const i = 3 * p.vertex;
-    points.point([shown[i] as number, shown[i + 1] as number, shown[i + 2] as number], 10, COLORS.pin);
+    points.point([app.shown[i] as number, app.shown[i + 1] as number, app.shown[i + 2] as number], 10, COLORS.pin);
   }
-  if (dragMarker !== null) points.point(dragMarker, 12, COLORS.drag);
-  viewer.setLines(new Float32Array(lines.data));
-  viewer.setPoints(new Float32Array(points.data));
+  if (app.dragMarker !== null) points.point(app.dragMarker, 12, COLORS.drag);
+  app.viewer.setLines(new Float32Array(lines.data));
+  app.viewer.setPoints(new Float32Array(points.data));
 }
 
 /** Index of the rest vertex nearest to `p` (once per pin, not per frame). */
 function nearestRestVertex(p: V3): number {
   let best = 0;
   let bd = Infinity;
-  for (let i = 0; i < rest.length; i += 3) {
-    const d = ((rest[i] as number) - p[0]) ** 2 + ((rest[i + 1] as number) - p[1]) ** 2 + ((rest[i + 2] as number) - p[2]) ** 2;
+  for (let i = 0; i < app.rest.length; i += 3) {
+    const d = ((app.rest[i] as number) - p[0]) ** 2 + ((app.rest[i + 1] as number) - p[1]) ** 2 + ((app.rest[i + 2] as number) - p[2]) ** 2;
     if (d < bd) {
       bd = d;
       best = i / 3;
@@ -796,8 +735,8 @@ function nearestRestVertex(p: V3): number {
 }
 
 async function runUpdate(): Promise<void> {
-  if (deformer === null) return;
-  const d = deformer;
+  if (app.deformer === null) return;
+  const d = app.deformer;
   const before = d.backend;
   const t0 = performance.now();
   try {
@@ -806,14 +745,14 @@ async function runUpdate(): Promise<void> {
     notice(`Update failed: ${describeError(e)}. The last good frame is shown; undo to go back.`, 'error');
     return;
   }
-  if (d !== deformer) return; // a new mesh was loaded meanwhile
+  if (d !== app.deformer) return; // a new mesh was loaded meanwhile
   const t1 = performance.now();
-  timing.update = t1 - t0;
-  shown = d.positions();
-  viewer?.updateMesh(shown, d.normals());
+  app.timing.update = t1 - t0;
+  app.shown = d.positions();
+  app.viewer?.updateMesh(app.shown, d.normals());
   const t2 = performance.now();
-  timing.upload = t2 - t1;
-  lastReport = d.report;
+  app.timing.upload = t2 - t1;
+  app.lastReport = d.report;
   if (before === 'webgpu' && d.backend === 'cpu') {
     // Device loss, or a WebGPU frame refused by its own volume/drag check (gpu_inaccurate).
     const why = /refused/.test(d.backendReason)
@@ -824,7 +763,7 @@ async function runUpdate(): Promise<void> {
   }
   // Fold-over check: a Jacobian per vertex costs about as much as a frame, so while dragging
   // or animating it runs at most every 250 ms; after an edit it always runs.
-  if ((gesture === null && !bouncing) || t2 - lastFoldCheck > 250) {
+  if ((app.gesture === null && !app.bouncing) || t2 - app.lastFoldCheck > 250) {
     const jac = d.jacobian();
     const flags = new Uint8Array(jac.length);
     let folds = 0;
@@ -834,10 +773,10 @@ async function runUpdate(): Promise<void> {
         folds++;
       }
     }
-    foldCount = folds;
-    viewer?.setFlags(folds > 0 ? flags : new Uint8Array(0));
-    lastFoldCheck = performance.now();
-    timing.jacobian = lastFoldCheck - t2;
+    app.foldCount = folds;
+    app.viewer?.setFlags(folds > 0 ? flags : new Uint8Array(0));
+    app.lastFoldCheck = performance.now();
+    app.timing.jacobian = app.lastFoldCheck - t2;
   }
   showReadouts();
 }
@@ -847,9 +786,9 @@ function fmtVolume(v: number | undefined): string {
 }
 
 function showReadouts(): void {
-  const r = lastReport;
-  if (r === null || deformer === null) return;
-  const preserving = deformer.preserve !== 'none';
+  const r = app.lastReport;
+  if (r === null || app.deformer === null) return;
+  const preserving = app.deformer.preserve !== 'none';
   setText('vol-ref', fmtVolume(r.reference));
   setText('vol-ffd', `${fmtVolume(r.plainFfd)} (${(((r.plainFfd - r.reference) / r.reference) * 100).toFixed(3)} %)`);
   setText('vol-out', fmtVolume(r.corrected));
@@ -858,18 +797,18 @@ function showReadouts(): void {
   relEl.textContent = rel.toExponential(2);
   relEl.dataset['value'] = String(rel);
   relEl.className = preserving ? (rel <= 1e-5 ? 'good' : 'bad') : '';
-  setText('preserve-state', preserving ? `on (${deformer.preserve})` : 'off');
-  setText('backend', `${deformer.backend === 'webgpu' ? 'WebGPU compute' : 'CPU (wasm, f64)'} · draws on ${viewer?.backend === 'webgpu' ? 'WebGPU' : 'WebGL2'}`);
-  setText('adapter', viewer?.adapter ?? '');
+  setText('preserve-state', preserving ? `on (${app.deformer.preserve})` : 'off');
+  setText('backend', `${app.deformer.backend === 'webgpu' ? 'WebGPU compute' : 'CPU (wasm, f64)'} · draws on ${app.viewer?.backend === 'webgpu' ? 'WebGPU' : 'WebGL2'}`);
+  setText('adapter', app.viewer?.adapter ?? '');
   const stages = `${r.backend === 'webgpu' ? 'GPU' : 'CPU'} stages (ms): ${r.stageMs?.map(([k, v]) => `${k} ${v.toFixed(2)}`).join(' · ') ?? '—'}`;
   setText('stage-ms', stages);
-  setText('frame-ms', `${r.frameMs.toFixed(2)} ms update · ${timing.upload.toFixed(2)} ms upload · ${timing.render.toFixed(2)} ms draw · ${timing.jacobian.toFixed(2)} ms fold check`);
-  const fps = frameTimes.length > 1 ? (1000 * (frameTimes.length - 1)) / ((frameTimes.at(-1) as number) - (frameTimes[0] as number)) : 0;
+  setText('frame-ms', `${r.frameMs.toFixed(2)} ms update · ${app.timing.upload.toFixed(2)} ms upload · ${app.timing.render.toFixed(2)} ms draw · ${app.timing.jacobian.toFixed(2)} ms fold check`);
+  const fps = app.frameTimes.length > 1 ? (1000 * (app.frameTimes.length - 1)) / ((app.frameTimes.at(-1) as number) - (app.frameTimes[0] as number)) : 0;
   setText('fps', fps > 0 ? `${fps.toFixed(1)} fps` : '');
-  setText('residual', r.constraintResidual > 0 ? `drag residual ${(r.constraintResidual / restDiagonal).toExponential(1)} × diagonal` : '');
+  setText('residual', r.constraintResidual > 0 ? `drag residual ${(r.constraintResidual / app.restDiagonal).toExponential(1)} × diagonal` : '');
   const fold = $('fold');
-  fold.textContent = foldCount > 0 ? `⚠ The lattice folds: the Jacobian is ≤ 0 at ${foldCount.toLocaleString()} vertices (red). Volume is still exact, but the surface turns inside out there.` : '';
-  fold.className = foldCount > 0 ? 'show' : '';
+  fold.textContent = app.foldCount > 0 ? `⚠ The lattice folds: the Jacobian is ≤ 0 at ${app.foldCount.toLocaleString()} vertices (red). Volume is still exact, but the surface turns inside out there.` : '';
+  fold.className = app.foldCount > 0 ? 'show' : '';
   statusEl.dataset['ready'] = '1';
 }
 
@@ -883,43 +822,38 @@ async function frame(now: number): Promise<void> {
 }
 
 async function frameBody(now: number): Promise<void> {
-  if (!updating) bounceFrame(now);
-  if (dirty && !updating && deformer !== null) {
-    dirty = false;
-    updating = true;
+  if (!app.updating) bounceFrame(now);
+  if (app.dirty && !app.updating && app.deformer !== null) {
+    app.dirty = false;
+    app.updating = true;
     try {
       await runUpdate();
     } finally {
-      updating = false;
+      app.updating = false;
     }
-    redraw = true;
-    frameTimes.push(performance.now());
-    if (frameTimes.length > 60) frameTimes.shift();
+    app.redraw = true;
+    app.frameTimes.push(performance.now());
+    if (app.frameTimes.length > 60) app.frameTimes.shift();
   }
-  if (redraw && viewer !== null) {
-    redraw = false;
+  if (app.redraw && app.viewer !== null) {
+    app.redraw = false;
     const t0 = performance.now();
     drawOverlay();
-    const vp = camera.viewProj();
-    viewer.setCamera(Float32Array.from(vp), Float32Array.from(camera.eye()));
+    const vp = app.camera.viewProj();
+    app.viewer.setCamera(Float32Array.from(vp), Float32Array.from(app.camera.eye()));
     try {
-      if (viewer.lost) throw new Error('lost');
-      if (!viewer.render()) redraw = true;
+      if (app.viewer.lost) throw new Error('lost');
+      if (!app.viewer.render()) app.redraw = true;
     } catch {
       notice('The renderer lost its GPU device; reopening it.', 'warn');
-      viewer = null;
-      viewer = await openViewer();
-      if (deformer !== null) viewer.setMesh(shown, deformer.normals(), indices);
-      redraw = true;
+      app.viewer = null;
+      app.viewer = await openViewer();
+      if (app.deformer !== null) app.viewer.setMesh(app.shown, app.deformer.normals(), app.indices);
+      app.redraw = true;
     }
-    timing.render = performance.now() - t0;
+    app.timing.render = performance.now() - t0;
     syncNumeric();
   }
-}
-
-/** Resolves when no update is pending (tests and the surface drag use it). */
-async function whenIdle(): Promise<void> {
-  while (dirty || updating) await new Promise((r) => setTimeout(r, 5));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -937,28 +871,28 @@ function download(bytes: Uint8Array | string, name: string, type: string): void 
 }
 
 async function exportMesh(format: MeshFormat): Promise<void> {
-  if (deformer === null) return;
-  await whenIdle();
+  if (app.deformer === null) return;
+  await app.whenIdle();
   try {
-    download(deformer.export(format), `${meshName}-deformed.${format}`, 'application/octet-stream');
+    download(app.deformer.export(format), `${app.meshName}-deformed.${format}`, 'application/octet-stream');
   } catch (e) {
     notice(`Export failed: ${describeError(e)}`, 'error');
   }
 }
 
 async function loadLatticeFile(file: File): Promise<void> {
-  if (deformer === null) return;
+  if (app.deformer === null) return;
   try {
     const text = await file.text();
     stopBounce();
-    await quiesce();
-    deformer.lattice.load(text);
-    selection.clear();
-    pins = [];
+    await app.quiesce();
+    app.deformer.lattice.load(text);
+    app.selection.clear();
+    app.pins = [];
     reapplyPins();
     syncLatticeForm();
     commit();
-    dirty = true;
+    app.dirty = true;
     notice(`Loaded lattice ${file.name}.`);
   } catch (e) {
     notice(`Could not load lattice ${file.name}: ${describeError(e)}. The current lattice is unchanged.`, 'error');
@@ -1000,36 +934,36 @@ function wire(): void {
   });
   input('falloff').addEventListener('input', applyFalloff);
   input('falloff').addEventListener('change', commit);
-  input('show-lattice').addEventListener('change', () => (redraw = true));
+  input('show-lattice').addEventListener('change', () => (app.redraw = true));
   select('mode').addEventListener('change', () => {
-    selection.clear();
-    redraw = true;
+    app.selection.clear();
+    app.redraw = true;
   });
   $('box-mode').addEventListener('click', () => {
-    boxMode = !boxMode;
-    $('box-mode').classList.toggle('on', boxMode);
+    app.boxMode = !app.boxMode;
+    $('box-mode').classList.toggle('on', app.boxMode);
   });
-  $('undo').addEventListener('click', () => void restore(history.undo()));
-  $('redo').addEventListener('click', () => void restore(history.redo()));
+  $('undo').addEventListener('click', () => void restore(app.history.undo()));
+  $('redo').addEventListener('click', () => void restore(app.history.redo()));
   $('reset').addEventListener('click', () => {
-    if (deformer === null) return;
+    if (app.deformer === null) return;
     stopBounce();
-    deformer.lattice.reset();
-    pins = [];
+    app.deformer.lattice.reset();
+    app.pins = [];
     commit();
-    dirty = true;
+    app.dirty = true;
   });
   $('apply-lattice').addEventListener('click', async () => {
-    if (deformer === null) return;
+    if (app.deformer === null) return;
     stopBounce();
-    await quiesce();
+    await app.quiesce();
     try {
-      deformer.lattice.configure(latticeOptionsFromForm());
-      selection.clear();
-      pins = [];
+      app.deformer.lattice.configure(latticeOptionsFromForm());
+      app.selection.clear();
+      app.pins = [];
       applyFalloff();
       commit();
-      dirty = true;
+      app.dirty = true;
       notice('');
     } catch (e) {
       notice(`Lattice not changed: ${describeError(e)}`, 'error');
@@ -1038,23 +972,23 @@ function wire(): void {
   select('preset').addEventListener('change', onPresetKind);
   input('preset-amount').addEventListener('input', onPresetInput);
   input('preset-amount').addEventListener('change', onPresetChange);
-  $('bounce').addEventListener('click', () => (bouncing ? stopBounce() : startBounce()));
+  $('bounce').addEventListener('click', () => (app.bouncing ? stopBounce() : startBounce()));
   for (const a of ['x', 'y', 'z']) {
     input(`num-${a}`).addEventListener('change', () => {
       const c = selectionCenter();
-      if (c === null || deformer === null) return;
+      if (c === null || app.deformer === null) return;
       const v = Number(input(`num-${a}`).value);
       if (!Number.isFinite(v)) return;
       const delta: V3 = [0, 0, 0];
       delta['xyz'.indexOf(a)] = v - (c['xyz'.indexOf(a)] as number);
-      deformer.lattice.move(delta, Uint32Array.from(selection));
+      app.deformer.lattice.move(delta, Uint32Array.from(app.selection));
       commit();
-      dirty = true;
+      app.dirty = true;
     });
   }
   for (const f of ['glb', 'obj', 'stl', 'ply'] as const) $(`export-${f}`).addEventListener('click', () => void exportMesh(f));
   $('export-lattice').addEventListener('click', () => {
-    if (deformer !== null) download(deformer.lattice.userJSON(), `${meshName}.lattice.json`, 'application/json');
+    if (app.deformer !== null) download(app.deformer.lattice.userJSON(), `${app.meshName}.lattice.json`, 'application/json');
   });
   $('load-lattice').addEventListener('click', () => latticeInput.click());
   $('open').addEventListener('click', () => fileInput.click());
@@ -1068,15 +1002,15 @@ function wire(): void {
 
 /** Hooks for the end-to-end tests (and the console): read-outs and geometry in numbers. */
 const testHooks = {
-  whenIdle,
-  report: (): Report | null => deformer?.report ?? null,
-  backend: (): string => deformer?.backend ?? '',
-  renderer: (): string => viewer?.backend ?? '',
-  nodeCount: (): number => deformer?.lattice.nodeCount ?? 0,
+  whenIdle: (): Promise<void> => app.whenIdle(),
+  report: (): Report | null => app.deformer?.report ?? null,
+  backend: (): string => app.deformer?.backend ?? '',
+  renderer: (): string => app.viewer?.backend ?? '',
+  nodeCount: (): number => app.deformer?.lattice.nodeCount ?? 0,
   /** CSS-pixel position of lattice node `n` relative to the page. */
   nodeOnPage: (n: number): [number, number] => {
-    const r = canvas.getBoundingClientRect();
-    const p = camera.project(node(deformer!.lattice.points(), n));
+    const r = app.canvas.getBoundingClientRect();
+    const p = app.camera.project(node(app.deformer!.lattice.points(), n));
     return [p[0] + r.left, p[1] + r.top];
   },
   /** CSS-pixel position of the move widget's arrow tip along `axis` (null without a selection). */
@@ -1085,46 +1019,46 @@ const testHooks = {
     if (c === null) return null;
     const tip: V3 = [...c];
     tip[axis] = (tip[axis] as number) + widgetLength(c);
-    const r = canvas.getBoundingClientRect();
-    const p = camera.project(tip);
+    const r = app.canvas.getBoundingClientRect();
+    const p = app.camera.project(tip);
     return [p[0] + r.left, p[1] + r.top];
   },
-  pinCount: (): number => pins.length,
-  loadsDone: (): number => loadsDone,
-  diagonal: (): number => restDiagonal,
-  latticePoints: (): number[] => Array.from(deformer?.lattice.points() ?? []),
-  selection: (): number[] => [...selection],
-  folds: (): number => foldCount,
+  pinCount: (): number => app.pins.length,
+  loadsDone: (): number => app.loadsDone,
+  diagonal: (): number => app.restDiagonal,
+  latticePoints: (): number[] => Array.from(app.deformer?.lattice.points() ?? []),
+  selection: (): number[] => [...app.selection],
+  folds: (): number => app.foldCount,
   notice: (): string => noticeEl.textContent ?? '',
-  counts: (): [number, number] => [deformer?.vertexCount ?? 0, deformer?.faceCount ?? 0],
+  counts: (): [number, number] => [app.deformer?.vertexCount ?? 0, app.deformer?.faceCount ?? 0],
   /**
    * Times `frames` squash-and-stretch frames, one at a time: from the lattice change to the
    * drawn frame (update + upload + fold check + draw), with the page's per-stage times.
    */
   async bounceTimes(frames: number): Promise<Array<{ total: number; update: number; upload: number; jacobian: number; render: number }>> {
     stopBounce();
-    await whenIdle();
-    const d = deformer;
+    await app.whenIdle();
+    const d = app.deformer;
     if (d === null) return [];
     const base = d.lattice.points();
     const out: Array<{ total: number; update: number; upload: number; jacobian: number; render: number }> = [];
-    for (let i = 0; i < frames && d === deformer; i++) {
+    for (let i = 0; i < frames && d === app.deformer; i++) {
       d.lattice.setPoints(base);
       d.lattice.preset('squash', 'y', 1 - 0.3 * Math.abs(Math.sin((Math.PI * (i + 1)) / 6)));
-      lastFoldCheck = 0;
-      dirty = true;
+      app.lastFoldCheck = 0;
+      app.dirty = true;
       const t0 = performance.now();
-      await whenIdle();
-      out.push({ total: performance.now() - t0, ...timing });
+      await app.whenIdle();
+      out.push({ total: performance.now() - t0, ...app.timing });
     }
-    if (d === deformer) d.lattice.setPoints(base);
-    dirty = true;
-    await whenIdle();
+    if (d === app.deformer) d.lattice.setPoints(base);
+    app.dirty = true;
+    await app.whenIdle();
     return out;
   },
 };
 // The hooks exist only on a page opened for tests (`?test`), not on the page users get.
-if (new URLSearchParams(location.search).has('test')) {
+if (params.has('test')) {
   (window as unknown as { isovolDemo: typeof testHooks }).isovolDemo = testHooks;
 }
 
@@ -1132,7 +1066,7 @@ async function main(): Promise<void> {
   wire();
   try {
     await Promise.all([init(), initViewer()]);
-    viewer = await openViewer();
+    app.viewer = await openViewer();
     resizeCanvas();
     const url = params.get('mesh') ?? 'assets/bunny.off';
     await loadMesh(await fetchBytes(url), url.split('/').pop() ?? url);

@@ -1,0 +1,93 @@
+// The page's one state object: everything the page remembers between events lives on `app`,
+// so each module reads and writes the same fields instead of keeping its own variables.
+
+import type { Deformer, Report } from 'isovol';
+import type { WasmViewer } from 'isovol-viewer';
+import { OrbitCamera, type V3 } from './camera.js';
+import { History } from './history.js';
+
+/** A pinned rest-surface point and the rest vertex nearest to it (where its marker is drawn). */
+export interface Pin {
+  source: V3;
+  vertex: number;
+}
+
+/** One undo step. */
+export interface Snapshot {
+  lattice: string;
+  pins: Pin[];
+  /** Preservation checkbox and axes, e.g. `on:xz`; falloff slider value. */
+  preserve: string;
+  falloff: string;
+}
+
+/** The pointer gesture in progress, from pointer-down to pointer-up. */
+export type Gesture =
+  | { kind: 'orbit' | 'pan'; x: number; y: number; moved: boolean }
+  | { kind: 'box'; x0: number; y0: number; x: number; y: number; add: boolean }
+  | { kind: 'nodes'; start: Float64Array; center: V3; plane: V3; hit0: V3 | null; t0: number | null; axis: number; moved: boolean }
+  | { kind: 'surface'; index: number; source: V3; hit: V3; plane: V3; moved: boolean };
+
+export class AppState {
+  // Renderer and volume pipeline.
+  readonly camera = new OrbitCamera();
+  /** Replaced whenever a renderer is (re)opened: a canvas keeps its first kind of context. */
+  canvas: HTMLCanvasElement;
+  viewer: WasmViewer | null = null;
+  deformer: Deformer | null = null;
+
+  // The mesh.
+  meshName = 'bunny';
+  rest: Float32Array = new Float32Array(0); // rest positions (drag and pin sources are rest-surface points)
+  shown: Float32Array = new Float32Array(0); // positions on screen (ray casts)
+  indices: Uint32Array = new Uint32Array(0);
+  closed = true;
+  restDiagonal = 1; // bounding-box diagonal of the rest mesh (falloff radius and residual units)
+  /** Finished loads, successful or not (tests wait on it). */
+  loadsDone = 0;
+
+  // Editing.
+  selection = new Set<number>();
+  hovered = -1;
+  axisLock = -1; // -1 free, 0/1/2: x/y/z
+  pins: Pin[] = [];
+  dragMarker: V3 | null = null;
+  history = new History<Snapshot>({ lattice: '', pins: [], preserve: '', falloff: '' });
+  gesture: Gesture | null = null;
+  boxMode = false;
+  /** Where the falloff weights are centred: the last drag's point (else the selection, the view). */
+  falloffCenter: V3 | null = null;
+  /** The points a preset slider started from (null between slides). */
+  presetBase: Float64Array | null = null;
+
+  // The frame loop.
+  dirty = true; // lattice or settings changed: run an update
+  redraw = true; // camera or overlay changed: draw
+  updating = false;
+  lastReport: Report | null = null;
+  foldCount = 0;
+  lastFoldCheck = 0;
+
+  // The bouncing animation.
+  bouncing = false;
+  bounceBase: Float64Array = new Float64Array(0);
+  bounceT0 = 0;
+  readonly frameTimes: number[] = [];
+
+  /** Timings of the page's own work, per frame (ms). */
+  readonly timing = { update: 0, upload: 0, jacobian: 0, render: 0 };
+
+  constructor(canvas: HTMLCanvasElement) {
+    this.canvas = canvas;
+  }
+
+  /** Waits out the update in flight: structural changes (load, configure, a new mesh) need it. */
+  async quiesce(): Promise<void> {
+    while (this.updating) await new Promise((r) => setTimeout(r, 2));
+  }
+
+  /** Resolves when no update is pending (tests and the surface drag use it). */
+  async whenIdle(): Promise<void> {
+    while (this.dirty || this.updating) await new Promise((r) => setTimeout(r, 5));
+  }
+}
