@@ -2,49 +2,13 @@
 // Volume math: the `isovol` npm package (WebGPU compute or the f64 CPU corrector in wasm).
 // Drawing: `isovol-viewer` (wgpu on WebGPU, or on WebGL2 where WebGPU is missing).
 
-import { Deformer, IsovolError, gpuSupported, init, type MeshFormat, type PresetName, type Report } from 'isovol';
+import { Deformer, gpuSupported, init, type MeshFormat, type PresetName, type Report } from 'isovol';
 import initViewer, { WasmViewer } from 'isovol-viewer';
-import { OrbitCamera, type Ray, type V3, add, len, rayLine, rayPlane, raycastMesh, scale, sub } from './camera.js';
-import { type Pin, type Snapshot, AppState } from './state.js';
+import { type Ray, type V3, add, len, rayLine, rayPlane, raycastMesh, scale, sub } from './camera.js';
 import { SAMPLES } from './samples.js';
 import { COLORS, Lines, Points, handleSize, latticeEdges, moveWidget, node } from './overlay.js';
-
-// ---------------------------------------------------------------------------------------------
-// DOM
-
-const $ = <T extends HTMLElement>(id: string): T => {
-  const e = document.getElementById(id);
-  if (e === null) throw new Error(`page is missing #${id}`);
-  return e as T;
-};
-const viewport = $<HTMLDivElement>('viewport');
-const boxEl = $<HTMLDivElement>('box');
-const noticeEl = $<HTMLDivElement>('notice');
-const statusEl = $<HTMLDivElement>('status');
-const fileInput = $<HTMLInputElement>('file');
-const latticeInput = $<HTMLInputElement>('lattice-file');
-const input = (id: string): HTMLInputElement => $<HTMLInputElement>(id);
-const select = (id: string): HTMLSelectElement => $<HTMLSelectElement>(id);
-
-function setText(id: string, text: string): void {
-  $(id).textContent = text;
-}
-
-function notice(text: string, kind: 'info' | 'warn' | 'error' = 'info'): void {
-  noticeEl.textContent = text;
-  noticeEl.className = text === '' ? '' : `show ${kind}`;
-}
-
-function describeError(e: unknown): string {
-  if (e instanceof IsovolError) return `${e.code}: ${e.message}`;
-  return e instanceof Error ? e.message : String(e);
-}
-
-// ---------------------------------------------------------------------------------------------
-// State
-
-const params = new URLSearchParams(location.search);
-const app = new AppState($<HTMLCanvasElement>('canvas'));
+import { $, viewport, boxEl, noticeEl, statusEl, fileInput, latticeInput, input, select, params, setText, notice, describeError } from './dom.js';
+import { app, type Snapshot } from './state.js';
 
 // ---------------------------------------------------------------------------------------------
 // Viewer (renderer)
@@ -279,7 +243,6 @@ function applyPreserve(): void {
   }
   app.dirty = true;
 }
-
 
 function applyFalloff(): void {
   if (app.deformer === null) return;

@@ -4,6 +4,7 @@
 import type { Deformer, Report } from 'isovol';
 import type { WasmViewer } from 'isovol-viewer';
 import { OrbitCamera, type V3 } from './camera.js';
+import { $ } from './dom.js';
 import { History } from './history.js';
 
 /** A pinned rest-surface point and the rest vertex nearest to it (where its marker is drawn). */
@@ -91,3 +92,5 @@ export class AppState {
     while (this.dirty || this.updating) await new Promise((r) => setTimeout(r, 5));
   }
 }
+
+export const app = new AppState($<HTMLCanvasElement>('canvas'));
