@@ -2,13 +2,18 @@
 // Volume math: the `isovol` npm package (WebGPU compute or the f64 CPU corrector in wasm).
 // Drawing: `isovol-viewer` (wgpu on WebGPU, or on WebGL2 where WebGPU is missing).
 
-import { Deformer, gpuSupported, init, type MeshFormat, type PresetName, type Report } from 'isovol';
+import { Deformer, gpuSupported, init, type MeshFormat, type Report } from 'isovol';
 import initViewer, { WasmViewer } from 'isovol-viewer';
-import { type Ray, type V3, add, len, rayLine, rayPlane, raycastMesh, scale, sub } from './camera.js';
+import { type V3, add, len, rayLine, rayPlane, scale, sub } from './camera.js';
 import { SAMPLES } from './samples.js';
 import { COLORS, Lines, Points, handleSize, latticeEdges, moveWidget, node } from './overlay.js';
+import { startBounce, stopBounce, bounceFrame } from './bounce.js';
 import { $, viewport, boxEl, noticeEl, statusEl, fileInput, latticeInput, input, select, params, setText, notice, describeError } from './dom.js';
-import { app, type Snapshot } from './state.js';
+import { latticeOptionsFromForm, surfaceMode, applyPreserve, applyFalloff, syncNumeric, syncLatticeForm } from './form.js';
+import { selectionCenter, widgetLength, pickNode, pickWidgetAxis, hitSurface, nearestRestVertex } from './picking.js';
+import { onPresetInput, onPresetChange, onPresetKind } from './presets.js';
+import { snapshot, commit, restore, reapplyPins, updateHistoryButtons } from './snapshots.js';
+import { app } from './state.js';
 
 // ---------------------------------------------------------------------------------------------
 // Viewer (renderer)
@@ -47,18 +52,6 @@ function resizeCanvas(): void {
 
 // ---------------------------------------------------------------------------------------------
 // Loading
-
-function latticeOptionsFromForm(): { dims: [number, number, number]; basis: 'bspline' | 'bernstein'; degree?: number; knots: 'uniform' | 'clamped' } {
-  const dims: [number, number, number] = [
-    Number(input('dim-u').value),
-    Number(input('dim-v').value),
-    Number(input('dim-w').value),
-  ];
-  const basis = select('basis').value;
-  const knots = select('knots').value === 'clamped' ? 'clamped' : 'uniform';
-  if (basis === 'bernstein') return { dims, basis: 'bernstein', knots };
-  return { dims, basis: 'bspline', degree: Number(basis.replace('bspline', '')), knots };
-}
 
 type MeshSource = Uint8Array | { positions: Float64Array; indices: Uint32Array };
 
@@ -175,177 +168,11 @@ function loadSample(key: string): Promise<void> {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Edits, history
-
-function preserveState(): string {
-  return `${input('preserve').checked ? 'on' : 'off'}:${['x', 'y', 'z'].filter((a) => input(`axis-${a}`).checked).join('')}`;
-}
-
-function snapshot(): Snapshot {
-  return {
-    lattice: app.deformer?.lattice.userJSON() ?? '',
-    pins: app.pins.map((p) => ({ source: [...p.source] as V3, vertex: p.vertex })),
-    preserve: preserveState(),
-    falloff: input('falloff').value,
-  };
-}
-
-function commit(): void {
-  if (app.deformer === null) return;
-  app.history.commit(
-    snapshot(),
-    (a, b) => a.lattice === b.lattice && a.preserve === b.preserve && a.falloff === b.falloff && JSON.stringify(a.pins) === JSON.stringify(b.pins),
-  );
-  updateHistoryButtons();
-}
-
-async function restore(s: Snapshot | null): Promise<void> {
-  if (s === null || app.deformer === null) return;
-  stopBounce();
-  await app.quiesce();
-  const before = app.deformer.lattice.dims.join('x');
-  app.deformer.lattice.load(s.lattice);
-  if (app.deformer.lattice.dims.join('x') !== before) app.selection.clear();
-  app.pins = s.pins.map((p) => ({ source: [...p.source] as V3, vertex: p.vertex }));
-  reapplyPins();
-  const [on, axes] = s.preserve.split(':') as [string, string];
-  input('preserve').checked = on === 'on' && app.closed;
-  for (const a of ['x', 'y', 'z']) input(`axis-${a}`).checked = axes.includes(a);
-  applyPreserve();
-  input('falloff').value = s.falloff;
-  applyFalloff();
-  syncLatticeForm();
-  app.dirty = true;
-  updateHistoryButtons();
-}
-
-function reapplyPins(): void {
-  if (app.deformer === null) return;
-  app.deformer.clearDrags();
-  // Pins are kept where the current output shows them; after an undo the output is the one of
-  // the restored lattice, so re-pin from their rest points' targets recorded at pin time.
-  for (const p of app.pins) app.deformer.pin(p.source);
-}
-
-function updateHistoryButtons(): void {
-  $<HTMLButtonElement>('undo').disabled = !app.history.canUndo;
-  $<HTMLButtonElement>('redo').disabled = !app.history.canRedo;
-}
-
-function applyPreserve(): void {
-  if (app.deformer === null) return;
-  const on = input('preserve').checked && app.closed;
-  const axes = ['x', 'y', 'z'].filter((a) => input(`axis-${a}`).checked).join('');
-  try {
-    app.deformer.preserve = (on && axes !== '' ? axes : 'none') as never;
-  } catch (e) {
-    notice(describeError(e), 'error');
-  }
-  app.dirty = true;
-}
-
-function applyFalloff(): void {
-  if (app.deformer === null) return;
-  const r = Number(input('falloff').value);
-  setText('falloff-value', r > 0 ? `${r.toFixed(2)} × diagonal` : 'off (global)');
-  if (r > 0) {
-    const c = app.falloffCenter ?? selectionCenter() ?? app.camera.target;
-    app.deformer.weights({ falloff: { center: c, radius: r * app.restDiagonal } });
-  } else {
-    app.deformer.weights({});
-  }
-  app.dirty = true;
-}
-
-function selectionCenter(): V3 | null {
-  if (app.deformer === null || app.selection.size === 0) return null;
-  const pts = app.deformer.lattice.points();
-  let c: V3 = [0, 0, 0];
-  for (const n of app.selection) c = add(c, node(pts, n));
-  return scale(c, 1 / app.selection.size);
-}
-
-function syncNumeric(): void {
-  const c = selectionCenter();
-  for (const [a, id] of ['x', 'y', 'z'].entries()) {
-    const el = input(`num-${id}`);
-    el.disabled = c === null;
-    if (document.activeElement !== el) el.value = c === null ? '' : (c[a] as number).toPrecision(6);
-  }
-  setText('selection', app.selection.size === 0 ? 'no control points selected' : `${app.selection.size} control point${app.selection.size === 1 ? '' : 's'} selected`);
-}
-
-function syncLatticeForm(): void {
-  if (app.deformer === null) return;
-  const [u, v, w] = app.deformer.lattice.dims;
-  input('dim-u').value = String(u);
-  input('dim-v').value = String(v);
-  input('dim-w').value = String(w);
-}
-
-// ---------------------------------------------------------------------------------------------
 // Pointer: orbit / pan / zoom, select, box-select, drag handles, drag the surface
 
 function local(e: PointerEvent | WheelEvent | MouseEvent): [number, number] {
   const r = app.canvas.getBoundingClientRect();
   return [e.clientX - r.left, e.clientY - r.top];
-}
-
-function pickNode(x: number, y: number): number {
-  if (app.deformer === null || !input('show-lattice').checked) return -1;
-  const pts = app.deformer.lattice.points();
-  const vp = app.camera.viewProj();
-  const radius = handleSize(app.deformer.lattice.nodeCount) / 2 + 3;
-  let best = -1;
-  let bestDepth = Infinity;
-  for (let n = 0; n < pts.length / 3; n++) {
-    const [px, py, w] = app.camera.project(node(pts, n), vp);
-    if (w <= 0) continue;
-    const d = Math.hypot(px - x, py - y);
-    // The nearest to the eye among those under the cursor.
-    if (d <= radius && w < bestDepth) {
-      best = n;
-      bestDepth = w;
-    }
-  }
-  return best;
-}
-
-function widgetLength(center: V3): number {
-  // A constant ~90 px on screen.
-  const w = app.camera.project(center)[2];
-  return (90 * 2 * Math.tan(app.camera.fovY / 2) * Math.max(w, 1e-9)) / app.camera.height;
-}
-
-function pickWidgetAxis(x: number, y: number): number {
-  const c = selectionCenter();
-  if (c === null) return -1;
-  const l = widgetLength(c);
-  const [cx, cy] = app.camera.project(c);
-  for (let a = 0; a < 3; a++) {
-    const tip: V3 = [...c];
-    tip[a] = (tip[a] as number) + l;
-    const [tx, ty] = app.camera.project(tip);
-    // Distance to the projected segment.
-    const dx = tx - cx, dy = ty - cy;
-    const L2 = dx * dx + dy * dy;
-    const t = L2 > 0 ? Math.max(0, Math.min(1, ((x - cx) * dx + (y - cy) * dy) / L2)) : 0;
-    if (Math.hypot(cx + t * dx - x, cy + t * dy - y) < 7 && t > 0.15) return a;
-  }
-  return -1;
-}
-
-function hitSurface(ray: Ray): { point: V3; source: V3 } | null {
-  const hit = raycastMesh(ray, app.shown, app.indices);
-  if (hit === null) return null;
-  const point = add(ray.origin, scale(ray.dir, hit.t));
-  const w = [1 - hit.u - hit.v, hit.u, hit.v];
-  let source: V3 = [0, 0, 0];
-  for (let k = 0; k < 3; k++) {
-    const i = (app.indices[3 * hit.face + k] as number) * 3;
-    source = add(source, scale([app.rest[i] as number, app.rest[i + 1] as number, app.rest[i + 2] as number], w[k] as number));
-  }
-  return { point, source };
 }
 
 function onPointerDown(e: PointerEvent): void {
@@ -530,10 +357,6 @@ async function finishSurfaceDrag(moved: boolean): Promise<void> {
   app.dirty = true;
 }
 
-function surfaceMode(): boolean {
-  return select('mode').value === 'surface';
-}
-
 function onWheel(e: WheelEvent): void {
   e.preventDefault();
   app.camera.zoom(e.deltaY * (e.deltaMode === 1 ? 30 : 1));
@@ -582,77 +405,6 @@ function onKey(e: KeyboardEvent): void {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Presets and the bouncing animation
-
-// Slider moves re-apply the preset to the points it started from (points only: a structural
-// `load` would have to wait for the update in flight).
-function onPresetInput(): void {
-  if (app.deformer === null) return;
-  stopBounce();
-  app.presetBase ??= app.deformer.lattice.points();
-  const name = select('preset').value as PresetName;
-  const amount = Number(input('preset-amount').value);
-  setText('preset-value', presetLabel(name, amount));
-  app.deformer.lattice.setPoints(app.presetBase);
-  app.deformer.lattice.preset(name, select('preset-axis').value as 'x' | 'y' | 'z', amount);
-  app.dirty = true;
-}
-
-function onPresetChange(): void {
-  app.presetBase = null;
-  commit();
-}
-
-const presetRanges: Record<PresetName, [number, number, number, number]> = {
-  // min, max, step, neutral
-  twist: [-180, 180, 1, 0],
-  bend: [-120, 120, 1, 0],
-  taper: [0.2, 2, 0.01, 1],
-  squash: [0.3, 2.5, 0.01, 1],
-};
-
-function presetLabel(name: PresetName, amount: number): string {
-  return name === 'twist' || name === 'bend' ? `${amount.toFixed(0)}°` : `× ${amount.toFixed(2)}`;
-}
-
-function onPresetKind(): void {
-  const name = select('preset').value as PresetName;
-  const [min, max, step, neutral] = presetRanges[name];
-  const el = input('preset-amount');
-  Object.assign(el, { min: String(min), max: String(max), step: String(step) });
-  el.value = String(neutral);
-  app.presetBase = null;
-  setText('preset-value', presetLabel(name, neutral));
-}
-
-function startBounce(): void {
-  if (app.deformer === null) return;
-  app.bouncing = true;
-  app.bounceBase = app.deformer.lattice.points();
-  app.bounceT0 = performance.now();
-  app.frameTimes.length = 0;
-  $('bounce').classList.add('on');
-}
-
-function stopBounce(): void {
-  if (!app.bouncing || app.deformer === null) return;
-  app.bouncing = false;
-  app.deformer.lattice.setPoints(app.bounceBase);
-  $('bounce').classList.remove('on');
-  app.dirty = true;
-}
-
-function bounceFrame(now: number): void {
-  if (!app.bouncing || app.deformer === null) return;
-  // Squash and stretch along y with a bounce's rhythm: |sin| keeps the contact phase short.
-  const t = (now - app.bounceT0) / 1000;
-  const s = 1 - 0.35 * Math.abs(Math.sin(Math.PI * 1.2 * t)) + 0.12;
-  app.deformer.lattice.setPoints(app.bounceBase);
-  app.deformer.lattice.preset('squash', 'y', s);
-  app.dirty = true;
-}
-
-// ---------------------------------------------------------------------------------------------
 // Frame loop
 
 function drawOverlay(): void {
@@ -681,20 +433,6 @@ function drawOverlay(): void {
   if (app.dragMarker !== null) points.point(app.dragMarker, 12, COLORS.drag);
   app.viewer.setLines(new Float32Array(lines.data));
   app.viewer.setPoints(new Float32Array(points.data));
-}
-
-/** Index of the rest vertex nearest to `p` (once per pin, not per frame). */
-function nearestRestVertex(p: V3): number {
-  let best = 0;
-  let bd = Infinity;
-  for (let i = 0; i < app.rest.length; i += 3) {
-    const d = ((app.rest[i] as number) - p[0]) ** 2 + ((app.rest[i + 1] as number) - p[1]) ** 2 + ((app.rest[i + 2] as number) - p[2]) ** 2;
-    if (d < bd) {
-      bd = d;
-      best = i / 3;
-    }
-  }
-  return best;
 }
 
 async function runUpdate(): Promise<void> {

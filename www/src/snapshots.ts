@@ -1,0 +1,64 @@
+// Undo steps as snapshots (see history.ts): what one holds (the user lattice's JSON, the pins,
+// preservation and falloff), recording one after each finished edit, and restoring one.
+
+import { stopBounce } from './bounce.js';
+import type { V3 } from './camera.js';
+import { $, input } from './dom.js';
+import { applyFalloff, applyPreserve, preserveState, syncLatticeForm } from './form.js';
+import { type Snapshot, app } from './state.js';
+
+/** The current edit state. */
+export function snapshot(): Snapshot {
+  return {
+    lattice: app.deformer?.lattice.userJSON() ?? '',
+    pins: app.pins.map((p) => ({ source: [...p.source] as V3, vertex: p.vertex })),
+    preserve: preserveState(),
+    falloff: input('falloff').value,
+  };
+}
+
+/** Records the current state as an undo step (unless nothing changed). */
+export function commit(): void {
+  if (app.deformer === null) return;
+  app.history.commit(
+    snapshot(),
+    (a, b) => a.lattice === b.lattice && a.preserve === b.preserve && a.falloff === b.falloff && JSON.stringify(a.pins) === JSON.stringify(b.pins),
+  );
+  updateHistoryButtons();
+}
+
+/** Brings back snapshot `s` (an undo or redo; null: nothing to go back to). */
+export async function restore(s: Snapshot | null): Promise<void> {
+  if (s === null || app.deformer === null) return;
+  stopBounce();
+  await app.quiesce();
+  const before = app.deformer.lattice.dims.join('x');
+  app.deformer.lattice.load(s.lattice);
+  if (app.deformer.lattice.dims.join('x') !== before) app.selection.clear();
+  app.pins = s.pins.map((p) => ({ source: [...p.source] as V3, vertex: p.vertex }));
+  reapplyPins();
+  const [on, axes] = s.preserve.split(':') as [string, string];
+  input('preserve').checked = on === 'on' && app.closed;
+  for (const a of ['x', 'y', 'z']) input(`axis-${a}`).checked = axes.includes(a);
+  applyPreserve();
+  input('falloff').value = s.falloff;
+  applyFalloff();
+  syncLatticeForm();
+  app.dirty = true;
+  updateHistoryButtons();
+}
+
+/** Hands the pins to the deformer again, dropping any drag. */
+export function reapplyPins(): void {
+  if (app.deformer === null) return;
+  app.deformer.clearDrags();
+  // Pins are kept where the current output shows them; after an undo the output is the one of
+  // the restored lattice, so re-pin from their rest points' targets recorded at pin time.
+  for (const p of app.pins) app.deformer.pin(p.source);
+}
+
+/** Undo and Redo enabled when there is a step to go to. */
+export function updateHistoryButtons(): void {
+  $<HTMLButtonElement>('undo').disabled = !app.history.canUndo;
+  $<HTMLButtonElement>('redo').disabled = !app.history.canRedo;
+}
