@@ -2,53 +2,20 @@
 // Volume math: the `isovol` npm package (WebGPU compute or the f64 CPU corrector in wasm).
 // Drawing: `isovol-viewer` (wgpu on WebGPU, or on WebGL2 where WebGPU is missing).
 
-import { Deformer, gpuSupported, init, type MeshFormat, type Report } from 'isovol';
-import initViewer, { WasmViewer } from 'isovol-viewer';
-import { type V3, add, len, rayLine, rayPlane, scale, sub } from './camera.js';
+import { Deformer, init, type MeshFormat, type Report } from 'isovol';
+import initViewer, {  } from 'isovol-viewer';
+import { type V3, len, sub } from './camera.js';
 import { SAMPLES } from './samples.js';
 import { COLORS, Lines, Points, handleSize, latticeEdges, moveWidget, node } from './overlay.js';
 import { startBounce, stopBounce, bounceFrame } from './bounce.js';
-import { $, viewport, boxEl, noticeEl, statusEl, fileInput, latticeInput, input, select, params, setText, notice, describeError } from './dom.js';
+import { $, viewport, noticeEl, statusEl, fileInput, latticeInput, input, select, params, setText, notice, describeError } from './dom.js';
 import { latticeOptionsFromForm, surfaceMode, applyPreserve, applyFalloff, syncNumeric, syncLatticeForm } from './form.js';
-import { selectionCenter, widgetLength, pickNode, pickWidgetAxis, hitSurface, nearestRestVertex } from './picking.js';
+import { onKey } from './keys.js';
+import { selectionCenter, widgetLength } from './picking.js';
 import { onPresetInput, onPresetChange, onPresetKind } from './presets.js';
 import { snapshot, commit, restore, reapplyPins, updateHistoryButtons } from './snapshots.js';
 import { app } from './state.js';
-
-// ---------------------------------------------------------------------------------------------
-// Viewer (renderer)
-
-async function openViewer(): Promise<WasmViewer> {
-  const wanted = params.get('render') ?? (params.get('backend') === 'cpu' ? 'webgl2' : 'auto');
-  const order = wanted === 'webgl2' ? ['webgl2'] : wanted === 'webgpu' ? ['webgpu'] : (await gpuSupported()) ? ['webgpu', 'webgl2'] : ['webgl2'];
-  let last: unknown = null;
-  for (const backend of order) {
-    // A canvas that had one kind of context cannot get another: start each try on a fresh one.
-    const fresh = app.canvas.cloneNode(false) as HTMLCanvasElement;
-    app.canvas.replaceWith(fresh);
-    app.canvas = fresh;
-    resizeCanvas();
-    try {
-      const opened = await WasmViewer.create(app.canvas, backend);
-      attachPointer();
-      return opened;
-    } catch (e) {
-      last = e;
-    }
-  }
-  throw new Error(`no renderer: ${describeError(last)}`);
-}
-
-function resizeCanvas(): void {
-  const rect = viewport.getBoundingClientRect();
-  const dpr = Math.min(window.devicePixelRatio || 1, 2);
-  app.camera.width = Math.max(rect.width, 1);
-  app.camera.height = Math.max(rect.height, 1);
-  app.canvas.width = Math.max(1, Math.round(rect.width * dpr));
-  app.canvas.height = Math.max(1, Math.round(rect.height * dpr));
-  app.viewer?.resize(app.canvas.width, app.canvas.height);
-  app.redraw = true;
-}
+import { openViewer, resizeCanvas, frameAll, bounds } from './view.js';
 
 // ---------------------------------------------------------------------------------------------
 // Loading
@@ -110,34 +77,6 @@ async function loadMesh(bytes: MeshSource, name: string): Promise<void> {
   app.redraw = true;
 }
 
-/** Frames the mesh and its lattice (the handles must be reachable). */
-function frameAll(): void {
-  const a = bounds(app.shown);
-  const b = app.deformer !== null ? bounds(app.deformer.lattice.points()) : a;
-  const min: V3 = [0, 0, 0];
-  const max: V3 = [0, 0, 0];
-  for (let i = 0; i < 3; i++) {
-    // The lattice of a uniform B-spline reaches well past the mesh: meet halfway.
-    min[i] = Math.min(a.min[i] as number, 0.5 * ((a.min[i] as number) + (b.min[i] as number)));
-    max[i] = Math.max(a.max[i] as number, 0.5 * ((a.max[i] as number) + (b.max[i] as number)));
-  }
-  app.camera.frame(min, max);
-}
-
-function bounds(p: ArrayLike<number>): { min: V3; max: V3 } {
-  const min: V3 = [Infinity, Infinity, Infinity];
-  const max: V3 = [-Infinity, -Infinity, -Infinity];
-  for (let i = 0; i < p.length; i += 3) {
-    for (let a = 0; a < 3; a++) {
-      const x = p[i + a] as number;
-      if (x < min[a]!) min[a] = x;
-      if (x > max[a]!) max[a] = x;
-    }
-  }
-  if (!Number.isFinite(min[0])) return { min: [-1, -1, -1], max: [1, 1, 1] };
-  return { min, max };
-}
-
 async function fetchBytes(url: string): Promise<Uint8Array> {
   const res = await fetch(url);
   if (!res.ok) throw new Error(`${url}: HTTP ${res.status}`);
@@ -165,243 +104,6 @@ function loadSample(key: string): Promise<void> {
   const sample = SAMPLES[key];
   if (sample === undefined) return loadFrom(key, key, () => Promise.reject(new Error(`no sample \`${key}\``)));
   return loadFrom(sample.label, key, () => sample.make());
-}
-
-// ---------------------------------------------------------------------------------------------
-// Pointer: orbit / pan / zoom, select, box-select, drag handles, drag the surface
-
-function local(e: PointerEvent | WheelEvent | MouseEvent): [number, number] {
-  const r = app.canvas.getBoundingClientRect();
-  return [e.clientX - r.left, e.clientY - r.top];
-}
-
-function onPointerDown(e: PointerEvent): void {
-  if (app.deformer === null) return;
-  app.canvas.setPointerCapture(e.pointerId);
-  const [x, y] = local(e);
-  stopBounce();
-  if (e.button === 2 || e.button === 1 || (e.button === 0 && e.shiftKey && !e.ctrlKey && pickNode(x, y) < 0 && !surfaceMode())) {
-    app.gesture = { kind: 'pan', x, y, moved: false };
-    return;
-  }
-  if (e.button !== 0) return;
-  if (e.ctrlKey || e.metaKey || app.boxMode) {
-    app.gesture = { kind: 'box', x0: x, y0: y, x, y, add: e.shiftKey };
-    return;
-  }
-  const ray = app.camera.ray(x, y);
-  if (surfaceMode()) {
-    const hit = hitSurface(ray);
-    if (hit === null) {
-      app.gesture = { kind: 'orbit', x, y, moved: false };
-      return;
-    }
-    if (e.shiftKey) {
-      app.pins.push({ source: hit.source, vertex: nearestRestVertex(hit.source) });
-      app.deformer.pin(hit.source);
-      commit();
-      app.dirty = true;
-      return;
-    }
-    app.falloffCenter = hit.point;
-    applyFalloff();
-    const index = app.deformer.drag(hit.source, hit.point);
-    app.dragMarker = hit.point;
-    app.gesture = { kind: 'surface', index, source: hit.source, hit: hit.point, plane: app.camera.back(), moved: false };
-    return;
-  }
-  let axis = pickWidgetAxis(x, y);
-  const n = axis >= 0 ? -1 : pickNode(x, y);
-  if (axis < 0 && n < 0) {
-    app.gesture = { kind: 'orbit', x, y, moved: false };
-    return;
-  }
-  if (n >= 0) {
-    if (e.shiftKey) {
-      if (app.selection.has(n)) app.selection.delete(n);
-      else app.selection.add(n);
-    } else if (!app.selection.has(n)) {
-      app.selection = new Set([n]);
-    }
-    axis = app.axisLock;
-  }
-  if (app.selection.size === 0) return;
-  const center = selectionCenter() as V3;
-  app.falloffCenter = center;
-  applyFalloff();
-  const plane = app.camera.back();
-  app.gesture = {
-    kind: 'nodes',
-    start: app.deformer.lattice.points(),
-    center,
-    plane,
-    hit0: rayPlane(ray, center, plane),
-    t0: axis >= 0 ? rayLine(ray, center, unit(axis)) : null,
-    axis,
-    moved: false,
-  };
-  syncNumeric();
-  app.redraw = true;
-}
-
-function unit(a: number): V3 {
-  const u: V3 = [0, 0, 0];
-  u[a] = 1;
-  return u;
-}
-
-function onPointerMove(e: PointerEvent): void {
-  const [x, y] = local(e);
-  if (app.gesture === null) {
-    const h = surfaceMode() ? -1 : pickNode(x, y);
-    if (h !== app.hovered) {
-      app.hovered = h;
-      app.redraw = true;
-    }
-    return;
-  }
-  if (app.deformer === null) return;
-  const g = app.gesture;
-  switch (g.kind) {
-    case 'orbit':
-    case 'pan': {
-      if (g.kind === 'orbit') app.camera.orbit(x - g.x, y - g.y);
-      else app.camera.pan(x - g.x, y - g.y);
-      g.x = x;
-      g.y = y;
-      g.moved = true;
-      app.redraw = true;
-      break;
-    }
-    case 'box': {
-      g.x = x;
-      g.y = y;
-      const [l, t] = [Math.min(g.x0, x), Math.min(g.y0, y)];
-      Object.assign(boxEl.style, { display: 'block', left: `${l}px`, top: `${t}px`, width: `${Math.abs(x - g.x0)}px`, height: `${Math.abs(y - g.y0)}px` });
-      break;
-    }
-    case 'nodes': {
-      const ray = app.camera.ray(x, y);
-      let delta: V3 | null = null;
-      if (g.axis >= 0 && g.t0 !== null) {
-        const t = rayLine(ray, g.center, unit(g.axis));
-        if (t !== null) delta = scale(unit(g.axis), t - g.t0);
-      } else if (g.hit0 !== null) {
-        const p = rayPlane(ray, g.center, g.plane);
-        if (p !== null) delta = sub(p, g.hit0);
-      }
-      if (delta === null) break;
-      const pts = g.start.slice();
-      for (const n of app.selection) {
-        for (let a = 0; a < 3; a++) pts[3 * n + a] = (pts[3 * n + a] as number) + (delta[a] as number);
-      }
-      app.deformer.lattice.setPoints(pts);
-      g.moved = true;
-      app.dirty = true;
-      break;
-    }
-    case 'surface': {
-      const p = rayPlane(app.camera.ray(x, y), g.hit, g.plane);
-      if (p === null) break;
-      let target = p;
-      if (app.axisLock >= 0) target = add(g.hit, scale(unit(app.axisLock), (p[app.axisLock] as number) - (g.hit[app.axisLock] as number)));
-      app.deformer.setDragTarget(g.index, target);
-      app.dragMarker = target;
-      g.moved = true;
-      app.dirty = true;
-      break;
-    }
-  }
-}
-
-function onPointerUp(e: PointerEvent): void {
-  const g = app.gesture;
-  app.gesture = null;
-  if (g === null || app.deformer === null) return;
-  const [x, y] = local(e);
-  if (g.kind === 'orbit' && !g.moved && !e.shiftKey) {
-    if (app.selection.size > 0) {
-      app.selection.clear();
-      app.redraw = true;
-    }
-  } else if (g.kind === 'box') {
-    boxEl.style.display = 'none';
-    const [l, r] = [Math.min(g.x0, x), Math.max(g.x0, x)];
-    const [t, b] = [Math.min(g.y0, y), Math.max(g.y0, y)];
-    if (!g.add) app.selection.clear();
-    const pts = app.deformer.lattice.points();
-    const vp = app.camera.viewProj();
-    for (let n = 0; n < pts.length / 3; n++) {
-      const [px, py, w] = app.camera.project(node(pts, n), vp);
-      if (w > 0 && px >= l && px <= r && py >= t && py <= b) app.selection.add(n);
-    }
-    app.boxMode = false;
-    $('box-mode').classList.remove('on');
-    app.redraw = true;
-  } else if (g.kind === 'nodes' && g.moved) {
-    commit();
-  } else if (g.kind === 'surface') {
-    void finishSurfaceDrag(g.moved);
-  }
-  syncNumeric();
-}
-
-/** A surface drag becomes a lattice edit: the corrected lattice that met it is kept. */
-async function finishSurfaceDrag(moved: boolean): Promise<void> {
-  if (app.deformer === null) return;
-  await app.whenIdle();
-  if (moved) app.deformer.lattice.setPoints(app.deformer.lattice.correctedPoints());
-  app.dragMarker = null;
-  reapplyPins();
-  commit();
-  app.dirty = true;
-}
-
-function onWheel(e: WheelEvent): void {
-  e.preventDefault();
-  app.camera.zoom(e.deltaY * (e.deltaMode === 1 ? 30 : 1));
-  app.redraw = true;
-}
-
-function attachPointer(): void {
-  app.canvas.addEventListener('pointerdown', onPointerDown);
-  app.canvas.addEventListener('pointermove', onPointerMove);
-  app.canvas.addEventListener('pointerup', onPointerUp);
-  app.canvas.addEventListener('pointercancel', onPointerUp);
-  app.canvas.addEventListener('wheel', onWheel, { passive: false });
-  app.canvas.addEventListener('contextmenu', (e) => e.preventDefault());
-}
-
-function onKey(e: KeyboardEvent): void {
-  const target = e.target as HTMLElement | null;
-  if (target !== null && (target.tagName === 'INPUT' || target.tagName === 'SELECT') && (target as HTMLInputElement).type !== 'checkbox' && (target as HTMLInputElement).type !== 'range') return;
-  const k = e.key.toLowerCase();
-  if ((e.ctrlKey || e.metaKey) && k === 'z') {
-    e.preventDefault();
-    void restore(e.shiftKey ? app.history.redo() : app.history.undo());
-  } else if ((e.ctrlKey || e.metaKey) && k === 'y') {
-    e.preventDefault();
-    void restore(app.history.redo());
-  } else if (k === 'x' || k === 'y' || k === 'z') {
-    const a = 'xyz'.indexOf(k);
-    app.axisLock = app.axisLock === a ? -1 : a;
-    setText('axis-lock', app.axisLock < 0 ? 'free (view plane)' : `locked to ${k.toUpperCase()}`);
-    app.redraw = true;
-  } else if (k === 'escape') {
-    app.axisLock = -1;
-    setText('axis-lock', 'free (view plane)');
-    app.selection.clear();
-    syncNumeric();
-    app.redraw = true;
-  } else if (k === 'a' && (e.ctrlKey || e.metaKey) && app.deformer !== null) {
-    e.preventDefault();
-    app.selection = new Set(Array.from({ length: app.deformer.lattice.nodeCount }, (_, i) => i));
-    syncNumeric();
-    app.redraw = true;
-  } else if (k === 'f') {
-    frameAll();
-    app.redraw = true;
-  }
 }
 
 // ---------------------------------------------------------------------------------------------
