@@ -3,18 +3,19 @@
 // Drawing: `isovol-viewer` (wgpu on WebGPU, or on WebGL2 where WebGPU is missing).
 
 import { Deformer, init, type MeshFormat, type Report } from 'isovol';
-import initViewer, {  } from 'isovol-viewer';
+import initViewer from 'isovol-viewer';
 import { type V3, len, sub } from './camera.js';
 import { SAMPLES } from './samples.js';
-import { COLORS, Lines, Points, handleSize, latticeEdges, moveWidget, node } from './overlay.js';
-import { startBounce, stopBounce, bounceFrame } from './bounce.js';
+import { node } from './overlay.js';
+import { startBounce, stopBounce } from './bounce.js';
 import { $, viewport, noticeEl, statusEl, fileInput, latticeInput, input, select, params, setText, notice, describeError } from './dom.js';
-import { latticeOptionsFromForm, surfaceMode, applyPreserve, applyFalloff, syncNumeric, syncLatticeForm } from './form.js';
+import { latticeOptionsFromForm, applyPreserve, applyFalloff, syncLatticeForm } from './form.js';
 import { onKey } from './keys.js';
 import { selectionCenter, widgetLength } from './picking.js';
 import { onPresetInput, onPresetChange, onPresetKind } from './presets.js';
 import { snapshot, commit, restore, reapplyPins, updateHistoryButtons } from './snapshots.js';
 import { app } from './state.js';
+import { frame } from './update.js';
 import { openViewer, resizeCanvas, frameAll, bounds } from './view.js';
 
 // ---------------------------------------------------------------------------------------------
@@ -104,159 +105,6 @@ function loadSample(key: string): Promise<void> {
   const sample = SAMPLES[key];
   if (sample === undefined) return loadFrom(key, key, () => Promise.reject(new Error(`no sample \`${key}\``)));
   return loadFrom(sample.label, key, () => sample.make());
-}
-
-// ---------------------------------------------------------------------------------------------
-// Frame loop
-
-function drawOverlay(): void {
-  if (app.viewer === null || app.deformer === null) return;
-  const lines = new Lines();
-  const points = new Points();
-  if (input('show-lattice').checked && !surfaceMode()) {
-    const pts = app.deformer.lattice.points();
-    const dims = app.deformer.lattice.dims;
-    latticeEdges(lines, pts, dims);
-    const size = handleSize(app.deformer.lattice.nodeCount);
-    for (let n = 0; n < pts.length / 3; n++) {
-      const c = app.selection.has(n) ? COLORS.selected : n === app.hovered ? COLORS.hovered : COLORS.handle;
-      points.point(node(pts, n), app.selection.has(n) ? size + 3 : size, c);
-    }
-    const c = selectionCenter();
-    if (c !== null) moveWidget(lines, points, c, widgetLength(c), app.gesture?.kind === 'nodes' && app.gesture.axis >= 0 ? app.gesture.axis : app.axisLock);
-  } else if (input('show-lattice').checked) {
-    latticeEdges(lines, app.deformer.lattice.correctedPoints(), app.deformer.lattice.dims);
-  }
-  for (const p of app.pins) {
-    // The exact pinned point is constrained; its marker sits on the nearest vertex as shown.
-    const i = 3 * p.vertex;
-    points.point([app.shown[i] as number, app.shown[i + 1] as number, app.shown[i + 2] as number], 10, COLORS.pin);
-  }
-  if (app.dragMarker !== null) points.point(app.dragMarker, 12, COLORS.drag);
-  app.viewer.setLines(new Float32Array(lines.data));
-  app.viewer.setPoints(new Float32Array(points.data));
-}
-
-async function runUpdate(): Promise<void> {
-  if (app.deformer === null) return;
-  const d = app.deformer;
-  const before = d.backend;
-  const t0 = performance.now();
-  try {
-    await d.update();
-  } catch (e) {
-    notice(`Update failed: ${describeError(e)}. The last good frame is shown; undo to go back.`, 'error');
-    return;
-  }
-  if (d !== app.deformer) return; // a new mesh was loaded meanwhile
-  const t1 = performance.now();
-  app.timing.update = t1 - t0;
-  app.shown = d.positions();
-  app.viewer?.updateMesh(app.shown, d.normals());
-  const t2 = performance.now();
-  app.timing.upload = t2 - t1;
-  app.lastReport = d.report;
-  if (before === 'webgpu' && d.backend === 'cpu') {
-    // Device loss, or a WebGPU frame refused by its own volume/drag check (gpu_inaccurate).
-    const why = /refused/.test(d.backendReason)
-      ? 'A WebGPU frame failed its volume check and was redone'
-      : 'The WebGPU device was lost';
-    notice(`${why}: the volume pipeline continues on the CPU (wasm, f64) with the same lattice.`, 'warn');
-    noticeEl.title = d.backendReason;
-  }
-  // Fold-over check: a Jacobian per vertex costs about as much as a frame, so while dragging
-  // or animating it runs at most every 250 ms; after an edit it always runs.
-  if ((app.gesture === null && !app.bouncing) || t2 - app.lastFoldCheck > 250) {
-    const jac = d.jacobian();
-    const flags = new Uint8Array(jac.length);
-    let folds = 0;
-    for (let i = 0; i < jac.length; i++) {
-      if (!((jac[i] as number) > 0)) {
-        flags[i] = 1;
-        folds++;
-      }
-    }
-    app.foldCount = folds;
-    app.viewer?.setFlags(folds > 0 ? flags : new Uint8Array(0));
-    app.lastFoldCheck = performance.now();
-    app.timing.jacobian = app.lastFoldCheck - t2;
-  }
-  showReadouts();
-}
-
-function fmtVolume(v: number | undefined): string {
-  return v === undefined || !Number.isFinite(v) ? '—' : v.toPrecision(9);
-}
-
-function showReadouts(): void {
-  const r = app.lastReport;
-  if (r === null || app.deformer === null) return;
-  const preserving = app.deformer.preserve !== 'none';
-  setText('vol-ref', fmtVolume(r.reference));
-  setText('vol-ffd', `${fmtVolume(r.plainFfd)} (${(((r.plainFfd - r.reference) / r.reference) * 100).toFixed(3)} %)`);
-  setText('vol-out', fmtVolume(r.corrected));
-  const rel = r.relativeError;
-  const relEl = $('vol-err');
-  relEl.textContent = rel.toExponential(2);
-  relEl.dataset['value'] = String(rel);
-  relEl.className = preserving ? (rel <= 1e-5 ? 'good' : 'bad') : '';
-  setText('preserve-state', preserving ? `on (${app.deformer.preserve})` : 'off');
-  setText('backend', `${app.deformer.backend === 'webgpu' ? 'WebGPU compute' : 'CPU (wasm, f64)'} · draws on ${app.viewer?.backend === 'webgpu' ? 'WebGPU' : 'WebGL2'}`);
-  setText('adapter', app.viewer?.adapter ?? '');
-  const stages = `${r.backend === 'webgpu' ? 'GPU' : 'CPU'} stages (ms): ${r.stageMs?.map(([k, v]) => `${k} ${v.toFixed(2)}`).join(' · ') ?? '—'}`;
-  setText('stage-ms', stages);
-  setText('frame-ms', `${r.frameMs.toFixed(2)} ms update · ${app.timing.upload.toFixed(2)} ms upload · ${app.timing.render.toFixed(2)} ms draw · ${app.timing.jacobian.toFixed(2)} ms fold check`);
-  const fps = app.frameTimes.length > 1 ? (1000 * (app.frameTimes.length - 1)) / ((app.frameTimes.at(-1) as number) - (app.frameTimes[0] as number)) : 0;
-  setText('fps', fps > 0 ? `${fps.toFixed(1)} fps` : '');
-  setText('residual', r.constraintResidual > 0 ? `drag residual ${(r.constraintResidual / app.restDiagonal).toExponential(1)} × diagonal` : '');
-  const fold = $('fold');
-  fold.textContent = app.foldCount > 0 ? `⚠ The lattice folds: the Jacobian is ≤ 0 at ${app.foldCount.toLocaleString()} vertices (red). Volume is still exact, but the surface turns inside out there.` : '';
-  fold.className = app.foldCount > 0 ? 'show' : '';
-  statusEl.dataset['ready'] = '1';
-}
-
-async function frame(now: number): Promise<void> {
-  try {
-    await frameBody(now);
-  } catch (e) {
-    notice(`Frame failed: ${describeError(e)}`, 'error');
-  }
-  requestAnimationFrame((t) => void frame(t));
-}
-
-async function frameBody(now: number): Promise<void> {
-  if (!app.updating) bounceFrame(now);
-  if (app.dirty && !app.updating && app.deformer !== null) {
-    app.dirty = false;
-    app.updating = true;
-    try {
-      await runUpdate();
-    } finally {
-      app.updating = false;
-    }
-    app.redraw = true;
-    app.frameTimes.push(performance.now());
-    if (app.frameTimes.length > 60) app.frameTimes.shift();
-  }
-  if (app.redraw && app.viewer !== null) {
-    app.redraw = false;
-    const t0 = performance.now();
-    drawOverlay();
-    const vp = app.camera.viewProj();
-    app.viewer.setCamera(Float32Array.from(vp), Float32Array.from(app.camera.eye()));
-    try {
-      if (app.viewer.lost) throw new Error('lost');
-      if (!app.viewer.render()) app.redraw = true;
-    } catch {
-      notice('The renderer lost its GPU device; reopening it.', 'warn');
-      app.viewer = null;
-      app.viewer = await openViewer();
-      if (app.deformer !== null) app.viewer.setMesh(app.shown, app.deformer.normals(), app.indices);
-      app.redraw = true;
-    }
-    app.timing.render = performance.now() - t0;
-    syncNumeric();
-  }
 }
 
 // ---------------------------------------------------------------------------------------------
