@@ -1,0 +1,103 @@
+// Loading a mesh (a file, a sample, a URL) into a new deformer. The new one is built before the
+// current one goes, so a file that fails to load leaves the mesh and its edits as they were.
+
+import { Deformer } from 'isovol';
+import { stopBounce } from './bounce.js';
+import { len, sub } from './camera.js';
+import { describeError, input, notice, noticeEl, params, setText } from './dom.js';
+import { applyFalloff, applyPreserve, latticeOptionsFromForm } from './form.js';
+import { onPresetKind } from './presets.js';
+import { SAMPLES } from './samples.js';
+import { snapshot, updateHistoryButtons } from './snapshots.js';
+import { app } from './state.js';
+import { bounds, frameAll } from './view.js';
+
+/** A mesh file's bytes, or generated positions and triangles (the samples). */
+type MeshSource = Uint8Array | { positions: Float64Array; indices: Uint32Array };
+
+/** Replaces the mesh: a new deformer, lattice from the form, fresh history, the view framed. */
+export async function loadMesh(bytes: MeshSource, name: string): Promise<void> {
+  const t0 = performance.now();
+  const backend = params.get('backend') === 'cpu' ? 'cpu' : 'auto';
+  // Build the new deformer first: if the file is bad the current mesh and edits stay.
+  const next = await Deformer.create(bytes, { ...latticeOptionsFromForm(), backend, ...(bytes instanceof Uint8Array ? { name } : {}) });
+  stopBounce();
+  await app.quiesce();
+  const old = app.deformer;
+  app.deformer = next;
+  old?.dispose();
+  app.meshName = name.replace(/\.[^.]*$/, '') || 'mesh';
+  const v = next.validation;
+  app.closed = v.closed;
+  app.rest = next.positions();
+  app.shown = app.rest;
+  app.indices = next.indices();
+  const restBounds = bounds(app.rest);
+  app.restDiagonal = len(sub(restBounds.max, restBounds.min));
+  app.pins = [];
+  app.selection.clear();
+  app.dragMarker = null;
+  app.viewer?.setMesh(app.rest, next.normals(), app.indices);
+  frameAll();
+  setText('mesh-name', name);
+  setText('counts', `${v.vertices.toLocaleString()} vertices · ${v.faces.toLocaleString()} faces · ${v.shells} shell${v.shells === 1 ? '' : 's'}`);
+  const preserveBox = input('preserve');
+  preserveBox.disabled = !app.closed;
+  if (!app.closed) {
+    preserveBox.checked = false;
+    const why: string[] = [];
+    if (v.boundaryEdges > 0) why.push(`${v.boundaryEdges} boundary edges (open)`);
+    if (v.nonManifoldEdges > 0) why.push(`${v.nonManifoldEdges} non-manifold edges`);
+    if (v.inconsistentEdges > 0) why.push(`${v.inconsistentEdges} inconsistently oriented edges`);
+    if (v.faces === 0) why.push('no faces (a point cloud)');
+    notice(
+      `${name} is not a closed, consistently oriented surface: ${why.join(', ') || 'see validation'}. ` +
+        'It encloses no well-defined volume, so volume preservation is off; plain FFD still works.',
+      'warn',
+    );
+  } else {
+    preserveBox.checked = true;
+    const onCpu = next.backend === 'cpu' && backend === 'auto';
+    notice(onCpu ? 'No WebGPU adapter here: the volume pipeline runs on the CPU (wasm, f64).' : '');
+    noticeEl.title = onCpu ? next.backendReason : '';
+  }
+  applyPreserve();
+  applyFalloff();
+  onPresetKind(); // the slider starts at the neutral amount for the new lattice
+  app.history.reset(snapshot());
+  updateHistoryButtons();
+  setText('load-ms', `${(performance.now() - t0).toFixed(0)} ms to load`);
+  app.dirty = true;
+  app.redraw = true;
+}
+
+export async function fetchBytes(url: string): Promise<Uint8Array> {
+  const res = await fetch(url);
+  if (!res.ok) throw new Error(`${url}: HTTP ${res.status}`);
+  return new Uint8Array(await res.arrayBuffer());
+}
+
+/** Loads what `produce` makes; on failure says so and keeps the current mesh and edits. */
+async function loadFrom(label: string, name: string, produce: () => Promise<MeshSource> | MeshSource): Promise<void> {
+  try {
+    notice(`Loading ${label}…`);
+    await loadMesh(await produce(), name);
+  } catch (e) {
+    notice(`Could not load ${label}: ${describeError(e)}. The current mesh is unchanged.`, 'error');
+  } finally {
+    app.loadsDone++;
+  }
+}
+
+/** A file picked or dropped. */
+export function loadFile(file: File): Promise<void> {
+  return loadFrom(file.name, file.name, async () => new Uint8Array(await file.arrayBuffer()));
+}
+
+/** A *Sample…* entry: the bunny again, or one generated on the page. */
+export function loadSample(key: string): Promise<void> {
+  if (key === 'bunny') return loadFrom('bunny.off', 'bunny.off', () => fetchBytes('assets/bunny.off'));
+  const sample = SAMPLES[key];
+  if (sample === undefined) return loadFrom(key, key, () => Promise.reject(new Error(`no sample \`${key}\``)));
+  return loadFrom(sample.label, key, () => sample.make());
+}

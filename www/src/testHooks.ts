@@ -1,0 +1,72 @@
+// Hooks for the end-to-end tests (and the console) as `window.isovolDemo`: read-outs and
+// geometry in numbers, and a wait for the pending update. main.ts installs them only on a page
+// opened with `?test`.
+
+import type { Report } from 'isovol';
+import { stopBounce } from './bounce.js';
+import type { V3 } from './camera.js';
+import { noticeEl } from './dom.js';
+import { node } from './overlay.js';
+import { selectionCenter, widgetLength } from './picking.js';
+import { app } from './state.js';
+
+const testHooks = {
+  whenIdle: (): Promise<void> => app.whenIdle(),
+  report: (): Report | null => app.deformer?.report ?? null,
+  backend: (): string => app.deformer?.backend ?? '',
+  renderer: (): string => app.viewer?.backend ?? '',
+  nodeCount: (): number => app.deformer?.lattice.nodeCount ?? 0,
+  /** CSS-pixel position of lattice node `n` relative to the page. */
+  nodeOnPage: (n: number): [number, number] => {
+    const r = app.canvas.getBoundingClientRect();
+    const p = app.camera.project(node(app.deformer!.lattice.points(), n));
+    return [p[0] + r.left, p[1] + r.top];
+  },
+  /** CSS-pixel position of the move widget's arrow tip along `axis` (null without a selection). */
+  widgetTipOnPage: (axis: number): [number, number] | null => {
+    const c = selectionCenter();
+    if (c === null) return null;
+    const tip: V3 = [...c];
+    tip[axis] = (tip[axis] as number) + widgetLength(c);
+    const r = app.canvas.getBoundingClientRect();
+    const p = app.camera.project(tip);
+    return [p[0] + r.left, p[1] + r.top];
+  },
+  pinCount: (): number => app.pins.length,
+  loadsDone: (): number => app.loadsDone,
+  diagonal: (): number => app.restDiagonal,
+  latticePoints: (): number[] => Array.from(app.deformer?.lattice.points() ?? []),
+  selection: (): number[] => [...app.selection],
+  folds: (): number => app.foldCount,
+  notice: (): string => noticeEl.textContent ?? '',
+  counts: (): [number, number] => [app.deformer?.vertexCount ?? 0, app.deformer?.faceCount ?? 0],
+  /**
+   * Times `frames` squash-and-stretch frames, one at a time: from the lattice change to the
+   * drawn frame (update + upload + fold check + draw), with the page's per-stage times.
+   */
+  async bounceTimes(frames: number): Promise<Array<{ total: number; update: number; upload: number; jacobian: number; render: number }>> {
+    stopBounce();
+    await app.whenIdle();
+    const d = app.deformer;
+    if (d === null) return [];
+    const base = d.lattice.points();
+    const out: Array<{ total: number; update: number; upload: number; jacobian: number; render: number }> = [];
+    for (let i = 0; i < frames && d === app.deformer; i++) {
+      d.lattice.setPoints(base);
+      d.lattice.preset('squash', 'y', 1 - 0.3 * Math.abs(Math.sin((Math.PI * (i + 1)) / 6)));
+      app.lastFoldCheck = 0;
+      app.dirty = true;
+      const t0 = performance.now();
+      await app.whenIdle();
+      out.push({ total: performance.now() - t0, ...app.timing });
+    }
+    if (d === app.deformer) d.lattice.setPoints(base);
+    app.dirty = true;
+    await app.whenIdle();
+    return out;
+  },
+};
+
+export function installTestHooks(): void {
+  (window as unknown as { isovolDemo: typeof testHooks }).isovolDemo = testHooks;
+}
