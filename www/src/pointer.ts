@@ -1,6 +1,5 @@
 // Pointer gestures on the canvas: orbit / pan / zoom, select, box-select, drag handles (free
 // in the view plane, along a locked axis or a widget arrow), drag and pin the surface.
-// Drags only ever call `setPoints` or `setDragTarget`, which may overlap an update in flight.
 
 import { stopBounce } from './bounce.js';
 import { type V3, add, rayLine, rayPlane, scale, sub } from './camera.js';
