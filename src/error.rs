@@ -237,6 +237,13 @@ pub enum Error {
         /// The bound it exceeded.
         bound: f64,
     },
+    /// A change that would race a frame still running on the GPU (see
+    /// [`Session::begin_frame`](crate::session::Session::begin_frame)): finish that frame first.
+    #[error("{call} while a frame is still running; await the update first")]
+    Busy {
+        /// What was asked for, e.g. `loading a lattice`.
+        call: String,
+    },
     /// A bug in isovol (an invariant it should have kept). Please report it.
     #[error("internal error (a bug in isovol, please report): {0}")]
     Internal(String),
@@ -247,7 +254,7 @@ pub type Result<T, E = Error> = std::result::Result<T, E>;
 
 impl Error {
     /// A short, stable, machine-readable code for the error kind (used by the CLI's JSON output
-    /// and, later, by the JS bindings).
+    /// and the JS bindings).
     pub fn code(&self) -> &'static str {
         match self {
             Error::Io { .. } => "io",
@@ -263,6 +270,7 @@ impl Error {
             Error::GpuLimit { .. } => "gpu_limit",
             Error::DeviceLost(_) => "device_lost",
             Error::GpuInaccurate { .. } => "gpu_inaccurate",
+            Error::Busy { .. } => "busy",
             Error::Internal(_) => "internal",
         }
     }

@@ -53,7 +53,10 @@
 //!   volume-preserving editing (Sauvage, Hahmann, Bonneau, Elber, CAGD 2008).
 //! - [`ffd`]: the lattice (frame, bases, control points), per-vertex embedding, presets, the
 //!   `.lattice.json` format.
-//! - [`corrector`]: the closed-form volume corrector (paper problems 1 and 2, weighted, with fixed nodes).
+//! - [`corrector`]: the closed-form volume corrector (paper problems 1 and 2, weighted, with
+//!   fixed nodes).
+//! - [`session`]: an interactive editing session (lattice, drags, pins, weights, backend and
+//!   its CPU fallback) — what the JS package wraps.
 //!
 //! The math modules import no GPU or web code.
 
@@ -63,9 +66,10 @@ pub mod ffd;
 #[cfg(feature = "gpu")]
 pub mod gpu;
 pub mod mesh;
+pub mod session;
 pub mod spline;
 pub mod surface;
-pub mod time;
+mod time;
 
 pub use error::{DegenerateKind, Error, Result};
 pub use glam::{DMat3, DVec3};

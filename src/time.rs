@@ -1,20 +1,10 @@
-//! A monotonic millisecond clock for the per-stage timings in reports. `std::time::Instant`
-//! panics on `wasm32-unknown-unknown`, so there the clock reads 0 until the embedding layer
-//! provides one with [`set_clock`] (the wasm bindings pass `performance.now`), which keeps this
-//! crate free of web imports.
-
-use std::sync::OnceLock;
-
-static CLOCK: OnceLock<fn() -> f64> = OnceLock::new();
-
-/// Installs the millisecond clock the reports' stage timings use (first call wins). Only needed
-/// where `std::time::Instant` does not work (`wasm32-unknown-unknown`); natively it is ignored.
-pub fn set_clock(clock: fn() -> f64) {
-    let _ = CLOCK.set(clock);
-}
+//! A monotonic millisecond clock for the per-stage timings in reports: `std::time::Instant`
+//! natively, `performance.now()` on `wasm32-unknown-unknown` (where `Instant` panics), read
+//! through `globalThis` so that browsers, workers and Node all work; 0 where neither exists.
 
 #[cfg(not(target_arch = "wasm32"))]
 pub(crate) fn now_ms() -> f64 {
+    use std::sync::OnceLock;
     use std::time::Instant;
     static START: OnceLock<Instant> = OnceLock::new();
     START.get_or_init(Instant::now).elapsed().as_secs_f64() * 1e3
@@ -22,5 +12,16 @@ pub(crate) fn now_ms() -> f64 {
 
 #[cfg(target_arch = "wasm32")]
 pub(crate) fn now_ms() -> f64 {
-    CLOCK.get().map_or(0.0, |clock| clock())
+    use wasm_bindgen::{JsCast, JsValue};
+    let global = js_sys::global();
+    let Ok(performance) = js_sys::Reflect::get(&global, &JsValue::from_str("performance")) else {
+        return 0.0;
+    };
+    let Ok(now) = js_sys::Reflect::get(&performance, &JsValue::from_str("now")) else {
+        return 0.0;
+    };
+    now.dyn_ref::<js_sys::Function>()
+        .and_then(|f| f.call0(&performance).ok())
+        .and_then(|t| t.as_f64())
+        .unwrap_or(0.0)
 }

@@ -327,3 +327,121 @@ fn meshes_past_the_binding_limit_are_refused_by_name() {
         Ok(_) => panic!("accepted a mesh past the binding limit"),
     }
 }
+
+/// A session on the default adapter (`auto` or `webgpu`), a 5³ lattice squashed and twisted.
+fn gpu_session(backend: &str) -> Option<isovol::session::Session> {
+    use isovol::session::{Session, SessionOptions};
+    context()?;
+    let mesh = icosphere(8, 1.0, DVec3::new(0.1, 0.2, -0.1));
+    let options =
+        SessionOptions::from_json(&format!(r#"{{"dims": 5, "backend": "{backend}"}}"#)).unwrap();
+    let mut s = pollster::block_on(Session::open(mesh, &options)).unwrap();
+    s.apply_preset(presets::Preset::Squash, Axis::V, 0.7)
+        .unwrap();
+    s.apply_preset(presets::Preset::Twist, Axis::V, 60.0)
+        .unwrap();
+    Some(s)
+}
+
+fn session_volume_error(s: &isovol::session::Session) -> f64 {
+    let m = s.mesh();
+    let rest = isovol::mesh::signed_volume(&m.positions, &m.triangles, DVec3::ZERO);
+    let now = isovol::mesh::signed_volume(s.positions(), &m.triangles, DVec3::ZERO);
+    ((now - rest) / rest).abs()
+}
+
+#[test]
+fn a_session_runs_on_the_gpu_and_auto_redoes_a_refused_frame_on_the_cpu_for_good() {
+    use isovol::session::Backend;
+    let Some(mut s) = gpu_session("auto") else {
+        return;
+    };
+    assert_eq!(s.backend(), Backend::WebGpu, "{}", s.backend_reason());
+    pollster::block_on(s.update()).unwrap();
+    assert_eq!(s.report().unwrap().backend, Backend::WebGpu);
+    assert!(session_volume_error(&s) < 1e-6);
+    s.gpu_mut().unwrap().set_fault_for_testing(Some(GpuFault {
+        vertex: 3,
+        offset: 0.05,
+    }));
+    pollster::block_on(s.update()).unwrap();
+    assert_eq!(s.report().unwrap().backend, Backend::Cpu);
+    assert_eq!(s.backend(), Backend::Cpu);
+    assert!(
+        s.backend_reason().contains("refused"),
+        "{}",
+        s.backend_reason()
+    );
+    assert!(session_volume_error(&s) < 1e-12);
+}
+
+#[test]
+fn a_webgpu_session_returns_a_refused_frame_and_stays_on_the_gpu() {
+    use isovol::session::Backend;
+    let Some(mut s) = gpu_session("webgpu") else {
+        return;
+    };
+    let before = s.positions().to_vec();
+    s.gpu_mut().unwrap().set_fault_for_testing(Some(GpuFault {
+        vertex: 3,
+        offset: 0.05,
+    }));
+    assert!(matches!(
+        pollster::block_on(s.update()),
+        Err(Error::GpuInaccurate { .. })
+    ));
+    assert_eq!(s.backend(), Backend::WebGpu);
+    assert!(!s.in_flight());
+    assert_eq!(
+        s.positions(),
+        &before[..],
+        "a refused frame changes nothing"
+    );
+    s.gpu_mut().unwrap().set_fault_for_testing(None);
+    pollster::block_on(s.update()).unwrap();
+    assert!(session_volume_error(&s) < 1e-6);
+}
+
+#[test]
+fn a_session_whose_device_is_lost_continues_on_the_cpu_with_the_same_lattice() {
+    use isovol::session::Backend;
+    for backend in ["auto", "webgpu"] {
+        let Some(mut s) = gpu_session(backend) else {
+            return;
+        };
+        let lattice = s.lattice().clone();
+        s.gpu_mut().unwrap().device_queue().0.destroy();
+        pollster::block_on(s.update()).unwrap();
+        assert_eq!(s.backend(), Backend::Cpu, "{backend}");
+        assert!(
+            s.backend_reason().contains("lost"),
+            "{}",
+            s.backend_reason()
+        );
+        assert_eq!(s.lattice().points(), lattice.points());
+        assert!(session_volume_error(&s) < 1e-12);
+    }
+}
+
+#[test]
+fn past_the_gpus_drag_limit_auto_takes_the_cpu_and_webgpu_names_the_limit() {
+    use isovol::session::Backend;
+    for backend in ["auto", "webgpu"] {
+        let Some(mut s) = gpu_session(backend) else {
+            return;
+        };
+        for k in 0..9 {
+            let a = k as f64 * 0.7;
+            let p = DVec3::new(a.cos(), a.sin(), 0.0);
+            s.pin(p).unwrap();
+        }
+        let result = pollster::block_on(s.update()).map(|r| r.backend);
+        match backend {
+            "auto" => {
+                assert_eq!(result.unwrap(), Backend::Cpu);
+                assert!(session_volume_error(&s) < 1e-12);
+            }
+            _ => assert!(matches!(result, Err(Error::GpuLimit { .. })), "{result:?}"),
+        }
+    }
+}

@@ -153,6 +153,17 @@ export interface WeightOptions {
   fixed?: Uint8Array | ArrayLike<boolean | number> | null;
 }
 
+/** A `.lattice.json` file, parsed: world-space control points, node `(i, j, k)` at `i + nu * (j + nv * k)`. */
+export interface LatticeFile {
+  basis: 'bspline' | 'bernstein';
+  degree: [number, number, number];
+  /** B-splines only. */
+  knots?: 'uniform' | 'clamped';
+  dims: [number, number, number];
+  frame: { origin: [number, number, number]; axes: [[number, number, number], [number, number, number], [number, number, number]]; size: [number, number, number] };
+  points: Array<[number, number, number]>;
+}
+
 /**
  * The deformer's control lattice. Node `(i, j, k)` is stored at `i + nu * (j + nv * k)`;
  * point arrays are flat `x, y, z` per node, in world space.
@@ -180,10 +191,15 @@ export interface Lattice {
   preset(name: PresetName, axis: Axis, amount: number): void;
   /** Puts every control point back at rest and removes every drag and pin. */
   reset(): void;
-  /** The corrected lattice (the one that produced the output) as `.lattice.json` text. */
-  toJSON(): string;
+  /**
+   * The user's lattice (what you edit) as a parsed `.lattice.json`, so that
+   * `JSON.stringify(d.lattice)` writes a lattice file and `load()` takes it back bit-exactly.
+   */
+  toJSON(): LatticeFile;
   /** The user's lattice as `.lattice.json` text. */
   userJSON(): string;
+  /** The corrected lattice of the last update (the one that produced the output; the user's before) as `.lattice.json` text. */
+  correctedJSON(): string;
   /**
    * Loads a `.lattice.json` (text or parsed object) as the user's lattice. If its box, dims,
    * basis or degree differ, the mesh is re-embedded and the fixed nodes are dropped (they name
@@ -328,12 +344,6 @@ function plainObject(o: unknown, name: string): Record<string, unknown> {
   return o as Record<string, unknown>;
 }
 
-function snakeToCamel<T>(o: Record<string, unknown>): T {
-  const out: Record<string, unknown> = {};
-  for (const [k, v] of Object.entries(o)) out[k.replace(/_([a-z])/g, (_, c: string) => c.toUpperCase())] = v;
-  return out as T;
-}
-
 // ---------------------------------------------------------------------------------------------
 // Deformer
 
@@ -350,8 +360,6 @@ interface Core {
  */
 export class Deformer {
   #raw: WasmDeformer | undefined;
-  #preserve: PreserveAxes;
-  #reference: number | undefined;
   #report: Report | null = null;
   #inFlight = 0;
   #tail: Promise<unknown> = Promise.resolve();
@@ -360,9 +368,8 @@ export class Deformer {
   /** The control lattice. */
   readonly lattice: Lattice;
 
-  private constructor(raw: WasmDeformer, preserve: PreserveAxes) {
+  private constructor(raw: WasmDeformer) {
     this.#raw = raw;
-    this.#preserve = preserve;
     this.#core = {
       call: (f) => this.#call(f),
       busy: () => this.#inFlight > 0,
@@ -408,14 +415,7 @@ export class Deformer {
     } catch (e) {
       throw toIsovolError(e, lastPanic);
     }
-    let preserve = rest.preserve as PreserveAxes | undefined;
-    if (preserve === undefined || preserve === null) {
-      const closed = (JSON.parse(raw.validation()) as { closed: boolean }).closed;
-      preserve = closed ? 'xyz' : 'none';
-    } else if (preserve.trim() === '') {
-      preserve = 'none';
-    }
-    return new Deformer(raw, preserve);
+    return new Deformer(raw);
   }
 
   #call<T>(f: (raw: WasmDeformer) => T): T {
@@ -451,7 +451,7 @@ export class Deformer {
 
   /** Validation of the input mesh. */
   get validation(): Validation {
-    return this.#call((r) => snakeToCamel<Validation>(JSON.parse(r.validation()) as Record<string, unknown>));
+    return this.#call((r) => JSON.parse(r.validation()) as Validation);
   }
 
   /** Whether {@link Deformer.dispose} was called. */
@@ -510,30 +510,25 @@ export class Deformer {
         else throw invalidArgument('fixed', 'must be a Uint8Array or an array of booleans, one per lattice node');
         if (mask.length === 0) throw invalidArgument('fixed', 'is empty; pass null to free every node');
       }
-      r.setFixedNodes(mask);
-      if (center !== undefined) r.setFalloff(center, (falloff as { radius: number }).radius);
-      else r.clearFalloff();
+      r.setWeights(center, center === undefined ? 0 : (falloff as { radius: number }).radius, mask);
     });
   }
 
   /** The axes the correction preserves the volume along (`none`: a plain FFD). */
   get preserve(): PreserveAxes {
-    this.#call(() => undefined);
-    return this.#preserve;
+    return this.#call((r) => r.preserve as PreserveAxes);
   }
 
   set preserve(axes: PreserveAxes) {
     this.#call((r) => {
       if (typeof axes !== 'string') throw invalidArgument('preserve', 'must be a string such as "xyz" or "none"');
       r.setPreserve(axes);
-      this.#preserve = (axes.trim() === '' ? 'none' : axes.trim()) as PreserveAxes;
     });
   }
 
   /** The volume to keep; `undefined` (default) keeps the rest volume. */
   get referenceVolume(): number | undefined {
-    this.#call(() => undefined);
-    return this.#reference;
+    return this.#call((r) => r.referenceVolume);
   }
 
   set referenceVolume(volume: number | undefined) {
@@ -542,7 +537,6 @@ export class Deformer {
         throw invalidArgument('referenceVolume', 'must be a number or undefined');
       }
       r.setReferenceVolume(volume ?? undefined);
-      this.#reference = volume ?? undefined;
     });
   }
 
@@ -563,18 +557,13 @@ export class Deformer {
     }
     this.#inFlight++;
     const run = async (): Promise<void> => {
-      const t0 = now();
       const promise = this.#call((r) => r.update());
       try {
         await promise;
       } catch (e) {
         throw toIsovolError(e, lastPanic);
       }
-      const report = this.#call((r) => JSON.parse(r.report()) as Report | null);
-      // A frame shorter than the binding's clock resolution (browsers coarsen
-      // `performance.now`) reads 0: time it here, around the whole call, instead.
-      if (report !== null && report.frameMs === 0) report.frameMs = now() - t0;
-      this.#report = report;
+      this.#report = this.#call((r) => JSON.parse(r.report()) as Report | null);
     };
     const p = this.#tail.then(run, run).finally(() => {
       this.#inFlight--;
@@ -654,14 +643,8 @@ export class Deformer {
   }
 }
 
-function now(): number {
-  return typeof performance !== 'undefined' ? performance.now() : Date.now();
-}
-
 // ---------------------------------------------------------------------------------------------
 // Lattice
-
-const LATTICE_KEYS: ReadonlySet<string> = new Set(['dims', 'basis', 'degree', 'knots', 'margin']);
 
 class LatticeImpl implements Lattice {
   readonly #core: Core;
@@ -754,12 +737,16 @@ class LatticeImpl implements Lattice {
     this.#core.call((r) => r.resetLattice());
   }
 
-  toJSON(): string {
-    return this.#core.call((r) => r.latticeJson());
+  toJSON(): LatticeFile {
+    return this.#core.call((r) => JSON.parse(r.latticeJson()) as LatticeFile);
   }
 
   userJSON(): string {
-    return this.#core.call((r) => r.userLatticeJson());
+    return this.#core.call((r) => r.latticeJson());
+  }
+
+  correctedJSON(): string {
+    return this.#core.call((r) => r.correctedLatticeJson());
   }
 
   load(json: string | object): void {
@@ -780,14 +767,7 @@ class LatticeImpl implements Lattice {
   configure(options: LatticeOptions): void {
     this.#core.call((r) => {
       this.#structural();
-      const o = plainObject(options, 'options');
-      for (const k of Object.keys(o)) {
-        // Everything else unknown is refused by the binding; these it would silently ignore.
-        if (!LATTICE_KEYS.has(k) && (k === 'preserve' || k === 'backend' || k === 'name')) {
-          throw invalidArgument(`options.${k}`, 'is not a lattice option (known: dims, basis, degree, knots, margin)');
-        }
-      }
-      r.setLatticeOptions(JSON.stringify(o));
+      r.configure(JSON.stringify(plainObject(options, 'options')));
       this.#changed();
     });
   }

@@ -192,7 +192,7 @@ test('lattice.configure and lattice.load keep drags and pins; the new lattice me
   d.dispose();
 });
 
-test('lattice: select/move, setPoints, index/ijk, toJSON/userJSON → load round trip, configure', async () => {
+test('lattice: select/move, setPoints, index/ijk, correctedJSON/userJSON/toJSON → load round trip, configure', async () => {
   const sphere = icosphere(2);
   const a = await Deformer.create(sphere, { dims: [4, 5, 6] });
   const L = a.lattice;
@@ -213,14 +213,18 @@ test('lattice: select/move, setPoints, index/ijk, toJSON/userJSON → load round
 
   // The corrected lattice, loaded as a user lattice into a fresh deformer, reproduces the output.
   const b = await Deformer.create(sphere, { dims: [4, 5, 6], preserve: 'none' });
-  b.lattice.load(a.lattice.toJSON());
+  b.lattice.load(a.lattice.correctedJSON());
   assert.deepEqual(b.lattice.points(), a.lattice.correctedPoints());
   await b.update();
   assert.ok(maxDiff(a.positions64(), b.positions64()) <= 1e-12, `max diff ${maxDiff(a.positions64(), b.positions64())}`);
-  // The user lattice round-trips bit for bit, as text and as a parsed object.
+  // The user lattice round-trips bit for bit, as text and as a parsed object; toJSON() is that
+  // object, so JSON.stringify(lattice) writes a lattice file.
   b.lattice.load(JSON.parse(a.lattice.userJSON()));
   assert.deepEqual(b.lattice.points(), a.lattice.points());
   assert.equal(b.lattice.userJSON(), a.lattice.userJSON());
+  assert.deepEqual(a.lattice.toJSON(), JSON.parse(a.lattice.userJSON()));
+  b.lattice.load(JSON.stringify(a.lattice));
+  assert.deepEqual(b.lattice.points(), a.lattice.points());
   b.lattice.setPoints(a.lattice.restPoints());
   assert.deepEqual(b.lattice.points(), a.lattice.restPoints());
 
@@ -240,7 +244,7 @@ test('lattice: select/move, setPoints, index/ijk, toJSON/userJSON → load round
   c.lattice.preset('taper', 'z', 0.5);
   await c.update();
   assert.ok(measuredError(c) <= 1e-12);
-  assert.equal(JSON.parse(c.lattice.toJSON()).basis, 'bernstein');
+  assert.equal(c.lattice.toJSON().basis, 'bernstein');
   for (const d of [a, b, c]) d.dispose();
 });
 

@@ -17,10 +17,10 @@
 //! the result is exact to machine precision.
 
 use glam::{DMat3, DVec3};
-use serde::Serialize;
 
 use super::constraint::PointConstraint;
 use super::gram::solve_gram;
+use super::report::{PassReport, PassTimes, Report, Solution, Timings};
 use super::weights::NodeWeights;
 use crate::ffd::{Embedding, Frame, Lattice};
 use crate::mesh::{NeumaierSum, TriMesh, Validation, validate};
@@ -107,90 +107,6 @@ pub fn parse_axes(text: &str) -> Result<Vec<Axis>> {
         axes.push(axis);
     }
     Ok(axes)
-}
-
-/// One correction pass.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct PassReport {
-    /// The axis the offsets moved along.
-    pub axis: Axis,
-    /// Whether this pass carried the volume constraint (otherwise drags only).
-    pub volume: bool,
-    /// Volume before the pass.
-    pub volume_before: f64,
-    /// Volume change the pass was asked for.
-    pub target_change: f64,
-    /// `Σ α²/ω` over the nodes (the volume row's squared weighted norm).
-    pub sum_alpha2: f64,
-    /// Euclidean norm of the offsets `δ`.
-    pub offset_norm: f64,
-    /// Lagrange multipliers, volume row first.
-    pub multipliers: Vec<f64>,
-    /// The pass's offset per node, along `axis` (not serialized).
-    #[serde(skip)]
-    pub offsets: Vec<f64>,
-}
-
-/// Milliseconds per stage of one pass.
-#[derive(Debug, Clone, Default, PartialEq, Serialize)]
-pub struct PassTimes {
-    /// Face terms and vertex gradient `g` (plus the volume measurement).
-    pub gradient_ms: f64,
-    /// `α = Bᵀ g / 6`.
-    pub alpha_ms: f64,
-    /// Gram system and offsets.
-    pub solve_ms: f64,
-    /// Vertex update `x_a += B δ`.
-    pub update_ms: f64,
-}
-
-/// Milliseconds per stage of a solve.
-#[derive(Debug, Clone, Default, PartialEq, Serialize)]
-pub struct Timings {
-    /// Plain FFD of all vertices.
-    pub ffd_ms: f64,
-    /// Each correction pass.
-    pub passes: Vec<PassTimes>,
-    /// Independent measurement of the final volume.
-    pub measure_ms: f64,
-    /// World-space output positions and lattice.
-    pub output_ms: f64,
-    /// Everything.
-    pub total_ms: f64,
-}
-
-/// What a solve did.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Report {
-    /// Volume of the rest mesh.
-    pub rest_volume: f64,
-    /// Volume the correction aimed for.
-    pub reference_volume: f64,
-    /// Volume after the plain (uncorrected) FFD.
-    pub plain_volume: f64,
-    /// Volume after correction (measured independently, face by face).
-    pub corrected_volume: f64,
-    /// `|corrected - reference| / |reference|`.
-    pub relative_error: f64,
-    /// Largest distance between a drag's surface point and its target, after correction.
-    pub constraint_residual: f64,
-    /// Vertices inside the lattice box (the deformed ones).
-    pub inside_vertices: usize,
-    /// The passes, in order.
-    pub passes: Vec<PassReport>,
-    /// Stage times.
-    pub times: Timings,
-}
-
-/// The result of [`Deformer::solve`].
-#[derive(Debug, Clone)]
-pub struct Solution {
-    /// Deformed vertex positions (world space), in the mesh's vertex order.
-    pub positions: Vec<DVec3>,
-    /// The corrected lattice: the input lattice plus the offsets.
-    pub lattice: Lattice,
-    /// Volumes, residuals, timings.
-    pub report: Report,
 }
 
 /// A solve's checked inputs, shared by the CPU and GPU backends (see [`Deformer::prepare`]).

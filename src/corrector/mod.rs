@@ -3,13 +3,12 @@
 mod constraint;
 mod deformer;
 mod gram;
+mod report;
 mod weights;
 
 pub use constraint::{PointConstraint, SurfacePoint, closest_on_triangle};
 #[cfg(feature = "gpu")]
 pub(crate) use deformer::WorkingMesh;
-pub use deformer::{
-    Correction, Deformer, MAX_CONSTRAINTS, PassReport, PassTimes, Report, Solution, Timings,
-    parse_axes,
-};
+pub use deformer::{Correction, Deformer, MAX_CONSTRAINTS, parse_axes};
+pub use report::{PassReport, PassTimes, Report, Solution, StageTimes, Timings};
 pub use weights::NodeWeights;

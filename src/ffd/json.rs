@@ -15,7 +15,7 @@ use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
 use super::{Frame, Lattice};
-use crate::spline::{BasisKind, KnotKind};
+use crate::spline::{BasisFamily, BasisKind, KnotKind};
 use crate::{Error, Result};
 
 /// Limit on a lattice file's size (64³ points of three numbers fit comfortably).
@@ -29,17 +29,10 @@ struct FrameFile {
     size: [f64; 3],
 }
 
-#[derive(Serialize, Deserialize, Clone, Copy)]
-#[serde(rename_all = "lowercase")]
-enum BasisName {
-    Bspline,
-    Bernstein,
-}
-
 #[derive(Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct LatticeFile {
-    basis: BasisName,
+    basis: BasisFamily,
     degree: [usize; 3],
     #[serde(default, skip_serializing_if = "Option::is_none")]
     knots: Option<KnotKind>,
@@ -61,10 +54,7 @@ pub fn from_json(text: &str) -> Result<Lattice> {
     }
     let file: LatticeFile =
         serde_json::from_str(text).map_err(|e| Error::parse("lattice JSON", e.to_string()))?;
-    let kind = match file.basis {
-        BasisName::Bernstein => BasisKind::Bernstein,
-        BasisName::Bspline => BasisKind::BSpline(file.knots.unwrap_or_default()),
-    };
+    let kind = BasisKind::of(file.basis, file.knots.unwrap_or_default());
     for (a, &n) in file.dims.iter().enumerate() {
         if !(crate::spline::MIN_POINTS..=crate::spline::MAX_POINTS).contains(&n) {
             return Err(Error::lattice(
@@ -87,14 +77,10 @@ pub fn from_json(text: &str) -> Result<Lattice> {
 /// Writes a lattice file (pretty-printed, one point per line).
 pub fn to_json(lattice: &Lattice) -> String {
     let frame = lattice.frame();
-    let (basis, knots) = match lattice.kind() {
-        BasisKind::Bernstein => (BasisName::Bernstein, None),
-        BasisKind::BSpline(k) => (BasisName::Bspline, Some(k)),
-    };
     let file = LatticeFile {
-        basis,
+        basis: lattice.kind().family(),
         degree: lattice.degree(),
-        knots,
+        knots: lattice.kind().knots(),
         dims: lattice.dims(),
         frame: FrameFile {
             origin: frame.origin.to_array(),

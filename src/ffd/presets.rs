@@ -3,9 +3,62 @@
 //! point's lattice parameter along that axis (0 at the box's low face, 1 at the high face).
 
 use glam::DVec3;
+use serde::{Deserialize, Serialize};
 
 use super::Lattice;
-use crate::Axis;
+use crate::{Axis, Error, Result};
+
+/// A preset by name (`twist`, `bend`, `taper`, `squash` in files and the bindings).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Preset {
+    /// [`twist`]: the amount is in degrees.
+    Twist,
+    /// [`bend`]: the amount is in degrees.
+    Bend,
+    /// [`taper`]: the amount is a scale factor.
+    Taper,
+    /// [`squash`]: the amount is a scale factor.
+    Squash,
+}
+
+impl Preset {
+    /// Every preset.
+    pub const ALL: [Preset; 4] = [Preset::Twist, Preset::Bend, Preset::Taper, Preset::Squash];
+
+    /// The preset's name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Preset::Twist => "twist",
+            Preset::Bend => "bend",
+            Preset::Taper => "taper",
+            Preset::Squash => "squash",
+        }
+    }
+
+    /// The preset called `name`; the error names the argument `preset`.
+    pub fn from_name(name: &str) -> Result<Preset> {
+        Preset::ALL
+            .into_iter()
+            .find(|p| p.name() == name)
+            .ok_or_else(|| {
+                Error::arg(
+                    "preset",
+                    format!("`{name}`: use twist, bend, taper or squash"),
+                )
+            })
+    }
+
+    /// Applies the preset to `lattice` along `axis`.
+    pub fn apply(self, lattice: &mut Lattice, axis: Axis, amount: f64) {
+        match self {
+            Preset::Twist => twist(lattice, axis, amount),
+            Preset::Bend => bend(lattice, axis, amount),
+            Preset::Taper => taper(lattice, axis, amount),
+            Preset::Squash => squash(lattice, axis, amount),
+        }
+    }
+}
 
 /// The two axes perpendicular to `axis`, in cyclic order (`x → (y, z)`, `y → (z, x)`, ...).
 fn perpendicular(axis: Axis) -> (usize, usize) {

@@ -22,7 +22,7 @@ use super::kernels::{self, Buf, K, KERNELS};
 use super::layout::{MAX_DRAGS, MAX_ORDER, Params, ReduceParams, State};
 use super::readback::read_buffers;
 use super::setup::Plan;
-use crate::corrector::{Correction, Deformer};
+use crate::corrector::{Correction, Deformer, StageTimes};
 use crate::ffd::Lattice;
 use crate::mesh::TriMesh;
 use crate::{Axis, DegenerateKind, Error, Result};
@@ -80,9 +80,10 @@ pub struct GpuReport {
     pub constraint_residual: f64,
     /// `Σ α²/ω` of each volume pass (f32).
     pub sum_alpha2: Vec<f64>,
-    /// Per-kernel GPU time in milliseconds, summed over the frame, from timestamp queries;
-    /// empty where the adapter has none.
-    pub stage_ms: Vec<(String, f64)>,
+    /// GPU time per stage, summed over the frame's kernels, from timestamp queries (`None`
+    /// where the adapter has none). The f64 check of the read-back positions is not a GPU
+    /// stage and is not counted.
+    pub stages: Option<StageTimes>,
 }
 
 /// The result of [`GpuDeformer::solve`].
@@ -782,7 +783,7 @@ impl GpuDeformer {
                 end_of_pass_write_index: Some(2 * index + 1),
             })
         });
-        labels.push(name);
+        labels.push(kernel.kernel().stage);
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
             label: Some(name),
             timestamp_writes,
@@ -912,7 +913,6 @@ impl GpuDeformer {
             }
             constraint_residual = constraint_residual.max(residual);
         }
-        let mut stage_ms: Vec<(String, f64)> = Vec::new();
         let gpu_normals: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&bytes[3]);
         let mut normals = vec![DVec3::Z; positions.len()];
         for (v, n) in gpu_normals.iter().enumerate() {
@@ -920,18 +920,21 @@ impl GpuDeformer {
             // A mirrored frame mirrors normals too; outward stays outward after the rotation.
             normals[w.order[v] as usize] = r * (local * w.orientation);
         }
-        if let (Some(t), Some(raw)) = (&self.timer, bytes.get(4)) {
-            let ticks: Vec<u64> = bytemuck::pod_collect_to_vec(raw);
-            for (i, name) in labels.iter().enumerate() {
-                if let (Some(&a), Some(&b)) = (ticks.get(2 * i), ticks.get(2 * i + 1)) {
-                    let ms = b.saturating_sub(a) as f64 * t.period_ns / 1e6;
-                    match stage_ms.iter_mut().find(|(n, _)| n == name) {
-                        Some(e) => e.1 += ms,
-                        None => stage_ms.push((name.to_string(), ms)),
+        let stages = match (&self.timer, bytes.get(4)) {
+            (Some(t), Some(raw)) => {
+                let ticks: Vec<u64> = bytemuck::pod_collect_to_vec(raw);
+                let mut stages = StageTimes::default();
+                for (i, stage) in labels.iter().enumerate() {
+                    if let (Some(&a), Some(&b)) = (ticks.get(2 * i), ticks.get(2 * i + 1)) {
+                        let known =
+                            stages.add(stage, b.saturating_sub(a) as f64 * t.period_ns / 1e6);
+                        debug_assert!(known, "kernel stage `{stage}` is not a StageTimes stage");
                     }
                 }
+                Some(stages)
             }
-        }
+            _ => None,
+        };
         let sum_alpha2 = prepared_passes
             .iter()
             .enumerate()
@@ -951,7 +954,7 @@ impl GpuDeformer {
                 relative_error,
                 constraint_residual,
                 sum_alpha2,
-                stage_ms,
+                stages,
             },
         })
     }

@@ -74,8 +74,10 @@ pub enum Access {
 /// One compute kernel: `shaders/<name>.wgsl`, entry point `main`, bind group 0.
 #[derive(Debug)]
 pub struct Kernel {
-    /// File stem, pipeline and timestamp label.
+    /// File stem and pipeline label.
     pub name: &'static str,
+    /// The [`StageTimes`](crate::corrector::StageTimes) stage its timestamps count towards.
+    pub stage: &'static str,
     /// The kernel's own WGSL (without the shared prelude).
     pub body: &'static str,
     /// Whether it reads the frame state (`state.wgsl` is prepended).
@@ -109,6 +111,7 @@ impl K {
 pub const KERNELS: [Kernel; 8] = [
     Kernel {
         name: "ffd",
+        stage: "ffd",
         body: include_str!("../../shaders/ffd.wgsl"),
         state: false,
         bindings: &[
@@ -122,6 +125,7 @@ pub const KERNELS: [Kernel; 8] = [
     },
     Kernel {
         name: "gradient",
+        stage: "gradient",
         body: include_str!("../../shaders/gradient.wgsl"),
         state: false,
         bindings: &[
@@ -135,6 +139,7 @@ pub const KERNELS: [Kernel; 8] = [
     },
     Kernel {
         name: "alpha_partial",
+        stage: "alpha",
         body: include_str!("../../shaders/alpha_partial.wgsl"),
         state: false,
         bindings: &[
@@ -148,6 +153,7 @@ pub const KERNELS: [Kernel; 8] = [
     },
     Kernel {
         name: "alpha_reduce",
+        stage: "alpha",
         body: include_str!("../../shaders/alpha_reduce.wgsl"),
         state: false,
         bindings: &[
@@ -160,6 +166,7 @@ pub const KERNELS: [Kernel; 8] = [
     },
     Kernel {
         name: "solve",
+        stage: "solve",
         body: include_str!("../../shaders/solve.wgsl"),
         state: true,
         bindings: &[
@@ -175,6 +182,7 @@ pub const KERNELS: [Kernel; 8] = [
     },
     Kernel {
         name: "offsets",
+        stage: "solve",
         body: include_str!("../../shaders/offsets.wgsl"),
         state: true,
         bindings: &[
@@ -189,6 +197,7 @@ pub const KERNELS: [Kernel; 8] = [
     },
     Kernel {
         name: "update",
+        stage: "update",
         body: include_str!("../../shaders/update.wgsl"),
         state: false,
         bindings: &[
@@ -201,6 +210,7 @@ pub const KERNELS: [Kernel; 8] = [
     },
     Kernel {
         name: "normals",
+        stage: "output",
         body: include_str!("../../shaders/normals.wgsl"),
         state: false,
         bindings: &[
@@ -291,4 +301,22 @@ pub(crate) fn bind_group<'a>(
         layout,
         entries: &entries,
     }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::KERNELS;
+    use crate::corrector::StageTimes;
+
+    #[test]
+    fn every_kernel_counts_towards_a_named_stage() {
+        for k in &KERNELS {
+            assert!(
+                StageTimes::NAMES.contains(&k.stage),
+                "kernel {} has stage {}",
+                k.name,
+                k.stage
+            );
+        }
+    }
 }

@@ -66,6 +66,44 @@ impl Default for BasisKind {
     }
 }
 
+/// A basis family by name (`bspline`, `bernstein` in lattice files, the CLI and the bindings);
+/// with a [`KnotKind`] it makes a [`BasisKind`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum BasisFamily {
+    /// B-spline (degree and knots given separately).
+    #[default]
+    Bspline,
+    /// Bernstein / Bézier (degree = points − 1).
+    Bernstein,
+}
+
+impl BasisKind {
+    /// The basis of `family`; `knots` applies to B-splines only.
+    pub fn of(family: BasisFamily, knots: KnotKind) -> BasisKind {
+        match family {
+            BasisFamily::Bspline => BasisKind::BSpline(knots),
+            BasisFamily::Bernstein => BasisKind::Bernstein,
+        }
+    }
+
+    /// The family's name.
+    pub fn family(self) -> BasisFamily {
+        match self {
+            BasisKind::BSpline(_) => BasisFamily::Bspline,
+            BasisKind::Bernstein => BasisFamily::Bernstein,
+        }
+    }
+
+    /// The knot layout (B-splines only).
+    pub fn knots(self) -> Option<KnotKind> {
+        match self {
+            BasisKind::BSpline(k) => Some(k),
+            BasisKind::Bernstein => None,
+        }
+    }
+}
+
 /// One axis' basis: `count` functions on `[0, 1]`, at most `order()` of which are non-zero at
 /// any parameter.
 #[derive(Debug, Clone, PartialEq)]

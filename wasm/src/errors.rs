@@ -20,16 +20,6 @@ pub fn to_js(e: Error) -> JsValue {
     err.into()
 }
 
-/// A JS error with code `busy`: `call` would race an `update()` still awaiting the GPU.
-pub fn busy(call: &str) -> JsValue {
-    let err = js_sys::Error::new(&format!(
-        "{call}() was called while an update() is still running; await it first"
-    ));
-    let _ = js_sys::Reflect::set(&err, &"code".into(), &"busy".into());
-    err.set_name("IsovolError");
-    err.into()
-}
-
 /// An invalid-argument error naming the argument.
 pub fn arg(name: &str, message: impl Into<String>) -> Error {
     Error::InvalidArgument {

@@ -42,7 +42,7 @@ async fn adapter_available() -> bool {
 }
 
 fn report(d: &WasmDeformer) -> serde_json::Value {
-    serde_json::from_str(&d.report()).unwrap()
+    serde_json::from_str(&d.report().unwrap()).unwrap()
 }
 
 fn code(e: &JsValue) -> String {

@@ -8,6 +8,7 @@ import {
   type IsovolErrorCode,
   type DeformerOptions,
   type Lattice,
+  type LatticeFile,
   type Report,
   type VolumeSummary,
   type Validation,
@@ -32,8 +33,12 @@ export async function plain(bytes: Uint8Array): Promise<number> {
   L.move(new Vector3(0, 1, 0), L.selection);
   L.preset('twist', 'z', 90);
   L.setPoints(L.points());
-  const json: string = L.toJSON();
+  const file: LatticeFile = L.toJSON();
+  const json: string = L.userJSON();
+  const corrected: string = L.correctedJSON();
   L.load(JSON.parse(json) as object);
+  L.load(file);
+  L.load(corrected);
   L.configure({ dims: 4 });
   const drag: number = d.drag([0, 0, 1], new Vector3(0, 0, 2));
   d.setDragTarget(drag, { x: 0, y: 0, z: 3 });

@@ -5,7 +5,7 @@
 
 use std::time::Instant;
 
-use isovol::corrector::{Correction, Deformer};
+use isovol::corrector::{Correction, Deformer, StageTimes};
 use isovol::gpu::{GpuDeformer, request_device};
 use isovol::mesh::TriMesh;
 use isovol::{Error, Result};
@@ -21,8 +21,8 @@ struct GpuRow {
     setup_ms: f64,
     /// Submit + wait for the frame (no position read-back), median.
     frame_ms: f64,
-    /// Per-kernel GPU time (timestamp queries), summed over the frame, from one frame.
-    stage_ms: Vec<(String, f64)>,
+    /// GPU time per stage (timestamp queries), summed over the frame's kernels, from one frame.
+    stages: Option<StageTimes>,
     /// The CPU corrector on the same input, same run.
     cpu_frame_ms: f64,
     /// GPU frame time / CPU frame time.
@@ -98,14 +98,17 @@ pub fn run(
             faces: mesh.face_count(),
             setup_ms,
             frame_ms,
-            stage_ms: first.report.stage_ms.clone(),
+            stages: first.report.stages,
             cpu_frame_ms,
             ratio: frame_ms / cpu_frame_ms,
             relative_error: first.report.relative_error,
             max_position_difference_over_diagonal: diff / diag,
         };
         if !header_done {
-            let stages: Vec<&str> = row.stage_ms.iter().map(|(n, _)| n.as_str()).collect();
+            let stages: Vec<&str> = match row.stages {
+                Some(_) => StageTimes::NAMES.to_vec(),
+                None => Vec::new(),
+            };
             println!(
                 "\n| mesh | vertices | setup ms | **GPU frame ms** | {} | CPU frame ms | GPU / CPU | rel. error (f64) | max \\|gpu − cpu\\| / diag |",
                 if stages.is_empty() {
@@ -122,14 +125,14 @@ pub fn run(
             println!("|---|{}", "---:|".repeat(n - 1));
             header_done = true;
         }
-        let stages = if row.stage_ms.is_empty() {
-            "–".to_string()
-        } else {
-            row.stage_ms
+        let stages = match &row.stages {
+            None => "–".to_string(),
+            Some(stages) => stages
+                .named()
                 .iter()
                 .map(|(_, ms)| format!("{ms:.3}"))
                 .collect::<Vec<_>>()
-                .join(" | ")
+                .join(" | "),
         };
         println!(
             "| {} | {} | {:.1} | **{:.2}** | {} | {:.2} | {:.2}× | {:.1e} | {:.1e} |",

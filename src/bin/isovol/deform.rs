@@ -341,10 +341,11 @@ fn run_gpu(
         if !correction.constraints.is_empty() {
             println!("drags       max residual {:.3e}", r.constraint_residual);
         }
-        if !r.stage_ms.is_empty() {
-            let stages: Vec<String> = r
-                .stage_ms
+        if let Some(stages) = &r.stages {
+            let stages: Vec<String> = stages
+                .named()
                 .iter()
+                .filter(|(_, ms)| *ms > 0.0)
                 .map(|(n, ms)| format!("{n} {ms:.3}"))
                 .collect();
             println!("GPU time    {} ms", stages.join(", "));

@@ -1,0 +1,848 @@
+//! An editing session: what an interactive editor holds between frames. One mesh; the user's
+//! lattice (what the gizmo edits) and the corrected lattice of the last frame; the correction
+//! settings (preserved axes, reference volume, drags and pins, falloff and fixed nodes); the
+//! backend (the GPU pipeline or the f64 CPU corrector) with its fallback; the last frame's
+//! positions, normals and report. The JS package is this type behind `wasm-bindgen`.
+//!
+//! Rules the session keeps, whatever drives it:
+//! - Drags and pins are points of the rest surface, so they survive every lattice change;
+//!   a lattice of another box, dims, basis or degree re-embeds the mesh (on every backend, and
+//!   on failure nothing changes) and drops the fixed-node mask, which names nodes of the old
+//!   lattice.
+//! - Backend [`BackendChoice::Auto`] takes the GPU when a device is attached and builds, and
+//!   otherwise (or once the device is lost, a GPU frame fails its own f64 check
+//!   ([`Error::GpuInaccurate`]) or the GPU refuses an input by its limits ([`Error::GpuLimit`]))
+//!   runs the frame on the CPU and stays there; [`Backend::reason`]-style text says why.
+//!   [`BackendChoice::WebGpu`] returns those errors instead, except a lost device, which no
+//!   retry on it can fix.
+//! - A frame is started with [`Session::begin_frame`], run with [`Frame::run`] (the only
+//!   asynchronous part: the GPU) and stored with [`Session::finish_frame`]; while it runs, the
+//!   lattice points and settings may change (they apply to the next frame), but re-embedding
+//!   (a new lattice structure) and another frame are refused with [`Error::Busy`].
+
+use glam::DVec3;
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+use crate::corrector::{
+    Correction, Deformer, NodeWeights, PointConstraint, StageTimes, SurfacePoint, parse_axes,
+};
+use crate::ffd::{Lattice, LatticeOptions, json, presets::Preset};
+#[cfg(feature = "gpu")]
+use crate::gpu::{GpuDeformer, GpuSolution};
+use crate::mesh::{TriMesh, Validation, vertex_normals};
+use crate::spline::{BasisFamily, BasisKind, KnotKind};
+use crate::time::now_ms;
+use crate::{Axis, Error, Result};
+
+/// The backend a frame runs on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Backend {
+    /// The wgpu compute pipeline (WebGPU in browsers; Vulkan, Metal or DX12 natively), f32.
+    #[serde(rename = "webgpu")]
+    WebGpu,
+    /// The f64 CPU corrector.
+    #[serde(rename = "cpu")]
+    Cpu,
+}
+
+impl Backend {
+    /// `webgpu` or `cpu`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Backend::WebGpu => "webgpu",
+            Backend::Cpu => "cpu",
+        }
+    }
+}
+
+/// The backend asked for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum BackendChoice {
+    /// The GPU when a device is attached, the CPU otherwise and after any GPU failure.
+    #[default]
+    #[serde(rename = "auto")]
+    Auto,
+    /// The GPU only: its errors are returned (a lost device still falls back to the CPU).
+    #[serde(rename = "webgpu")]
+    WebGpu,
+    /// The CPU only.
+    #[serde(rename = "cpu")]
+    Cpu,
+}
+
+/// Options of a session (`{dims, basis, degree, knots, margin, preserve, backend}` in JSON,
+/// camelCase, unknown keys refused). Every field is optional.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "camelCase")]
+#[non_exhaustive]
+pub struct SessionOptions {
+    /// Control points per axis, one number or three.
+    ///
+    /// # Default value
+    /// [`LatticeOptions::default`]'s (10³).
+    #[serde(default, deserialize_with = "per_axis")]
+    pub dims: Option<[usize; 3]>,
+    /// Basis family.
+    ///
+    /// # Default value
+    /// `bspline`.
+    #[serde(default)]
+    pub basis: Option<BasisFamily>,
+    /// B-spline degree, one number or three (Bernstein: `dims − 1`).
+    ///
+    /// # Default value
+    /// 3.
+    #[serde(default, deserialize_with = "per_axis")]
+    pub degree: Option<[usize; 3]>,
+    /// B-spline knot layout.
+    ///
+    /// # Default value
+    /// `uniform`.
+    #[serde(default)]
+    pub knots: Option<KnotKind>,
+    /// Box margin around the mesh bounds, a fraction of the largest extent.
+    ///
+    /// # Default value
+    /// 0.05.
+    #[serde(default)]
+    pub margin: Option<f64>,
+    /// Volume-correction axes (`xyz`, `zx`, ..., `none`).
+    ///
+    /// # Default value
+    /// `xyz` for a closed mesh, `none` otherwise.
+    #[serde(default)]
+    pub preserve: Option<String>,
+    /// Backend.
+    ///
+    /// # Default value
+    /// `auto`.
+    #[serde(default)]
+    pub backend: Option<BackendChoice>,
+}
+
+/// `n` or `[nu, nv, nw]` of positive integers.
+fn per_axis<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<Option<[usize; 3]>, D::Error> {
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum PerAxis {
+        One(usize),
+        Each([usize; 3]),
+    }
+    match Option::<serde_json::Value>::deserialize(d)? {
+        None | Some(serde_json::Value::Null) => Ok(None),
+        Some(v) => match PerAxis::deserialize(v) {
+            Ok(PerAxis::One(n)) => Ok(Some([n; 3])),
+            Ok(PerAxis::Each(a)) => Ok(Some(a)),
+            Err(_) => Err(serde::de::Error::custom(
+                "must be a non-negative integer or an array of three",
+            )),
+        },
+    }
+}
+
+impl SessionOptions {
+    /// Parses options from JSON (empty text: all defaults). Errors are `invalid_argument`
+    /// naming the field, `options.<field>`.
+    pub fn from_json(text: &str) -> Result<SessionOptions> {
+        if text.trim().is_empty() {
+            return Ok(SessionOptions::default());
+        }
+        let mut de = serde_json::Deserializer::from_str(text);
+        serde_path_to_error::deserialize(&mut de).map_err(|e| {
+            let path = e.path().to_string();
+            let name = if matches!(path.as_str(), "" | "." | "?") {
+                "options".to_string()
+            } else {
+                format!("options.{path}")
+            };
+            Error::arg(name, e.into_inner().to_string())
+        })
+    }
+
+    /// The lattice options these set (defaults where unset).
+    pub fn lattice_options(&self) -> Result<LatticeOptions> {
+        let mut o = LatticeOptions::default();
+        if let Some(d) = self.dims {
+            o.dims = d;
+        }
+        if let Some(d) = self.degree {
+            o.degree = d;
+        }
+        if let Some(m) = self.margin {
+            if !(m.is_finite() && m >= 0.0) {
+                return Err(Error::arg(
+                    "options.margin",
+                    format!("must be a non-negative number, got {m}"),
+                ));
+            }
+            o.margin = m;
+        }
+        o.basis = BasisKind::of(
+            self.basis.unwrap_or_default(),
+            self.knots.unwrap_or_default(),
+        );
+        Ok(o)
+    }
+
+    /// Refuses the fields that are not lattice options (for [`Session::configure`]).
+    fn lattice_only(&self) -> Result<()> {
+        let extra = [
+            ("preserve", self.preserve.is_some()),
+            ("backend", self.backend.is_some()),
+        ];
+        match extra.iter().find(|(_, set)| *set) {
+            Some((name, _)) => Err(Error::arg(
+                format!("options.{name}"),
+                "is not a lattice option (known: dims, basis, degree, knots, margin)",
+            )),
+            None => Ok(()),
+        }
+    }
+}
+
+/// Local correction weights `exp(distance / radius)` from `center` (see [`NodeWeights::falloff`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Falloff {
+    /// Centre, world space.
+    pub center: DVec3,
+    /// Radius (> 0), world units.
+    pub radius: f64,
+}
+
+/// What the last frame measured: volumes measured from its output positions, the drags'
+/// residual, and times. JSON is camelCase; `stageMs` is `[[stage, ms], ...]` (empty where a GPU
+/// has no timestamp queries).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(rename_all = "camelCase")]
+#[non_exhaustive]
+pub struct FrameReport {
+    /// The backend that computed the frame.
+    pub backend: Backend,
+    /// The volume kept.
+    pub reference: f64,
+    /// The rest mesh's volume.
+    pub rest: f64,
+    /// Volume after the plain FFD.
+    #[serde(rename = "plainFfd")]
+    pub plain_ffd: f64,
+    /// Volume of the output positions (f64).
+    pub corrected: f64,
+    /// `|corrected − reference| / |reference|`.
+    pub relative_error: f64,
+    /// Largest distance of a drag or pin from its target.
+    pub constraint_residual: f64,
+    /// Wall time from [`Session::begin_frame`] to [`Session::finish_frame`], ms.
+    pub frame_ms: f64,
+    /// Time per stage: the corrector's clock on the CPU, timestamp queries on the GPU.
+    #[serde(rename = "stageMs", serialize_with = "stage_pairs")]
+    pub stages: Option<StageTimes>,
+}
+
+fn stage_pairs<S: Serializer>(
+    stages: &Option<StageTimes>,
+    s: S,
+) -> std::result::Result<S::Ok, S::Error> {
+    let pairs: Vec<(&str, f64)> = stages.map(|t| t.named().to_vec()).unwrap_or_default();
+    pairs.serialize(s)
+}
+
+/// A frame in flight: the inputs it was started with and, on the GPU backend, the pipeline.
+/// Run it with [`Frame::run`], then hand it to [`Session::finish_frame`].
+#[must_use = "a frame does nothing until it is run and finished"]
+pub struct Frame {
+    lattice: Lattice,
+    correction: Correction,
+    started_ms: f64,
+    #[cfg(feature = "gpu")]
+    gpu: Option<GpuDeformer>,
+    #[cfg(feature = "gpu")]
+    gpu_result: Option<Result<GpuSolution>>,
+}
+
+impl Frame {
+    /// Runs the GPU part of the frame (nothing on the CPU backend: the CPU solve runs in
+    /// [`Session::finish_frame`], which may also need it as the fallback).
+    #[cfg_attr(not(feature = "gpu"), allow(unused_mut))]
+    pub async fn run(mut self) -> Frame {
+        #[cfg(feature = "gpu")]
+        if let Some(gpu) = &mut self.gpu {
+            self.gpu_result = Some(gpu.solve(&self.lattice, &self.correction).await);
+        }
+        self
+    }
+}
+
+/// The editing session (see the [module docs](self)).
+pub struct Session {
+    mesh: TriMesh,
+    lattice: Lattice,
+    corrected: Option<Lattice>,
+    cpu: Deformer,
+    #[cfg(feature = "gpu")]
+    gpu: Option<GpuDeformer>,
+    backend: Backend,
+    choice: BackendChoice,
+    reason: String,
+    axes: Vec<Axis>,
+    reference: Option<f64>,
+    falloff: Option<Falloff>,
+    fixed: Option<Vec<bool>>,
+    drags: Vec<PointConstraint>,
+    positions: Vec<DVec3>,
+    normals: Vec<DVec3>,
+    report: Option<FrameReport>,
+    in_flight: bool,
+    /// The GPU was given up (lost device or an `auto` fallback): frames run on the CPU.
+    fell_back: bool,
+}
+
+impl Session {
+    /// A session on the CPU: the lattice fitted around the mesh per `options`, the volume kept
+    /// along `options.preserve` (default: every axis for a closed mesh, none otherwise). A GPU
+    /// is attached afterwards with [`Session::attach_gpu`] (or use [`Session::open`]);
+    /// `backend: webgpu` without one is refused at the first frame.
+    pub fn new(mesh: TriMesh, options: &SessionOptions) -> Result<Session> {
+        let (lo, hi) = mesh
+            .bounds()
+            .ok_or_else(|| Error::InvalidMesh("the mesh has no vertices".into()))?;
+        let lattice = Lattice::fit(lo, hi, &options.lattice_options()?)?;
+        let cpu = Deformer::new(&mesh, &lattice)?;
+        let closed = cpu.validation().closed;
+        let axes = match &options.preserve {
+            Some(p) => parse_axes(p)?,
+            None if closed => Axis::ALL.to_vec(),
+            None => Vec::new(),
+        };
+        if !axes.is_empty() && !closed {
+            return Err(Error::not_closed(cpu.validation())
+                .with_hint("pass preserve: 'none' for a plain FFD"));
+        }
+        let choice = options.backend.unwrap_or_default();
+        let reason = match choice {
+            BackendChoice::Cpu => "requested",
+            _ => "no GPU device attached",
+        };
+        let positions = mesh.positions.clone();
+        let normals = vertex_normals(&positions, &mesh.triangles);
+        Ok(Session {
+            mesh,
+            lattice,
+            corrected: None,
+            cpu,
+            #[cfg(feature = "gpu")]
+            gpu: None,
+            backend: Backend::Cpu,
+            choice,
+            reason: reason.into(),
+            axes,
+            reference: None,
+            falloff: None,
+            fixed: None,
+            drags: Vec::new(),
+            positions,
+            normals,
+            report: None,
+            in_flight: false,
+            fell_back: false,
+        })
+    }
+
+    /// [`Session::new`], then (unless the CPU was asked for) [`Session::attach_gpu`] with the
+    /// device of [`crate::gpu::request_device`].
+    #[cfg(feature = "gpu")]
+    pub async fn open(mesh: TriMesh, options: &SessionOptions) -> Result<Session> {
+        let mut session = Session::new(mesh, options)?;
+        if session.wants_gpu() {
+            let device = crate::gpu::request_device()
+                .await
+                .map(|c| (c.device, c.queue));
+            session.attach_gpu(device)?;
+        }
+        Ok(session)
+    }
+
+    /// Whether the backend choice would use a GPU device ([`BackendChoice::Cpu`] would not).
+    pub fn wants_gpu(&self) -> bool {
+        self.choice != BackendChoice::Cpu
+    }
+
+    /// Moves the session to the GPU pipeline on `device` (the outcome of asking for one). With
+    /// [`BackendChoice::Auto`] a missing device or a pipeline that does not build leaves the
+    /// session on the CPU with the reason; with [`BackendChoice::WebGpu`] that is the error;
+    /// with [`BackendChoice::Cpu`] nothing happens.
+    #[cfg(feature = "gpu")]
+    pub fn attach_gpu(&mut self, device: Result<(wgpu::Device, wgpu::Queue)>) -> Result<()> {
+        if self.in_flight {
+            return Err(busy("attaching a GPU"));
+        }
+        if self.choice == BackendChoice::Cpu {
+            return Ok(());
+        }
+        let built = device.and_then(|(device, queue)| {
+            GpuDeformer::new(&device, &queue, &self.mesh, &self.lattice)
+        });
+        match (built, self.choice) {
+            (Ok(gpu), choice) => {
+                self.gpu = Some(gpu);
+                self.backend = Backend::WebGpu;
+                self.reason = match choice {
+                    BackendChoice::Auto => "a WebGPU adapter is available".into(),
+                    _ => "requested".into(),
+                };
+                Ok(())
+            }
+            (Err(e), BackendChoice::Auto) => {
+                self.reason = format!("WebGPU not used: {e}");
+                Ok(())
+            }
+            (Err(e), _) => Err(e),
+        }
+    }
+
+    /// The GPU pipeline, if the session runs on it (for testing hooks and device access).
+    #[cfg(feature = "gpu")]
+    pub fn gpu_mut(&mut self) -> Option<&mut GpuDeformer> {
+        self.gpu.as_mut()
+    }
+
+    // --- What the session holds -------------------------------------------------------------
+
+    /// The rest mesh.
+    pub fn mesh(&self) -> &TriMesh {
+        &self.mesh
+    }
+
+    /// The rest mesh's validation (closedness decides whether volume can be kept).
+    pub fn validation(&self) -> &Validation {
+        self.cpu.validation()
+    }
+
+    /// The backend the next frame runs on.
+    pub fn backend(&self) -> Backend {
+        self.backend
+    }
+
+    /// The backend asked for.
+    pub fn backend_choice(&self) -> BackendChoice {
+        self.choice
+    }
+
+    /// Why [`Session::backend`] is what it is (chosen, or fallen back to).
+    pub fn backend_reason(&self) -> &str {
+        &self.reason
+    }
+
+    /// The user's lattice (what an editor edits).
+    pub fn lattice(&self) -> &Lattice {
+        &self.lattice
+    }
+
+    /// The corrected lattice of the last frame (the user's before the first, and after a
+    /// change of lattice).
+    pub fn corrected_lattice(&self) -> &Lattice {
+        self.corrected.as_ref().unwrap_or(&self.lattice)
+    }
+
+    /// The volume-correction axes, in pass order (empty: a plain FFD).
+    pub fn preserve(&self) -> &[Axis] {
+        &self.axes
+    }
+
+    /// The volume kept, `None` for the rest volume.
+    pub fn reference_volume(&self) -> Option<f64> {
+        self.reference
+    }
+
+    /// The drags and pins, in the order they were added (their indices).
+    pub fn drags(&self) -> &[PointConstraint] {
+        &self.drags
+    }
+
+    /// The falloff, if any.
+    pub fn falloff(&self) -> Option<Falloff> {
+        self.falloff
+    }
+
+    /// The fixed-node mask, if any.
+    pub fn fixed_nodes(&self) -> Option<&[bool]> {
+        self.fixed.as_deref()
+    }
+
+    /// The last frame's positions (the rest positions before the first).
+    pub fn positions(&self) -> &[DVec3] {
+        &self.positions
+    }
+
+    /// The last frame's unit vertex normals.
+    pub fn normals(&self) -> &[DVec3] {
+        &self.normals
+    }
+
+    /// The last frame's report (`None` before the first).
+    pub fn report(&self) -> Option<&FrameReport> {
+        self.report.as_ref()
+    }
+
+    /// The output mesh: the last frame's positions with the rest triangles.
+    pub fn output_mesh(&self) -> TriMesh {
+        TriMesh {
+            positions: self.positions.clone(),
+            triangles: self.mesh.triangles.clone(),
+        }
+    }
+
+    /// Whether a frame has begun and not finished.
+    pub fn in_flight(&self) -> bool {
+        self.in_flight
+    }
+
+    /// Jacobian determinant of the last frame's (corrected) deformation at each rest vertex:
+    /// non-positive where the lattice folds.
+    pub fn fold_determinants(&self) -> Vec<f64> {
+        let l = self.corrected_lattice();
+        self.mesh
+            .positions
+            .iter()
+            .map(|&p| l.jacobian(p).determinant())
+            .collect()
+    }
+
+    // --- Settings -----------------------------------------------------------------------------
+
+    /// Sets the volume-correction axes (`xyz`, `zx`, ..., `none`); any axis needs a closed mesh.
+    pub fn set_preserve(&mut self, axes: &str) -> Result<()> {
+        let parsed = parse_axes(axes)?;
+        if !parsed.is_empty() && !self.validation().closed {
+            return Err(Error::not_closed(self.validation()));
+        }
+        self.axes = parsed;
+        Ok(())
+    }
+
+    /// Sets the volume to keep (`None`: the rest volume).
+    pub fn set_reference_volume(&mut self, volume: Option<f64>) -> Result<()> {
+        if let Some(v) = volume.filter(|v| !v.is_finite()) {
+            return Err(Error::arg(
+                "referenceVolume",
+                format!("must be finite, got {v}"),
+            ));
+        }
+        self.reference = volume;
+        Ok(())
+    }
+
+    /// Sets both weight settings at once: a falloff (or none) and a fixed-node mask, one entry
+    /// per lattice node (or none). On error neither changes.
+    pub fn set_weights(
+        &mut self,
+        falloff: Option<Falloff>,
+        fixed: Option<Vec<bool>>,
+    ) -> Result<()> {
+        if let Some(f) = falloff {
+            NodeWeights::falloff(&self.lattice, f.center, f.radius)?;
+        }
+        if let Some(mask) = &fixed {
+            NodeWeights::uniform(self.lattice.node_count()).with_fixed(mask)?;
+        }
+        self.falloff = falloff;
+        self.fixed = fixed;
+        Ok(())
+    }
+
+    // --- Drags and pins -----------------------------------------------------------------------
+
+    /// Drags the rest-surface point nearest to `source` to `target`; returns its index.
+    pub fn drag(&mut self, source: DVec3, target: DVec3) -> Result<usize> {
+        check_finite(target, "target")?;
+        let source = SurfacePoint::closest(&self.mesh, source)?;
+        self.drags.push(PointConstraint { source, target });
+        Ok(self.drags.len() - 1)
+    }
+
+    /// Pins the rest-surface point nearest to `point` where the last frame shows it; returns its
+    /// index among drags and pins.
+    pub fn pin(&mut self, point: DVec3) -> Result<usize> {
+        let source = SurfacePoint::closest(&self.mesh, point)?;
+        let target = source.position(&self.mesh, &self.positions)?;
+        self.drags.push(PointConstraint { source, target });
+        Ok(self.drags.len() - 1)
+    }
+
+    /// Moves the target of drag or pin `index`.
+    pub fn set_drag_target(&mut self, index: usize, target: DVec3) -> Result<()> {
+        check_finite(target, "target")?;
+        let n = self.drags.len();
+        let drag = self.drags.get_mut(index).ok_or_else(|| {
+            Error::arg("index", format!("drag {index} does not exist ({n} drags)"))
+        })?;
+        drag.target = target;
+        Ok(())
+    }
+
+    /// Removes every drag and pin.
+    pub fn clear_drags(&mut self) {
+        self.drags.clear();
+    }
+
+    // --- The lattice --------------------------------------------------------------------------
+
+    /// Replaces the user's control points (`node_count` of them).
+    pub fn set_lattice_points(&mut self, points: &[DVec3]) -> Result<()> {
+        self.lattice.set_points(points)
+    }
+
+    /// Moves the listed nodes by `delta`.
+    pub fn move_nodes(&mut self, nodes: &[u32], delta: DVec3) -> Result<()> {
+        check_finite(delta, "delta")?;
+        let n = self.lattice.node_count();
+        if let Some(&bad) = nodes.iter().find(|&&k| k as usize >= n) {
+            return Err(Error::arg(
+                "nodes",
+                format!("node {bad} is out of range (lattice has {n})"),
+            ));
+        }
+        let points = self.lattice.points_mut();
+        for &k in nodes {
+            points[k as usize] += delta;
+        }
+        Ok(())
+    }
+
+    /// Applies a preset along a box axis (twist/bend in degrees, taper/squash factors).
+    pub fn apply_preset(&mut self, preset: Preset, axis: Axis, amount: f64) -> Result<()> {
+        if !amount.is_finite() {
+            return Err(Error::arg(
+                "amount",
+                format!("must be finite, got {amount}"),
+            ));
+        }
+        preset.apply(&mut self.lattice, axis, amount);
+        Ok(())
+    }
+
+    /// Puts every control point back at rest and removes every drag and pin.
+    pub fn reset_lattice(&mut self) {
+        self.lattice.reset();
+        self.drags.clear();
+        self.corrected = None;
+    }
+
+    /// Loads a `.lattice.json` as the user's lattice (see [`Session::set_lattice`]).
+    pub fn load_lattice_json(&mut self, text: &str) -> Result<()> {
+        if self.in_flight {
+            return Err(busy("loading a lattice"));
+        }
+        self.set_lattice(json::from_json(text)?)
+    }
+
+    /// The user's lattice as `.lattice.json`.
+    pub fn lattice_json(&self) -> String {
+        json::to_json(&self.lattice)
+    }
+
+    /// A new lattice at rest, fitted around the mesh per the lattice fields of `options`
+    /// (`preserve` and `backend` are refused here).
+    pub fn configure(&mut self, options: &SessionOptions) -> Result<()> {
+        if self.in_flight {
+            return Err(busy("configuring the lattice"));
+        }
+        options.lattice_only()?;
+        let (lo, hi) = self
+            .mesh
+            .bounds()
+            .ok_or_else(|| Error::InvalidMesh("the mesh has no vertices".into()))?;
+        self.set_lattice(Lattice::fit(lo, hi, &options.lattice_options()?)?)
+    }
+
+    /// Makes `lattice` the user's lattice. Another box, dims, basis or degree re-embeds the
+    /// mesh on every backend (on failure nothing changes) and drops the fixed-node mask; drags
+    /// and pins stay.
+    pub fn set_lattice(&mut self, lattice: Lattice) -> Result<()> {
+        if self.in_flight {
+            return Err(busy("replacing the lattice"));
+        }
+        let same = lattice.frame() == self.lattice.frame()
+            && lattice.dims() == self.lattice.dims()
+            && lattice.kind() == self.lattice.kind()
+            && lattice.degree() == self.lattice.degree();
+        if !same {
+            let cpu = Deformer::new(&self.mesh, &lattice)?;
+            #[cfg(feature = "gpu")]
+            if let Some(g) = &self.gpu {
+                let (device, queue) = g.device_queue();
+                match GpuDeformer::new(&device, &queue, &self.mesh, &lattice) {
+                    Ok(gpu) => self.gpu = Some(gpu),
+                    Err(e @ Error::GpuLimit { .. }) if self.choice == BackendChoice::Auto => {
+                        self.fall_back(format!("{e}; the CPU takes this lattice"));
+                    }
+                    Err(e) => return Err(e),
+                }
+            }
+            self.cpu = cpu;
+            self.fixed = None;
+            if self
+                .falloff
+                .is_some_and(|f| NodeWeights::falloff(&lattice, f.center, f.radius).is_err())
+            {
+                self.falloff = None;
+            }
+        }
+        self.lattice = lattice;
+        self.corrected = None;
+        Ok(())
+    }
+
+    // --- Frames -------------------------------------------------------------------------------
+
+    /// The correction the current settings ask for.
+    pub fn correction(&self) -> Result<Correction> {
+        let mut c = Correction::default();
+        c.axes = self.axes.clone();
+        c.reference_volume = self.reference;
+        c.constraints = self.drags.clone();
+        let nodes = self.lattice.node_count();
+        c.weights = match (self.falloff, &self.fixed) {
+            (Some(f), fixed) => {
+                let w = NodeWeights::falloff(&self.lattice, f.center, f.radius)?;
+                Some(match fixed {
+                    Some(mask) => w.with_fixed(mask)?,
+                    None => w,
+                })
+            }
+            (None, Some(mask)) => Some(NodeWeights::uniform(nodes).with_fixed(mask)?),
+            (None, None) => None,
+        };
+        Ok(c)
+    }
+
+    /// Starts a frame with the current lattice and settings (see [`Frame`]).
+    pub fn begin_frame(&mut self) -> Result<Frame> {
+        if self.in_flight {
+            return Err(busy("starting a frame"));
+        }
+        if self.choice == BackendChoice::WebGpu && self.backend == Backend::Cpu && !self.fell_back {
+            return Err(Error::GpuUnavailable(format!(
+                "backend webgpu was asked for but no GPU pipeline is attached ({})",
+                self.reason
+            )));
+        }
+        let started_ms = now_ms();
+        let correction = self.correction()?;
+        self.in_flight = true;
+        Ok(Frame {
+            lattice: self.lattice.clone(),
+            correction,
+            started_ms,
+            #[cfg(feature = "gpu")]
+            gpu: self.gpu.take(),
+            #[cfg(feature = "gpu")]
+            gpu_result: None,
+        })
+    }
+
+    /// Stores a frame's result: the GPU's if it has one and it holds, otherwise the CPU
+    /// corrector's (the fallback rules are in the [module docs](self)).
+    pub fn finish_frame(&mut self, frame: Frame) -> Result<&FrameReport> {
+        self.in_flight = false;
+        #[cfg(feature = "gpu")]
+        let frame = match self.finish_on_gpu(frame)? {
+            None => return Ok(self.report.as_ref().expect("a GPU frame stores its report")),
+            Some(frame) => frame,
+        };
+        let s = self.cpu.solve(&frame.lattice, &frame.correction)?;
+        let r = &s.report;
+        self.report = Some(FrameReport {
+            backend: Backend::Cpu,
+            reference: r.reference_volume,
+            rest: r.rest_volume,
+            plain_ffd: r.plain_volume,
+            corrected: r.corrected_volume,
+            relative_error: r.relative_error,
+            constraint_residual: r.constraint_residual,
+            frame_ms: now_ms() - frame.started_ms,
+            stages: Some(r.times.stages()),
+        });
+        self.normals = vertex_normals(&s.positions, &self.mesh.triangles);
+        self.positions = s.positions;
+        self.corrected = Some(s.lattice);
+        Ok(self.report.as_ref().expect("just stored"))
+    }
+
+    /// The GPU half of [`Session::finish_frame`]: `None` when the GPU's result was stored,
+    /// the frame back when the CPU is to run it.
+    #[cfg(feature = "gpu")]
+    fn finish_on_gpu(&mut self, mut frame: Frame) -> Result<Option<Frame>> {
+        let (Some(gpu), Some(result)) = (frame.gpu.take(), frame.gpu_result.take()) else {
+            return Ok(Some(frame));
+        };
+        match result {
+            Ok(s) => {
+                let r = &s.report;
+                self.report = Some(FrameReport {
+                    backend: Backend::WebGpu,
+                    reference: r.reference_volume,
+                    rest: r.rest_volume,
+                    plain_ffd: r.plain_volume,
+                    corrected: r.corrected_volume,
+                    relative_error: r.relative_error,
+                    constraint_residual: r.constraint_residual,
+                    frame_ms: now_ms() - frame.started_ms,
+                    stages: r.stages,
+                });
+                self.positions = s.positions;
+                self.normals = s.normals;
+                self.corrected = Some(s.lattice);
+                self.gpu = Some(gpu);
+                Ok(None)
+            }
+            Err(Error::DeviceLost(m)) => {
+                self.fall_back(format!(
+                    "the WebGPU device was lost ({m}); continuing on the CPU"
+                ));
+                Ok(Some(frame))
+            }
+            // An input the f32 pipeline cannot keep to its bound will likely fail again on the
+            // next frames of the same edit: stay on the exact CPU path.
+            Err(e @ (Error::GpuInaccurate { .. } | Error::GpuLimit { .. }))
+                if self.choice == BackendChoice::Auto =>
+            {
+                self.fall_back(format!("{e}; this frame and the next run on the CPU"));
+                Ok(Some(frame))
+            }
+            Err(e) => {
+                self.gpu = Some(gpu);
+                Err(e)
+            }
+        }
+    }
+
+    /// Leaves the GPU for good.
+    #[cfg(feature = "gpu")]
+    fn fall_back(&mut self, reason: String) {
+        self.gpu = None;
+        self.backend = Backend::Cpu;
+        self.fell_back = true;
+        self.reason = reason;
+    }
+
+    /// One whole frame: [`Session::begin_frame`], [`Frame::run`], [`Session::finish_frame`].
+    pub async fn update(&mut self) -> Result<&FrameReport> {
+        let frame = self.begin_frame()?.run().await;
+        self.finish_frame(frame)
+    }
+}
+
+fn busy(call: &str) -> Error {
+    Error::Busy { call: call.into() }
+}
+
+fn check_finite(v: DVec3, name: &str) -> Result<()> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(Error::arg(
+            name,
+            format!("{:?} is not finite", v.to_array()),
+        ))
+    }
+}
