@@ -696,12 +696,8 @@ impl Session {
 
     /// The correction the current settings ask for.
     pub fn correction(&self) -> Result<Correction> {
-        let mut c = Correction::default();
-        c.axes = self.axes.clone();
-        c.reference_volume = self.reference;
-        c.constraints = self.drags.clone();
         let nodes = self.lattice.node_count();
-        c.weights = match (self.falloff, &self.fixed) {
+        let weights = match (self.falloff, &self.fixed) {
             (Some(f), fixed) => {
                 let w = NodeWeights::falloff(&self.lattice, f.center, f.radius)?;
                 Some(match fixed {
@@ -712,7 +708,12 @@ impl Session {
             (None, Some(mask)) => Some(NodeWeights::uniform(nodes).with_fixed(mask)?),
             (None, None) => None,
         };
-        Ok(c)
+        Ok(Correction {
+            axes: self.axes.clone(),
+            reference_volume: self.reference,
+            weights,
+            constraints: self.drags.clone(),
+        })
     }
 
     /// Starts a frame with the current lattice and settings (see [`Frame`]).

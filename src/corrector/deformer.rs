@@ -486,20 +486,13 @@ impl Deformer {
         })
     }
 
-    /// Deforms by `lattice`, then corrects per `correction`.
+    /// Deforms by `lattice`, then corrects per `correction`: the plain FFD, then per pass the
+    /// stages of the module docs (gradient, α, offsets, vertex update), then the independent
+    /// measurement and the world-space output, each checked.
     pub fn solve(&mut self, lattice: &Lattice, correction: &Correction) -> Result<Solution> {
         let t_start = now_ms();
-        let SolveInputs {
-            nodes,
-            reference,
-            inv_w,
-            rows,
-            sources,
-            targets,
-            passes,
-        } = self.prepare(lattice, correction)?;
-        let inv_w = &inv_w;
-        let volume_axes = &correction.axes;
+        let inputs = self.prepare(lattice, correction)?;
+        let nodes = inputs.nodes;
 
         let t0 = now_ms();
         self.plain_ffd(lattice);
@@ -511,112 +504,49 @@ impl Deformer {
 
         // Drag-only passes first on the axes without volume correction, then the volume passes,
         // so the volume is the last thing fixed and both hold exactly at the end.
-        let mut volume_passes_left = volume_axes.len();
-
-        let last_axis = passes.last().map_or(Axis::U, |p| p.0);
+        let mut volume_passes_left = correction.axes.len();
         let mut offsets = vec![DVec3::ZERO; nodes];
         let mut delta = vec![0.0; nodes];
-        let mut reports = Vec::with_capacity(passes.len());
+        let mut reports = Vec::with_capacity(inputs.passes.len());
         // The plain FFD's volume: the first pass measures it when it is a volume pass; before
         // drag-only passes (or without passes) it is measured here, as they change it.
         let t = now_ms();
-        let mut plain_volume = match passes.first() {
+        let mut plain_volume = match inputs.passes.first() {
             Some(&(_, true)) => None,
             _ => Some(self.orientation * volume_of(&self.triangles, &self.x)),
         };
         times.measure_ms = now_ms() - t;
         let mut area_scale = None;
-        for (axis, is_volume) in passes {
+        for &(axis, is_volume) in &inputs.passes {
             let a = axis.index();
             let mut pt = PassTimes::default();
+
             let t = now_ms();
-            let mut volume_before = f64::NAN;
-            if is_volume {
-                let volume = self.gradient(a);
-                if !volume.is_finite() {
-                    return Err(Error::Degenerate {
-                        axis,
-                        kind: DegenerateKind::NonFinite { what: "volume" },
-                    });
-                }
-                volume_before = self.orientation * volume;
-                plain_volume.get_or_insert(volume_before);
-                let scale = *area_scale.get_or_insert_with(|| self.area_scale());
-                let inside = self.embedding.inside().len();
-                let gradient: f64 = self.g[..inside].iter().map(|g| g.abs()).sum();
-                // A gradient this far below the box's area is cancellation noise, whose
-                // "solution" would be garbage.
-                if gradient <= GRADIENT_NOISE * scale {
-                    return Err(Error::Degenerate {
-                        axis,
-                        kind: DegenerateKind::ZeroVolumeGradient,
-                    });
-                }
-            }
+            let volume_before = if is_volume {
+                let v = self.pass_gradient(axis, &mut area_scale)?;
+                plain_volume.get_or_insert(v);
+                v
+            } else {
+                f64::NAN
+            };
             pt.gradient_ms = now_ms() - t;
 
             let t = now_ms();
             if is_volume {
-                self.alpha.fill(0.0);
-                let g = &self.g;
-                self.embedding.scatter(|p| g[p], &mut self.alpha);
-                for al in &mut self.alpha {
-                    *al /= 6.0;
-                }
+                self.pass_alpha();
             }
             pt.alpha_ms = now_ms() - t;
 
             let t = now_ms();
-            let mut constraint_rows: Vec<&[f64]> = Vec::with_capacity(rows.len() + 1);
-            let mut rhs = Vec::with_capacity(rows.len() + 1);
             let target_change = if is_volume {
-                let change = (reference - volume_before) / volume_passes_left as f64;
+                let change = (inputs.reference - volume_before) / volume_passes_left as f64;
                 volume_passes_left -= 1;
-                constraint_rows.push(&self.alpha);
-                // α is the gradient of the local-coordinate volume.
-                rhs.push(self.orientation * change);
-                change
+                Some(change)
             } else {
-                0.0
+                None
             };
-            for (k, row) in rows.iter().enumerate() {
-                let current: f64 = sources[k]
-                    .iter()
-                    .map(|&(v, w)| w * self.x[a][v as usize])
-                    .sum();
-                constraint_rows.push(row);
-                rhs.push(targets[k][a] - current);
-            }
-            let kdim = constraint_rows.len();
-            let mut gram = vec![0.0; kdim * kdim];
-            for i in 0..kdim {
-                for j in 0..=i {
-                    let s: f64 = constraint_rows[i]
-                        .iter()
-                        .zip(constraint_rows[j])
-                        .zip(inv_w)
-                        .map(|((x, y), w)| x * y * w)
-                        .sum();
-                    gram[i * kdim + j] = s;
-                    gram[j * kdim + i] = s;
-                }
-            }
-            let lambda = solve_gram(&gram, &rhs, is_volume)
-                .map_err(|kind| Error::Degenerate { axis, kind })?;
-            for (n, d) in delta.iter_mut().enumerate() {
-                let s: f64 = constraint_rows
-                    .iter()
-                    .zip(&lambda)
-                    .map(|(r, l)| r[n] * l)
-                    .sum();
-                *d = inv_w[n] * s;
-            }
-            if delta.iter().any(|d| !d.is_finite()) {
-                return Err(Error::Degenerate {
-                    axis,
-                    kind: DegenerateKind::NonFinite { what: "offsets" },
-                });
-            }
+            let (lambda, sum_alpha2) =
+                self.pass_offsets(axis, &inputs, target_change, &mut delta)?;
             let offset_norm = delta.iter().map(|d| d * d).sum::<f64>().sqrt();
             for (o, d) in offsets.iter_mut().zip(&delta) {
                 o[a] += d;
@@ -632,8 +562,8 @@ impl Deformer {
                 axis,
                 volume: is_volume,
                 volume_before,
-                target_change,
-                sum_alpha2: if is_volume { gram[0] } else { 0.0 },
+                target_change: target_change.unwrap_or(0.0),
+                sum_alpha2,
                 offset_norm,
                 multipliers: lambda,
                 offsets: delta.clone(),
@@ -647,48 +577,14 @@ impl Deformer {
         times.measure_ms += now_ms() - t;
 
         let t = now_ms();
-        self.check_finite()?;
-        let positions = self.world_positions();
-        check_finite_positions(&positions)?;
-        let mut corrected = lattice.clone();
-        for (p, o) in corrected.points_mut().iter_mut().zip(&offsets) {
-            *p += self.rotation * *o;
-        }
-        if corrected.points().iter().any(|p| !p.is_finite()) {
-            return Err(overflow());
-        }
-        // Drags are exact up to rounding in the positions; one missed by far more means the
-        // system lost everything to rounding (huge lattice moves): never return it as met.
-        let diagonal = if correction.constraints.is_empty() {
-            0.0
-        } else {
-            self.mesh.bounds().map_or(0.0, |(lo, hi)| lo.distance(hi))
-        };
-        let mut constraint_residual: f64 = 0.0;
-        for (k, (c, s)) in correction.constraints.iter().zip(&sources).enumerate() {
-            let at = |positions: &[DVec3]| -> DVec3 {
-                s.iter()
-                    .map(|&(v, w)| positions[self.order[v as usize] as usize] * w)
-                    .sum()
-            };
-            let residual = at(&positions).distance(c.target);
-            let tolerance = MISSED_CONSTRAINT
-                * (diagonal + at(&self.mesh.positions).distance(c.target))
-                + 64.0 * f64::EPSILON * c.target.abs().max_element();
-            if residual.is_nan() || residual > tolerance {
-                return Err(Error::Degenerate {
-                    axis: last_axis,
-                    kind: DegenerateKind::MissedConstraint {
-                        constraint: k,
-                        residual,
-                    },
-                });
-            }
-            constraint_residual = constraint_residual.max(residual);
-        }
+        let last_axis = inputs.passes.last().map_or(Axis::U, |p| p.0);
+        let (positions, corrected) = self.output(lattice, &offsets)?;
+        let constraint_residual =
+            self.check_constraints(&positions, correction, &inputs.sources, last_axis)?;
         times.output_ms = now_ms() - t;
         times.total_ms = now_ms() - t_start;
 
+        let reference = inputs.reference;
         let relative_error = if reference != 0.0 {
             (corrected_volume - reference).abs() / reference.abs()
         } else {
@@ -696,7 +592,7 @@ impl Deformer {
         };
         // The passes are exact up to rounding; a result this far off means the system was
         // numerically singular in a way the checks above did not catch. Never return it.
-        if let Some(&axis) = volume_axes.last()
+        if let Some(&axis) = correction.axes.last()
             && (relative_error.is_nan() || relative_error > ILL_CONDITIONED)
         {
             return Err(Error::Degenerate {
@@ -719,6 +615,157 @@ impl Deformer {
                 times,
             },
         })
+    }
+
+    /// Stage 1 of a volume pass along `axis`: the vertex gradient `g` and the current (world)
+    /// volume, refused when non-finite or when `g` is cancellation noise against the box's area.
+    fn pass_gradient(&mut self, axis: Axis, area_scale: &mut Option<f64>) -> Result<f64> {
+        let volume = self.gradient(axis.index());
+        if !volume.is_finite() {
+            return Err(Error::Degenerate {
+                axis,
+                kind: DegenerateKind::NonFinite { what: "volume" },
+            });
+        }
+        let scale = *area_scale.get_or_insert_with(|| self.area_scale());
+        let inside = self.embedding.inside().len();
+        let gradient: f64 = self.g[..inside].iter().map(|g| g.abs()).sum();
+        // A gradient this far below the box's area is cancellation noise, whose "solution"
+        // would be garbage.
+        if gradient <= GRADIENT_NOISE * scale {
+            return Err(Error::Degenerate {
+                axis,
+                kind: DegenerateKind::ZeroVolumeGradient,
+            });
+        }
+        Ok(self.orientation * volume)
+    }
+
+    /// Stage 2: `α = Bᵀ g / 6`.
+    fn pass_alpha(&mut self) {
+        self.alpha.fill(0.0);
+        let g = &self.g;
+        self.embedding.scatter(|p| g[p], &mut self.alpha);
+        for al in &mut self.alpha {
+            *al /= 6.0;
+        }
+    }
+
+    /// Stage 3: the minimal weighted-norm offsets `δ = ω⁻¹ Cᵀ λ` along `axis` meeting the volume
+    /// row (when `volume_change` is given) and every drag row; returns `λ` and `Σ α²/ω` (0
+    /// without the volume row).
+    fn pass_offsets(
+        &self,
+        axis: Axis,
+        inputs: &SolveInputs,
+        volume_change: Option<f64>,
+        delta: &mut [f64],
+    ) -> Result<(Vec<f64>, f64)> {
+        let a = axis.index();
+        let inv_w = &inputs.inv_w;
+        let mut constraint_rows: Vec<&[f64]> = Vec::with_capacity(inputs.rows.len() + 1);
+        let mut rhs = Vec::with_capacity(inputs.rows.len() + 1);
+        if let Some(change) = volume_change {
+            constraint_rows.push(&self.alpha);
+            // α is the gradient of the local-coordinate volume.
+            rhs.push(self.orientation * change);
+        }
+        for (k, row) in inputs.rows.iter().enumerate() {
+            let current: f64 = inputs.sources[k]
+                .iter()
+                .map(|&(v, w)| w * self.x[a][v as usize])
+                .sum();
+            constraint_rows.push(row);
+            rhs.push(inputs.targets[k][a] - current);
+        }
+        let kdim = constraint_rows.len();
+        let mut gram = vec![0.0; kdim * kdim];
+        for i in 0..kdim {
+            for j in 0..=i {
+                let s: f64 = constraint_rows[i]
+                    .iter()
+                    .zip(constraint_rows[j])
+                    .zip(inv_w)
+                    .map(|((x, y), w)| x * y * w)
+                    .sum();
+                gram[i * kdim + j] = s;
+                gram[j * kdim + i] = s;
+            }
+        }
+        let is_volume = volume_change.is_some();
+        let lambda =
+            solve_gram(&gram, &rhs, is_volume).map_err(|kind| Error::Degenerate { axis, kind })?;
+        for (n, d) in delta.iter_mut().enumerate() {
+            let s: f64 = constraint_rows
+                .iter()
+                .zip(&lambda)
+                .map(|(r, l)| r[n] * l)
+                .sum();
+            *d = inv_w[n] * s;
+        }
+        if delta.iter().any(|d| !d.is_finite()) {
+            return Err(Error::Degenerate {
+                axis,
+                kind: DegenerateKind::NonFinite { what: "offsets" },
+            });
+        }
+        Ok((lambda, if is_volume { gram[0] } else { 0.0 }))
+    }
+
+    /// The world-space positions and the corrected lattice (`lattice` plus the local
+    /// `offsets`), refused when they overflow.
+    fn output(&self, lattice: &Lattice, offsets: &[DVec3]) -> Result<(Vec<DVec3>, Lattice)> {
+        self.check_finite()?;
+        let positions = self.world_positions();
+        check_finite_positions(&positions)?;
+        let mut corrected = lattice.clone();
+        for (p, o) in corrected.points_mut().iter_mut().zip(offsets) {
+            *p += self.rotation * *o;
+        }
+        if corrected.points().iter().any(|p| !p.is_finite()) {
+            return Err(overflow());
+        }
+        Ok((positions, corrected))
+    }
+
+    /// The largest drag residual of `positions`. Drags are exact up to rounding in the
+    /// positions; one missed by far more means the system lost everything to rounding (huge
+    /// lattice moves): never return it as met.
+    fn check_constraints(
+        &self,
+        positions: &[DVec3],
+        correction: &Correction,
+        sources: &[Vec<(u32, f64)>],
+        last_axis: Axis,
+    ) -> Result<f64> {
+        let diagonal = if correction.constraints.is_empty() {
+            0.0
+        } else {
+            self.mesh.bounds().map_or(0.0, |(lo, hi)| lo.distance(hi))
+        };
+        let mut constraint_residual: f64 = 0.0;
+        for (k, (c, s)) in correction.constraints.iter().zip(sources).enumerate() {
+            let at = |positions: &[DVec3]| -> DVec3 {
+                s.iter()
+                    .map(|&(v, w)| positions[self.order[v as usize] as usize] * w)
+                    .sum()
+            };
+            let residual = at(positions).distance(c.target);
+            let tolerance = MISSED_CONSTRAINT
+                * (diagonal + at(&self.mesh.positions).distance(c.target))
+                + 64.0 * f64::EPSILON * c.target.abs().max_element();
+            if residual.is_nan() || residual > tolerance {
+                return Err(Error::Degenerate {
+                    axis: last_axis,
+                    kind: DegenerateKind::MissedConstraint {
+                        constraint: k,
+                        residual,
+                    },
+                });
+            }
+            constraint_residual = constraint_residual.max(residual);
+        }
+        Ok(constraint_residual)
     }
 }
 

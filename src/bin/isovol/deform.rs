@@ -2,33 +2,19 @@
 
 use std::path::PathBuf;
 
-use clap::{Args, ValueEnum};
+use clap::Args;
 use isovol::corrector::{
     Correction, Deformer, NodeWeights, PointConstraint, SurfacePoint, parse_axes,
 };
 use isovol::ffd::{Lattice, LatticeOptions, json, presets};
 use isovol::mesh::TriMesh;
 use isovol::mesh::io::{MeshFormat, read_mesh, read_mesh_bytes, write_mesh};
-use isovol::spline::{BasisKind, KnotKind};
+use isovol::spline::{BasisFamily, BasisKind, KnotKind};
 use isovol::{Axis, Error, Result};
 
 use crate::common::{BUNNY_OFF, ReportArg};
 use crate::parse;
 use crate::report::print_text;
-
-#[derive(Clone, Copy, ValueEnum)]
-pub enum BasisArg {
-    /// B-spline (degree from --degree, knots from --knots).
-    Bspline,
-    /// Bernstein / Bézier (degree = points - 1).
-    Bernstein,
-}
-
-#[derive(Clone, Copy, ValueEnum)]
-pub enum KnotsArg {
-    Uniform,
-    Clamped,
-}
 
 #[derive(Args)]
 pub struct DeformArgs {
@@ -60,13 +46,13 @@ pub struct DeformArgs {
     pub dims: String,
     /// Basis of a fitted lattice.
     #[arg(long, value_enum, default_value = "bspline")]
-    pub basis: BasisArg,
+    pub basis: BasisFamily,
     /// B-spline degree: D or DU,DV,DW.
     #[arg(long, default_value = "3")]
     pub degree: String,
     /// B-spline knot layout.
     #[arg(long, value_enum, default_value = "uniform")]
-    pub knots: KnotsArg,
+    pub knots: KnotKind,
     /// Margin of a fitted lattice box around the mesh, as a fraction of its largest extent.
     #[arg(long, default_value_t = 0.05)]
     pub margin: f64,
@@ -124,13 +110,7 @@ fn fitted_lattice(mesh: &TriMesh, args: &DeformArgs) -> Result<Lattice> {
     options.dims = parse::triple(&args.dims, "--dims")?;
     options.degree = parse::triple(&args.degree, "--degree")?;
     options.margin = args.margin;
-    options.basis = match args.basis {
-        BasisArg::Bernstein => BasisKind::Bernstein,
-        BasisArg::Bspline => BasisKind::BSpline(match args.knots {
-            KnotsArg::Uniform => KnotKind::Uniform,
-            KnotsArg::Clamped => KnotKind::Clamped,
-        }),
-    };
+    options.basis = BasisKind::of(args.basis, args.knots);
     Lattice::fit(lo, hi, &options)
 }
 
