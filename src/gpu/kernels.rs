@@ -71,7 +71,7 @@ pub enum Access {
     ReadWrite,
 }
 
-/// One compute kernel: `shaders/<name>.wgsl`, entry point `main`, bind group 0.
+/// One compute kernel: `src/gpu/shaders/<name>.wgsl`, entry point `main`, bind group 0.
 #[derive(Debug)]
 pub struct Kernel {
     /// File stem and pipeline label.
@@ -112,7 +112,7 @@ pub const KERNELS: [Kernel; 8] = [
     Kernel {
         name: "ffd",
         stage: "ffd",
-        body: include_str!("../../shaders/ffd.wgsl"),
+        body: include_str!("shaders/ffd.wgsl"),
         state: false,
         bindings: &[
             (Buf::Params, Uniform),
@@ -126,7 +126,7 @@ pub const KERNELS: [Kernel; 8] = [
     Kernel {
         name: "gradient",
         stage: "gradient",
-        body: include_str!("../../shaders/gradient.wgsl"),
+        body: include_str!("shaders/gradient.wgsl"),
         state: false,
         bindings: &[
             (Buf::Params, Uniform),
@@ -140,7 +140,7 @@ pub const KERNELS: [Kernel; 8] = [
     Kernel {
         name: "alpha_partial",
         stage: "alpha",
-        body: include_str!("../../shaders/alpha_partial.wgsl"),
+        body: include_str!("shaders/alpha_partial.wgsl"),
         state: false,
         bindings: &[
             (Buf::Params, Uniform),
@@ -154,7 +154,7 @@ pub const KERNELS: [Kernel; 8] = [
     Kernel {
         name: "alpha_reduce",
         stage: "alpha",
-        body: include_str!("../../shaders/alpha_reduce.wgsl"),
+        body: include_str!("shaders/alpha_reduce.wgsl"),
         state: false,
         bindings: &[
             (Buf::ReduceParams, Uniform),
@@ -167,7 +167,7 @@ pub const KERNELS: [Kernel; 8] = [
     Kernel {
         name: "solve",
         stage: "solve",
-        body: include_str!("../../shaders/solve.wgsl"),
+        body: include_str!("shaders/solve.wgsl"),
         state: true,
         bindings: &[
             (Buf::Params, Uniform),
@@ -183,7 +183,7 @@ pub const KERNELS: [Kernel; 8] = [
     Kernel {
         name: "offsets",
         stage: "solve",
-        body: include_str!("../../shaders/offsets.wgsl"),
+        body: include_str!("shaders/offsets.wgsl"),
         state: true,
         bindings: &[
             (Buf::Params, Uniform),
@@ -198,7 +198,7 @@ pub const KERNELS: [Kernel; 8] = [
     Kernel {
         name: "update",
         stage: "update",
-        body: include_str!("../../shaders/update.wgsl"),
+        body: include_str!("shaders/update.wgsl"),
         state: false,
         bindings: &[
             (Buf::Params, Uniform),
@@ -211,7 +211,7 @@ pub const KERNELS: [Kernel; 8] = [
     Kernel {
         name: "normals",
         stage: "output",
-        body: include_str!("../../shaders/normals.wgsl"),
+        body: include_str!("shaders/normals.wgsl"),
         state: false,
         bindings: &[
             (Buf::Params, Uniform),

@@ -1,4 +1,4 @@
-//! `#[repr(C)]` mirrors of the WGSL structs in `shaders/common.wgsl` and `shaders/state.wgsl`,
+//! `#[repr(C)]` mirrors of the WGSL structs in `src/gpu/shaders/common.wgsl` and `src/gpu/shaders/state.wgsl`,
 //! field for field, with explicit padding to WGSL's 16-byte uniform alignment.
 
 use bytemuck::{Pod, Zeroable};
@@ -47,7 +47,7 @@ pub struct Params {
 }
 
 /// Parameters of one level of the segmented multi-level reduction (`ReduceParams` in
-/// `shaders/alpha_reduce.wgsl`).
+/// `src/gpu/shaders/alpha_reduce.wgsl`).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
 pub struct ReduceParams {

@@ -9,7 +9,7 @@
 //!   gives the exact answer for it.
 //! - [`request_device`] finds an adapter and opens a device with timestamp queries where the
 //!   adapter has them; callers with their own device pass it in instead.
-//! - Kernels live in `shaders/`, one file per kernel; [`kernels::KERNELS`] declares each one's
+//! - Kernels live in `src/gpu/shaders/`, one file per kernel; [`kernels::KERNELS`] declares each one's
 //!   bindings, from which layouts, pipelines and bind groups are built.
 
 mod deformer;

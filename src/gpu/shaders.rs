@@ -1,12 +1,12 @@
 //! The WGSL sources: a prelude of constants generated from [`super::layout`] (so each is
-//! defined once, in Rust), the shared declarations (`shaders/common.wgsl`, and
-//! `shaders/state.wgsl` where the kernel reads the frame state), then the kernel's own file.
+//! defined once, in Rust), the shared declarations (`src/gpu/shaders/common.wgsl`, and
+//! `src/gpu/shaders/state.wgsl` where the kernel reads the frame state), then the kernel's own file.
 
 use super::kernels::{KERNELS, Kernel};
 use super::layout::{CHUNK, MAX_DRAGS, MAX_ORDER};
 
-const COMMON: &str = include_str!("../../shaders/common.wgsl");
-const STATE: &str = include_str!("../../shaders/state.wgsl");
+const COMMON: &str = include_str!("shaders/common.wgsl");
+const STATE: &str = include_str!("shaders/state.wgsl");
 
 /// The constants every kernel shares with the Rust side.
 pub fn prelude() -> String {
