@@ -238,6 +238,30 @@ pub struct FrameReport {
     pub stages: Option<StageTimes>,
 }
 
+impl FrameReport {
+    /// A frame's report, its time counted from `started_ms` to now.
+    fn measured(
+        backend: Backend,
+        [rest, reference, plain_ffd, corrected]: [f64; 4],
+        relative_error: f64,
+        constraint_residual: f64,
+        started_ms: f64,
+        stages: Option<StageTimes>,
+    ) -> FrameReport {
+        FrameReport {
+            backend,
+            reference,
+            rest,
+            plain_ffd,
+            corrected,
+            relative_error,
+            constraint_residual,
+            frame_ms: now_ms() - started_ms,
+            stages,
+        }
+    }
+}
+
 fn stage_pairs<S: Serializer>(
     stages: &Option<StageTimes>,
     s: S,
@@ -752,17 +776,19 @@ impl Session {
         };
         let s = self.cpu.solve(&frame.lattice, &frame.correction)?;
         let r = &s.report;
-        self.report = Some(FrameReport {
-            backend: Backend::Cpu,
-            reference: r.reference_volume,
-            rest: r.rest_volume,
-            plain_ffd: r.plain_volume,
-            corrected: r.corrected_volume,
-            relative_error: r.relative_error,
-            constraint_residual: r.constraint_residual,
-            frame_ms: now_ms() - frame.started_ms,
-            stages: Some(r.times.stages()),
-        });
+        self.report = Some(FrameReport::measured(
+            Backend::Cpu,
+            [
+                r.rest_volume,
+                r.reference_volume,
+                r.plain_volume,
+                r.corrected_volume,
+            ],
+            r.relative_error,
+            r.constraint_residual,
+            frame.started_ms,
+            Some(r.times.stages()),
+        ));
         self.normals = vertex_normals(&s.positions, &self.mesh.triangles);
         self.positions = s.positions;
         self.corrected = Some(s.lattice);
@@ -779,17 +805,19 @@ impl Session {
         match result {
             Ok(s) => {
                 let r = &s.report;
-                self.report = Some(FrameReport {
-                    backend: Backend::WebGpu,
-                    reference: r.reference_volume,
-                    rest: r.rest_volume,
-                    plain_ffd: r.plain_volume,
-                    corrected: r.corrected_volume,
-                    relative_error: r.relative_error,
-                    constraint_residual: r.constraint_residual,
-                    frame_ms: now_ms() - frame.started_ms,
-                    stages: r.stages,
-                });
+                self.report = Some(FrameReport::measured(
+                    Backend::WebGpu,
+                    [
+                        r.rest_volume,
+                        r.reference_volume,
+                        r.plain_volume,
+                        r.corrected_volume,
+                    ],
+                    r.relative_error,
+                    r.constraint_residual,
+                    frame.started_ms,
+                    r.stages,
+                ));
                 self.positions = s.positions;
                 self.normals = s.normals;
                 self.corrected = Some(s.lattice);
