@@ -7,8 +7,8 @@ mod report;
 mod weights;
 
 pub use constraint::{PointConstraint, SurfacePoint, closest_on_triangle};
-#[cfg(feature = "gpu")]
-pub(crate) use deformer::WorkingMesh;
 pub use deformer::{Correction, Deformer, MAX_CONSTRAINTS, parse_axes};
+#[cfg(feature = "gpu")]
+pub(crate) use deformer::{SolveInputs, WorkingMesh};
 pub use report::{PassReport, PassTimes, Report, Solution, StageTimes, Timings};
 pub use weights::NodeWeights;

@@ -22,7 +22,7 @@ use super::kernels::{self, Buf, K, KERNELS};
 use super::layout::{MAX_DRAGS, MAX_ORDER, Params, ReduceParams, State};
 use super::readback::read_buffers;
 use super::setup::Plan;
-use crate::corrector::{Correction, Deformer, StageTimes};
+use crate::corrector::{Correction, Deformer, SolveInputs, StageTimes};
 use crate::ffd::Lattice;
 use crate::mesh::TriMesh;
 use crate::{Axis, DegenerateKind, Error, Result};
@@ -43,6 +43,15 @@ const FINAL_SLOT: usize = 6;
 const PLAIN_SLOT: usize = 7;
 /// The passes of a frame in order: (axis, carries the volume constraint).
 type PassPlan = Vec<(Axis, bool)>;
+
+/// The kernels of one frame: per pass (uniform slot, its parameters, whether it carries the
+/// volume), whether the plain FFD's volume needs a measurement of its own, and the last volume
+/// pass' axis.
+struct FramePlan {
+    passes: Vec<(usize, Params, bool)>,
+    measure_plain: bool,
+    last_volume_axis: Option<Axis>,
+}
 /// Workgroups for one invocation per item.
 const CHUNK: usize = super::layout::CHUNK;
 
@@ -576,6 +585,16 @@ impl GpuDeformer {
                 limit: MAX_DRAGS as u64,
             });
         }
+        self.upload_inputs(lattice, &prepared);
+        let plan = self.write_plan(&prepared);
+        let labels = self.encode_frame(&plan);
+        self.check_lost()?;
+        Ok((labels, prepared.passes))
+    }
+
+    /// Uploads a frame's inputs: the lattice displacements, inverse weights, drag rows,
+    /// sources and targets, and the reset frame state.
+    fn upload_inputs(&self, lattice: &Lattice, prepared: &SolveInputs) {
         let nodes = prepared.nodes;
         let disp: Vec<[f32; 4]> = lattice
             .local_displacements()
@@ -611,7 +630,12 @@ impl GpuDeformer {
         q.write_buffer(&self.b.drag_info, 0, bytemuck::cast_slice(&info));
         q.write_buffer(&self.b.drag_ids, 0, bytemuck::cast_slice(&ids));
         q.write_buffer(&self.b.state, 0, bytemuck::bytes_of(&state));
+    }
 
+    /// Writes each pass' parameters (and the plain and final measurements') to their uniform
+    /// slots; returns what [`GpuDeformer::encode_frame`] dispatches.
+    fn write_plan(&self, prepared: &SolveInputs) -> FramePlan {
+        let q = &self.queue;
         // The plan: (slot, params) per pass, then the final measurement.
         let drags = prepared.rows.len() as u32;
         let volume_passes = prepared.passes.iter().filter(|p| p.1).count() as u32;
@@ -671,6 +695,16 @@ impl GpuDeformer {
         }
         q.write_buffer(&self.b.params[FINAL_SLOT], 0, bytemuck::bytes_of(&measure));
 
+        FramePlan {
+            passes: plan,
+            measure_plain,
+            last_volume_axis,
+        }
+    }
+
+    /// Encodes and submits the frame's kernels; returns the stage labels written to the timer.
+    fn encode_frame(&self, plan: &FramePlan) -> Vec<&'static str> {
+        let (measure_plain, last_volume_axis) = (plan.measure_plain, plan.last_volume_axis);
         let mut encoder = self
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
@@ -694,7 +728,7 @@ impl GpuDeformer {
             self.reduce(&mut encoder, &mut labels, false);
             self.dispatch(&mut encoder, &mut labels, K::Solve, PLAIN_SLOT, 1);
         }
-        for &(slot, _, volume) in &plan {
+        for &(slot, _, volume) in &plan.passes {
             if volume {
                 self.dispatch(&mut encoder, &mut labels, K::Gradient, slot, vgroups);
                 self.dispatch(&mut encoder, &mut labels, K::AlphaPartial, slot, cgroups);
@@ -726,8 +760,7 @@ impl GpuDeformer {
             }
         }
         self.queue.submit([encoder.finish()]);
-        self.check_lost()?;
-        Ok((labels, prepared.passes))
+        labels
     }
 
     /// The `alpha_reduce` levels: α of every node and the volume (`all`), or the volume only.
@@ -828,39 +861,60 @@ impl GpuDeformer {
         let bytes = read_buffers(&self.device, &self.queue, &sources).await?;
         self.check_lost()?;
         let state: State = bytemuck::pod_read_unaligned(&bytes[1]);
-        if state.status != 0 {
-            let pass = state.status_pass as usize;
-            let axis = prepared_passes.get(pass).map(|p| p.0).unwrap_or(Axis::U);
-            let volume = prepared_passes.get(pass).is_some_and(|p| p.1);
-            let row = state.status_row as usize;
-            let kind = match state.status {
-                1 => DegenerateKind::ZeroVolumeGradient,
-                2 => DegenerateKind::UnreachableConstraint {
-                    constraint: row - usize::from(volume),
-                },
-                _ => DegenerateKind::DependentConstraints {
-                    row: row + usize::from(!volume),
-                },
-            };
-            return Err(Error::Degenerate { axis, kind });
-        }
-        let x: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&bytes[0]);
-        let disp: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&bytes[2]);
+        degenerate_status(&state, &prepared_passes)?;
+        let positions = self.world_positions(&bytemuck::pod_collect_to_vec(&bytes[0]));
+        let corrected = self.corrected_lattice(lattice, &bytemuck::pod_collect_to_vec(&bytes[2]));
         let w = self.cpu.working();
-        let r = w.rotation;
+        let reference = correction.reference_volume.unwrap_or(w.rest_volume);
+        let checked = self.check_frame(&positions, correction, reference)?;
+        let normals = self.world_normals(&bytemuck::pod_collect_to_vec(&bytes[3]));
+        let stages = self.stage_times(&labels, bytes.get(4));
+        let sum_alpha2 = prepared_passes
+            .iter()
+            .enumerate()
+            .filter(|(_, p)| p.1)
+            .map(|(i, _)| f64::from(state.sum_alpha2[i.min(7)]))
+            .collect();
+        Ok(GpuSolution {
+            positions,
+            normals,
+            lattice: corrected,
+            report: GpuReport {
+                rest_volume: w.rest_volume,
+                reference_volume: reference,
+                plain_volume: w.orientation * f64::from(state.v_plain),
+                gpu_volume: w.orientation * f64::from(state.v_final),
+                corrected_volume: checked.corrected_volume,
+                relative_error: checked.relative_error,
+                constraint_residual: checked.constraint_residual,
+                sum_alpha2,
+                stages,
+            },
+        })
+    }
+
+    /// World positions in the mesh's vertex order from the read-back working coordinates
+    /// (vertices outside the lattice keep their rest position exactly).
+    fn world_positions(&self, x: &[[f32; 4]]) -> Vec<DVec3> {
+        let w = self.cpu.working();
         let mut positions = w.mesh.positions.clone();
-        let inside = self.base.inside as usize;
-        for v in 0..inside {
+        for v in 0..self.base.inside as usize {
             let d = DVec3::new(
                 f64::from(x[v][0] - self.rest32[v][0]),
                 f64::from(x[v][1] - self.rest32[v][1]),
                 f64::from(x[v][2] - self.rest32[v][2]),
             );
-            positions[w.order[v] as usize] += r * d;
+            positions[w.order[v] as usize] += w.rotation * d;
         }
+        positions
+    }
+
+    /// `lattice` plus the correction's offsets, from the read-back total displacements.
+    fn corrected_lattice(&self, lattice: &Lattice, disp: &[[f32; 4]]) -> Lattice {
+        let r = self.cpu.working().rotation;
         let user = lattice.local_displacements();
         let mut corrected = lattice.clone();
-        for ((p, d), u) in corrected.points_mut().iter_mut().zip(&disp).zip(&user) {
+        for ((p, d), u) in corrected.points_mut().iter_mut().zip(disp).zip(&user) {
             let offset = DVec3::new(
                 f64::from(d[0]) - f64::from(u.x as f32),
                 f64::from(d[1]) - f64::from(u.y as f32),
@@ -868,18 +922,38 @@ impl GpuDeformer {
             );
             *p += r * offset;
         }
-        let mesh = w.mesh;
+        corrected
+    }
+
+    /// Unit world normals in the mesh's vertex order.
+    fn world_normals(&self, gpu_normals: &[[f32; 4]]) -> Vec<DVec3> {
+        let w = self.cpu.working();
+        let mut normals = vec![DVec3::Z; gpu_normals.len()];
+        for (v, n) in gpu_normals.iter().enumerate() {
+            let local = DVec3::new(f64::from(n[0]), f64::from(n[1]), f64::from(n[2]));
+            // A mirrored frame mirrors normals too; outward stays outward after the rotation.
+            normals[w.order[v] as usize] = w.rotation * (local * w.orientation);
+        }
+        normals
+    }
+
+    /// Never return a frame that fails its own invariants: f32 rounding on an unlucky input, a
+    /// driver bug or a broken kernel shows up here, measured in f64 from the positions.
+    fn check_frame(
+        &self,
+        positions: &[DVec3],
+        correction: &Correction,
+        reference: f64,
+    ) -> Result<CheckedFrame> {
+        let mesh = self.cpu.working().mesh;
         let corrected_volume =
-            crate::mesh::signed_volume(&positions, &mesh.triangles, mesh.centroid());
-        let reference = correction.reference_volume.unwrap_or(w.rest_volume);
+            crate::mesh::signed_volume(positions, &mesh.triangles, mesh.centroid());
         // As the CPU reports it: relative, or absolute for a zero reference.
         let relative_error = if reference != 0.0 {
             (corrected_volume - reference).abs() / reference.abs()
         } else {
             (corrected_volume - reference).abs()
         };
-        // Never return a frame that fails its own invariants: f32 rounding on an unlucky input,
-        // a driver bug or a broken kernel shows up here, measured in f64 from the positions.
         let non_finite = positions.iter().filter(|p| !p.is_finite()).count();
         if non_finite > 0 {
             return Err(Error::GpuInaccurate {
@@ -900,7 +974,7 @@ impl GpuDeformer {
         let diagonal = mesh.bounds().map_or(0.0, |(lo, hi)| lo.distance(hi));
         let mut constraint_residual: f64 = 0.0;
         for (k, c) in correction.constraints.iter().enumerate() {
-            let p = c.source.position(mesh, &positions)?;
+            let p = c.source.position(mesh, positions)?;
             let residual = p.distance(c.target);
             let scale = diagonal + c.source.position(mesh, &mesh.positions)?.distance(c.target);
             let slack = 64.0 * f64::from(f32::EPSILON) * c.target.abs().max_element();
@@ -913,49 +987,53 @@ impl GpuDeformer {
             }
             constraint_residual = constraint_residual.max(residual);
         }
-        let gpu_normals: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&bytes[3]);
-        let mut normals = vec![DVec3::Z; positions.len()];
-        for (v, n) in gpu_normals.iter().enumerate() {
-            let local = DVec3::new(f64::from(n[0]), f64::from(n[1]), f64::from(n[2]));
-            // A mirrored frame mirrors normals too; outward stays outward after the rotation.
-            normals[w.order[v] as usize] = r * (local * w.orientation);
-        }
-        let stages = match (&self.timer, bytes.get(4)) {
-            (Some(t), Some(raw)) => {
-                let ticks: Vec<u64> = bytemuck::pod_collect_to_vec(raw);
-                let mut stages = StageTimes::default();
-                for (i, stage) in labels.iter().enumerate() {
-                    if let (Some(&a), Some(&b)) = (ticks.get(2 * i), ticks.get(2 * i + 1)) {
-                        let known =
-                            stages.add(stage, b.saturating_sub(a) as f64 * t.period_ns / 1e6);
-                        debug_assert!(known, "kernel stage `{stage}` is not a StageTimes stage");
-                    }
-                }
-                Some(stages)
-            }
-            _ => None,
-        };
-        let sum_alpha2 = prepared_passes
-            .iter()
-            .enumerate()
-            .filter(|(_, p)| p.1)
-            .map(|(i, _)| f64::from(state.sum_alpha2[i.min(7)]))
-            .collect();
-        Ok(GpuSolution {
-            positions,
-            normals,
-            lattice: corrected,
-            report: GpuReport {
-                rest_volume: w.rest_volume,
-                reference_volume: reference,
-                plain_volume: w.orientation * f64::from(state.v_plain),
-                gpu_volume: w.orientation * f64::from(state.v_final),
-                corrected_volume,
-                relative_error,
-                constraint_residual,
-                sum_alpha2,
-                stages,
-            },
+        Ok(CheckedFrame {
+            corrected_volume,
+            relative_error,
+            constraint_residual,
         })
     }
+
+    /// GPU time per stage from the resolved timestamps (`None` without timestamp queries).
+    fn stage_times(&self, labels: &[&'static str], raw: Option<&Vec<u8>>) -> Option<StageTimes> {
+        let (t, raw) = (self.timer.as_ref()?, raw?);
+        let ticks: Vec<u64> = bytemuck::pod_collect_to_vec(raw);
+        let mut stages = StageTimes::default();
+        for (i, stage) in labels.iter().enumerate() {
+            if let (Some(&a), Some(&b)) = (ticks.get(2 * i), ticks.get(2 * i + 1)) {
+                let known = stages.add(stage, b.saturating_sub(a) as f64 * t.period_ns / 1e6);
+                debug_assert!(known, "kernel stage `{stage}` is not a StageTimes stage");
+            }
+        }
+        Some(stages)
+    }
+}
+
+/// What [`GpuDeformer::check_frame`] measured in f64 from the read-back positions.
+struct CheckedFrame {
+    corrected_volume: f64,
+    relative_error: f64,
+    constraint_residual: f64,
+}
+
+/// The frame state's status as an error: a pass found no volume gradient, an unreachable drag
+/// or dependent rows (the same [`DegenerateKind`]s as the CPU).
+fn degenerate_status(state: &State, passes: &PassPlan) -> Result<()> {
+    if state.status == 0 {
+        return Ok(());
+    }
+    let pass = state.status_pass as usize;
+    let axis = passes.get(pass).map(|p| p.0).unwrap_or(Axis::U);
+    let volume = passes.get(pass).is_some_and(|p| p.1);
+    let row = state.status_row as usize;
+    let kind = match state.status {
+        1 => DegenerateKind::ZeroVolumeGradient,
+        2 => DegenerateKind::UnreachableConstraint {
+            constraint: row - usize::from(volume),
+        },
+        _ => DegenerateKind::DependentConstraints {
+            row: row + usize::from(!volume),
+        },
+    };
+    Err(Error::Degenerate { axis, kind })
 }
