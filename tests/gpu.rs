@@ -76,18 +76,101 @@ fn real_meshes() -> Vec<(String, TriMesh)> {
 fn gpu_gives_the_cpus_answer_on_every_case_of_the_parity_matrix() {
     let Some(ctx) = context() else { return };
     let cases = parity::cases(&real_meshes());
+    let mut output_failures = Vec::new();
     let results = cases
         .iter()
         .map(|case| {
             let cpu = Deformer::new(&case.mesh, &case.lattice)
                 .and_then(|mut d| d.solve(&case.lattice, &case.correction));
             let gpu = GpuDeformer::new(&ctx.device, &ctx.queue, &case.mesh, &case.lattice)
-                .and_then(|mut g| pollster::block_on(g.solve(&case.lattice, &case.correction)));
+                .and_then(|mut g| {
+                    let s = pollster::block_on(g.solve(&case.lattice, &case.correction))?;
+                    if let Err(e) = outputs_match(&ctx, &g, &case.mesh, &s) {
+                        output_failures.push(format!("{}: {e}", case.name));
+                    }
+                    Ok(s)
+                });
             (case.name.clone(), parity::compare(case, cpu, gpu))
         })
         .collect();
     let backend = format!("{} ({:?})", ctx.adapter.name, ctx.adapter.backend);
     parity::finish(&backend, results, |s| eprintln!("{s}"));
+    assert!(
+        output_failures.is_empty(),
+        "GPU output buffers differ from the read-back frame:\n{}",
+        output_failures.join("\n")
+    );
+}
+
+/// `n` f32 of `buffer`, copied and mapped.
+fn read_f32(ctx: &GpuContext, buffer: &wgpu::Buffer, n: usize) -> Vec<f32> {
+    let size = (4 * n).max(4) as u64;
+    let staging = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("test read-back"),
+        size,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let mut encoder = ctx.device.create_command_encoder(&Default::default());
+    encoder.copy_buffer_to_buffer(buffer, 0, &staging, 0, size);
+    ctx.queue.submit([encoder.finish()]);
+    staging
+        .slice(..)
+        .map_async(wgpu::MapMode::Read, |r| r.unwrap());
+    ctx.device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .unwrap();
+    let view = staging.slice(..).get_mapped_range().unwrap();
+    let data: Vec<f32> = bytemuck::pod_collect_to_vec(&view);
+    data[..n].to_vec()
+}
+
+/// The output buffers (world positions and normals in mesh order, the index list) against the
+/// frame `s` read back and converted on the CPU: positions within f32 rounding of the
+/// coordinates (≤ 1e-6 × diagonal + 4 ε|x|), normals within 1e-4 in direction.
+fn outputs_match(
+    ctx: &GpuContext,
+    gpu: &GpuDeformer,
+    mesh: &TriMesh,
+    s: &isovol::gpu::GpuSolution,
+) -> Result<(), String> {
+    let out = gpu.outputs();
+    let n = mesh.vertex_count();
+    if out.vertex_count as usize != n || out.index_count as usize != 3 * mesh.face_count() {
+        return Err(format!("counts {} / {}", out.vertex_count, out.index_count));
+    }
+    let positions = read_f32(ctx, out.positions, 3 * n);
+    let normals = read_f32(ctx, out.normals, 3 * n);
+    let indices: Vec<u32> = read_f32(ctx, out.indices, 3 * mesh.face_count())
+        .iter()
+        .map(|x| x.to_bits())
+        .collect();
+    let flat: Vec<u32> = mesh.triangles.iter().flatten().copied().collect();
+    if indices != flat {
+        return Err("index buffer is not the mesh's triangles".into());
+    }
+    let diagonal = diagonal(mesh);
+    for v in 0..n {
+        let p = DVec3::new(
+            f64::from(positions[3 * v]),
+            f64::from(positions[3 * v + 1]),
+            f64::from(positions[3 * v + 2]),
+        );
+        let tolerance =
+            1e-6 * diagonal + 4.0 * f64::from(f32::EPSILON) * s.positions[v].abs().max_element();
+        if p.distance(s.positions[v]) > tolerance {
+            return Err(format!("position {v}: {p} vs {}", s.positions[v]));
+        }
+        let q = DVec3::new(
+            f64::from(normals[3 * v]),
+            f64::from(normals[3 * v + 1]),
+            f64::from(normals[3 * v + 2]),
+        );
+        if q.distance(s.normals[v]) > 1e-4 {
+            return Err(format!("normal {v}: {q} vs {}", s.normals[v]));
+        }
+    }
+    Ok(())
 }
 
 /// An icosphere of `frequency` in a fitted lattice squashed to 0.7 along z, on the GPU, after
@@ -444,4 +527,40 @@ fn past_the_gpus_drag_limit_auto_takes_the_cpu_and_webgpu_names_the_limit() {
             _ => assert!(matches!(result, Err(Error::GpuLimit { .. })), "{result:?}"),
         }
     }
+}
+
+#[test]
+fn a_frame_that_stays_on_the_gpu_writes_the_outputs_and_checks_its_own_volume() {
+    let Some(ctx) = context() else { return };
+    let (mesh, mut lattice, mut gpu) = squashed_sphere(&ctx, 8);
+    presets::twist(&mut lattice, Axis::W, 50.0);
+    let correction = Correction::default();
+    let check = pollster::block_on(gpu.solve_on_gpu(&lattice, &correction)).unwrap();
+    // The outputs, measured here in f64, keep the volume to the f32 bound.
+    let out = gpu.outputs();
+    let flat = read_f32(&ctx, out.positions, 3 * mesh.vertex_count());
+    let positions: Vec<DVec3> = flat
+        .chunks_exact(3)
+        .map(|c| DVec3::new(f64::from(c[0]), f64::from(c[1]), f64::from(c[2])))
+        .collect();
+    let rest = mesh.signed_volume();
+    let measured = isovol::mesh::signed_volume(&positions, &mesh.triangles, DVec3::ZERO);
+    assert!(
+        ((measured - rest) / rest).abs() < 1e-5,
+        "{measured} vs {rest}"
+    );
+    assert!(((check.gpu_volume - measured) / rest).abs() < 1e-5);
+    assert!(check.relative_error < 1e-5);
+    // The same frame read back gives the same outputs.
+    let s = pollster::block_on(gpu.solve(&lattice, &correction)).unwrap();
+    outputs_match(&ctx, &gpu, &mesh, &s).unwrap();
+    // A frame that fails the GPU's own volume check is refused.
+    gpu.set_fault_for_testing(Some(GpuFault {
+        vertex: 3,
+        offset: 0.05,
+    }));
+    assert!(matches!(
+        pollster::block_on(gpu.solve_on_gpu(&lattice, &correction)),
+        Err(Error::GpuInaccurate { .. })
+    ));
 }

@@ -95,6 +95,41 @@ pub struct GpuReport {
     pub stages: Option<StageTimes>,
 }
 
+/// The frame's outputs on the GPU, for drawing with no read-back: world space, the mesh's own
+/// vertex order, three `f32` per vertex (a `float32x3` attribute, 12-byte stride). Written by
+/// every frame; before the first they hold the rest mesh.
+#[derive(Debug, Clone, Copy)]
+#[non_exhaustive]
+pub struct GpuOutputs<'a> {
+    /// Positions. Usage `STORAGE | VERTEX | COPY_SRC`.
+    pub positions: &'a wgpu::Buffer,
+    /// Unit normals. Usage `STORAGE | VERTEX | COPY_SRC`.
+    pub normals: &'a wgpu::Buffer,
+    /// The mesh's triangles, a `u32` triangle list. Usage `INDEX | STORAGE | COPY_SRC`.
+    pub indices: &'a wgpu::Buffer,
+    /// Vertices in `positions` and `normals`.
+    pub vertex_count: u32,
+    /// Entries of `indices` (three per triangle).
+    pub index_count: u32,
+}
+
+/// What [`GpuDeformer::solve_on_gpu`] measured without reading positions back: the GPU's own
+/// f32 volumes.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[non_exhaustive]
+pub struct GpuFrameCheck {
+    /// Volume of the rest mesh (f64, from set-up).
+    pub rest_volume: f64,
+    /// Volume the correction aimed for.
+    pub reference_volume: f64,
+    /// Volume after the plain FFD (f32, GPU).
+    pub plain_volume: f64,
+    /// Volume after correction (f32, GPU).
+    pub gpu_volume: f64,
+    /// `|gpu_volume − reference| / |reference|` (absolute for a zero reference).
+    pub relative_error: f64,
+}
+
 /// The result of [`GpuDeformer::solve`].
 #[derive(Debug, Clone)]
 pub struct GpuSolution {
@@ -130,6 +165,12 @@ struct Buffers {
     state: wgpu::Buffer,
     delta: wgpu::Buffer,
     normals: wgpu::Buffer,
+    world: wgpu::Buffer,
+    order: wgpu::Buffer,
+    rest_world: wgpu::Buffer,
+    out_positions: wgpu::Buffer,
+    out_normals: wgpu::Buffer,
+    out_indices: wgpu::Buffer,
     /// Per pass slot.
     params: Vec<wgpu::Buffer>,
     /// The reduction's levels ping-pong between these two.
@@ -165,6 +206,26 @@ impl Buffers {
             state: storage(device, "state", bytemuck::bytes_of(&State::default())),
             delta: storage(device, "delta", &zeros(nodes)),
             normals: storage(device, "normals", &zeros(4 * vertices)),
+            world: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("world"),
+                contents: bytemuck::bytes_of(&plan.world),
+                usage: wgpu::BufferUsages::UNIFORM,
+            }),
+            order: storage(device, "order", bytemuck::cast_slice(&plan.order)),
+            rest_world: storage(device, "rest_world", bytemuck::cast_slice(&plan.rest_world)),
+            out_positions: output(device, "positions", bytemuck::cast_slice(&plan.rest_world)),
+            out_normals: output(
+                device,
+                "normals (world)",
+                bytemuck::cast_slice(&plan.rest_normals),
+            ),
+            out_indices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("indices"),
+                contents: padded(bytemuck::cast_slice(&plan.indices)),
+                usage: wgpu::BufferUsages::INDEX
+                    | wgpu::BufferUsages::STORAGE
+                    | wgpu::BufferUsages::COPY_SRC,
+            }),
             params: (0..SLOTS)
                 .map(|_| {
                     device.create_buffer(&wgpu::BufferDescriptor {
@@ -206,6 +267,11 @@ impl Buffers {
             Buf::State => &self.state,
             Buf::Delta => &self.delta,
             Buf::Normals => &self.normals,
+            Buf::World => &self.world,
+            Buf::Order => &self.order,
+            Buf::RestWorld => &self.rest_world,
+            Buf::OutPositions => &self.out_positions,
+            Buf::OutNormals => &self.out_normals,
             Buf::NodeSource => &self.node_source,
             Buf::ReduceParams | Buf::Segments | Buf::ReduceIn | Buf::ReduceOut => return None,
         })
@@ -330,20 +396,29 @@ pub struct GpuDeformer {
     fault: Option<GpuFault>,
 }
 
+/// `bytes`, or one zero word for empty contents (empty bindings are not allowed).
+fn padded(bytes: &[u8]) -> &[u8] {
+    const EMPTY: [u8; 16] = [0; 16];
+    if bytes.is_empty() { &EMPTY } else { bytes }
+}
+
 fn storage(device: &wgpu::Device, label: &str, bytes: &[u8]) -> wgpu::Buffer {
-    // Empty bindings are not allowed: pad to one word.
-    let padded;
-    let contents = if bytes.is_empty() {
-        padded = [0u8; 16];
-        &padded[..]
-    } else {
-        bytes
-    };
     device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: Some(label),
-        contents,
+        contents: padded(bytes),
         usage: wgpu::BufferUsages::STORAGE
             | wgpu::BufferUsages::COPY_DST
+            | wgpu::BufferUsages::COPY_SRC,
+    })
+}
+
+/// An output buffer: written by the `world` kernel, bound as a vertex buffer by whoever draws.
+fn output(device: &wgpu::Device, label: &str, bytes: &[u8]) -> wgpu::Buffer {
+    device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some(label),
+        contents: padded(bytes),
+        usage: wgpu::BufferUsages::STORAGE
+            | wgpu::BufferUsages::VERTEX
             | wgpu::BufferUsages::COPY_SRC,
     })
 }
@@ -569,6 +644,58 @@ impl GpuDeformer {
         Ok(self.submit_frame(lattice, correction)?.0)
     }
 
+    /// The outputs the frames write (see [`GpuOutputs`]).
+    pub fn outputs(&self) -> GpuOutputs<'_> {
+        GpuOutputs {
+            positions: &self.b.out_positions,
+            normals: &self.b.out_normals,
+            indices: &self.b.out_indices,
+            vertex_count: self.base.vertices,
+            index_count: 3 * self.base.faces,
+        }
+    }
+
+    /// Runs a frame that stays on the GPU: the outputs ([`GpuDeformer::outputs`]) are written
+    /// and only the frame state (144 bytes) is read back. Degenerate systems are refused as by
+    /// [`GpuDeformer::solve`]; so is a volume past [`GPU_VOLUME_TOLERANCE`] by the GPU's own f32
+    /// measurement (`GpuInaccurate`). Drags and the f64 volume are checked by `solve` only,
+    /// which reads the positions back.
+    pub async fn solve_on_gpu(
+        &mut self,
+        lattice: &Lattice,
+        correction: &Correction,
+    ) -> Result<GpuFrameCheck> {
+        let (_, passes) = self.submit_frame(lattice, correction)?;
+        let bytes = read_buffers(&self.device, &self.queue, &[(&self.b.state, 144)]).await?;
+        self.check_lost()?;
+        let state: State = bytemuck::pod_read_unaligned(&bytes[0]);
+        degenerate_status(&state, &passes)?;
+        let w = self.cpu.working();
+        let reference = correction.reference_volume.unwrap_or(w.rest_volume);
+        let gpu_volume = w.orientation * f64::from(state.v_final);
+        let relative_error = if reference != 0.0 {
+            (gpu_volume - reference).abs() / reference.abs()
+        } else {
+            (gpu_volume - reference).abs()
+        };
+        if !correction.axes.is_empty()
+            && (relative_error.is_nan() || relative_error > GPU_VOLUME_TOLERANCE)
+        {
+            return Err(Error::GpuInaccurate {
+                what: "relative volume error (GPU, f32)".into(),
+                measured: relative_error,
+                bound: GPU_VOLUME_TOLERANCE,
+            });
+        }
+        Ok(GpuFrameCheck {
+            rest_volume: w.rest_volume,
+            reference_volume: reference,
+            plain_volume: w.orientation * f64::from(state.v_plain),
+            gpu_volume,
+            relative_error,
+        })
+    }
+
     /// [`GpuDeformer::submit`], also returning the pass plan (axis, carries the volume) that
     /// [`GpuDeformer::solve`] needs to name a degenerate pass.
     fn submit_frame(
@@ -753,6 +880,7 @@ impl GpuDeformer {
         self.reduce(&mut encoder, &mut labels, false);
         self.dispatch(&mut encoder, &mut labels, K::Solve, FINAL_SLOT, 1);
         self.dispatch(&mut encoder, &mut labels, K::Normals, 0, vgroups);
+        self.dispatch(&mut encoder, &mut labels, K::World, 0, vgroups);
         if let Some(t) = &self.timer {
             let n = (2 * labels.len() as u32).min(t.capacity);
             if n > 0 {

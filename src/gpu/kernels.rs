@@ -48,6 +48,16 @@ pub enum Buf {
     Delta,
     /// Unit vertex normals.
     Normals,
+    /// The lattice frame for the world-space outputs (`World`).
+    World,
+    /// Working vertex → mesh vertex.
+    Order,
+    /// f32 rest positions, world space, mesh order (three per vertex).
+    RestWorld,
+    /// Output: world positions, mesh order, three f32 per vertex (also a vertex buffer).
+    OutPositions,
+    /// Output: world unit normals, mesh order, three f32 per vertex (also a vertex buffer).
+    OutNormals,
     /// `alpha_reduce`: this level's `ReduceParams`.
     ReduceParams,
     /// `alpha_reduce`: this level's segments.
@@ -99,6 +109,7 @@ pub(crate) enum K {
     Offsets = 5,
     Update = 6,
     Normals = 7,
+    World = 8,
 }
 
 impl K {
@@ -108,7 +119,7 @@ impl K {
 }
 
 /// Every kernel, in pipeline order.
-pub const KERNELS: [Kernel; 8] = [
+pub const KERNELS: [Kernel; 9] = [
     Kernel {
         name: "ffd",
         stage: "ffd",
@@ -220,6 +231,23 @@ pub const KERNELS: [Kernel; 8] = [
             (Buf::IncOffset, Read),
             (Buf::IncFace, Read),
             (Buf::Normals, ReadWrite),
+        ],
+    },
+    Kernel {
+        name: "world",
+        stage: "output",
+        body: include_str!("shaders/world.wgsl"),
+        state: false,
+        bindings: &[
+            (Buf::Params, Uniform),
+            (Buf::World, Uniform),
+            (Buf::Order, Read),
+            (Buf::RestWorld, Read),
+            (Buf::Rest, Read),
+            (Buf::X, Read),
+            (Buf::Normals, Read),
+            (Buf::OutPositions, ReadWrite),
+            (Buf::OutNormals, ReadWrite),
         ],
     },
 ];

@@ -78,6 +78,18 @@ pub struct State {
     pub sum_alpha2: [f32; 8],
 }
 
+/// The lattice frame for the world-space outputs (`World` in `src/gpu/shaders/world.wgsl`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct World {
+    /// Columns of the local → world rotation (`w` unused).
+    pub rotation: [[f32; 4]; 3],
+    /// `det(axes)` = ±1.
+    pub orientation: f32,
+    pub _pad: [f32; 3],
+}
+
 const _: () = assert!(std::mem::size_of::<Params>() == 96);
+const _: () = assert!(std::mem::size_of::<World>() == 64);
 const _: () = assert!(std::mem::size_of::<ReduceParams>() == 16);
 const _: () = assert!(std::mem::size_of::<State>() == 144);

@@ -20,7 +20,8 @@ mod setup;
 pub mod shaders;
 
 pub use deformer::{
-    GPU_DRAG_TOLERANCE, GPU_VOLUME_TOLERANCE, GpuDeformer, GpuFault, GpuReport, GpuSolution,
+    GPU_DRAG_TOLERANCE, GPU_VOLUME_TOLERANCE, GpuDeformer, GpuFault, GpuFrameCheck, GpuOutputs,
+    GpuReport, GpuSolution,
 };
 
 use crate::{Error, Result};

@@ -3,7 +3,7 @@
 //! sum them, the vertex → faces lists, and the f32 rest coordinates and basis weights. Pure
 //! data, no device.
 
-use super::layout::CHUNK;
+use super::layout::{CHUNK, World};
 use crate::corrector::WorkingMesh;
 
 /// The host-side plan of a [`super::GpuDeformer`], in working vertex order.
@@ -36,6 +36,16 @@ pub(crate) struct Plan {
     pub bases: Vec<u32>,
     /// Triangles, flat.
     pub triangles: Vec<u32>,
+    /// Working vertex → mesh vertex.
+    pub order: Vec<u32>,
+    /// f32 rest positions, world space, mesh order, three per vertex.
+    pub rest_world: Vec<f32>,
+    /// The mesh's triangles in its own vertex order, flat (the output index buffer).
+    pub indices: Vec<u32>,
+    /// The rest mesh's unit normals, world space, mesh order, three per vertex.
+    pub rest_normals: Vec<f32>,
+    /// The lattice frame's rotation and orientation.
+    pub world: World,
 }
 
 impl Plan {
@@ -88,6 +98,24 @@ impl Plan {
             weights,
             bases: bases.to_vec(),
             triangles: w.triangles.iter().flatten().copied().collect(),
+            order: w.order.to_vec(),
+            rest_world: w
+                .mesh
+                .positions
+                .iter()
+                .flat_map(|p| [p.x as f32, p.y as f32, p.z as f32])
+                .collect(),
+            indices: w.mesh.triangles.iter().flatten().copied().collect(),
+            rest_normals: crate::mesh::vertex_normals(&w.mesh.positions, &w.mesh.triangles)
+                .iter()
+                .flat_map(|n| [n.x as f32, n.y as f32, n.z as f32])
+                .collect(),
+            world: World {
+                rotation: [w.rotation.x_axis, w.rotation.y_axis, w.rotation.z_axis]
+                    .map(|c| [c.x as f32, c.y as f32, c.z as f32, 0.0]),
+                orientation: w.orientation as f32,
+                _pad: [0.0; 3],
+            },
         }
     }
 
