@@ -28,7 +28,7 @@ use crate::corrector::{
 };
 use crate::ffd::{Lattice, LatticeOptions, json, presets::Preset};
 #[cfg(feature = "gpu")]
-use crate::gpu::{GpuDeformer, GpuSolution};
+use crate::gpu::{GpuDeformer, GpuFrameCheck, GpuOutputs, GpuSolution};
 use crate::mesh::{TriMesh, Validation, vertex_normals};
 use crate::spline::{BasisFamily, BasisKind, KnotKind};
 use crate::time::now_ms;
@@ -209,9 +209,11 @@ pub struct Falloff {
     pub radius: f64,
 }
 
-/// What the last frame measured: volumes measured from its output positions, the drags'
-/// residual, and times. JSON is camelCase; `stageMs` is `[[stage, ms], ...]` (empty where a GPU
-/// has no timestamp queries).
+/// What the last frame measured: volumes, the drags' residual, and times. With `exact` the
+/// volumes are f64 measurements of the output positions (every CPU frame, and GPU frames read
+/// back); without it (a frame kept on the GPU, [`Session::begin_frame_on_gpu`]) they are the
+/// GPU's own f32 reduction and the drags are not measured. JSON is camelCase; `stageMs` is
+/// `[[stage, ms], ...]` (empty where a GPU has no timestamp queries).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(rename_all = "camelCase")]
 #[non_exhaustive]
@@ -225,12 +227,15 @@ pub struct FrameReport {
     /// Volume after the plain FFD.
     #[serde(rename = "plainFfd")]
     pub plain_ffd: f64,
-    /// Volume of the output positions (f64).
+    /// Volume after the correction (see `exact`).
     pub corrected: f64,
     /// `|corrected − reference| / |reference|`.
     pub relative_error: f64,
-    /// Largest distance of a drag or pin from its target.
-    pub constraint_residual: f64,
+    /// Largest distance of a drag or pin from its target (`None`: not measured, a frame kept
+    /// on the GPU).
+    pub constraint_residual: Option<f64>,
+    /// Whether the volumes and the residual are f64 measurements of the output positions.
+    pub exact: bool,
     /// Wall time from [`Session::begin_frame`] to [`Session::finish_frame`], ms.
     pub frame_ms: f64,
     /// Time per stage: the corrector's clock on the CPU, timestamp queries on the GPU.
@@ -244,7 +249,7 @@ impl FrameReport {
         backend: Backend,
         [rest, reference, plain_ffd, corrected]: [f64; 4],
         relative_error: f64,
-        constraint_residual: f64,
+        constraint_residual: Option<f64>,
         started_ms: f64,
         stages: Option<StageTimes>,
     ) -> FrameReport {
@@ -256,6 +261,7 @@ impl FrameReport {
             corrected,
             relative_error,
             constraint_residual,
+            exact: constraint_residual.is_some(),
             frame_ms: now_ms() - started_ms,
             stages,
         }
@@ -277,10 +283,19 @@ pub struct Frame {
     lattice: Lattice,
     correction: Correction,
     started_ms: f64,
+    /// Read the GPU's positions back (otherwise they stay in [`GpuOutputs`]).
+    readback: bool,
     #[cfg(feature = "gpu")]
     gpu: Option<GpuDeformer>,
     #[cfg(feature = "gpu")]
-    gpu_result: Option<Result<GpuSolution>>,
+    gpu_result: Option<GpuOutcome>,
+}
+
+/// A GPU frame's outcome: read back, or kept on the GPU.
+#[cfg(feature = "gpu")]
+enum GpuOutcome {
+    ReadBack(Box<Result<GpuSolution>>),
+    OnGpu(Result<GpuFrameCheck>),
 }
 
 impl Frame {
@@ -290,7 +305,11 @@ impl Frame {
     pub async fn run(mut self) -> Frame {
         #[cfg(feature = "gpu")]
         if let Some(gpu) = &mut self.gpu {
-            self.gpu_result = Some(gpu.solve(&self.lattice, &self.correction).await);
+            self.gpu_result = Some(if self.readback {
+                GpuOutcome::ReadBack(Box::new(gpu.solve(&self.lattice, &self.correction).await))
+            } else {
+                GpuOutcome::OnGpu(gpu.solve_on_gpu(&self.lattice, &self.correction).await)
+            });
         }
         self
     }
@@ -316,6 +335,8 @@ pub struct Session {
     normals: Vec<DVec3>,
     report: Option<FrameReport>,
     in_flight: bool,
+    /// The last frame stayed on the GPU: [`Session::positions`] are an older frame's.
+    positions_on_gpu: bool,
     /// The GPU was given up (lost device or an `auto` fallback): frames run on the CPU.
     fell_back: bool,
 }
@@ -367,6 +388,7 @@ impl Session {
             normals,
             report: None,
             in_flight: false,
+            positions_on_gpu: false,
             fell_back: false,
         })
     }
@@ -421,6 +443,13 @@ impl Session {
             }
             (Err(e), _) => Err(e),
         }
+    }
+
+    /// The GPU's output buffers (positions, normals, indices; see [`GpuOutputs`]) when the
+    /// session runs on the GPU and no frame is in flight.
+    #[cfg(feature = "gpu")]
+    pub fn gpu_outputs(&self) -> Option<GpuOutputs<'_>> {
+        self.gpu.as_ref().map(GpuDeformer::outputs)
     }
 
     /// The GPU pipeline, if the session runs on it (for testing hooks and device access).
@@ -492,12 +521,19 @@ impl Session {
         self.fixed.as_deref()
     }
 
-    /// The last frame's positions (the rest positions before the first).
+    /// The last read-back frame's positions (the rest positions before the first); see
+    /// [`Session::positions_current`].
     pub fn positions(&self) -> &[DVec3] {
         &self.positions
     }
 
-    /// The last frame's unit vertex normals.
+    /// Whether [`Session::positions`] and [`Session::normals`] are the last frame's (false after
+    /// a frame kept on the GPU).
+    pub fn positions_current(&self) -> bool {
+        !self.positions_on_gpu
+    }
+
+    /// The last read-back frame's unit vertex normals.
     pub fn normals(&self) -> &[DVec3] {
         &self.normals
     }
@@ -521,7 +557,8 @@ impl Session {
     }
 
     /// Jacobian determinant of the last frame's (corrected) deformation at each rest vertex:
-    /// non-positive where the lattice folds.
+    /// non-positive where the lattice folds. After a frame kept on the GPU the corrected lattice
+    /// is not known here, so the user's lattice's.
     pub fn fold_determinants(&self) -> Vec<f64> {
         let l = self.corrected_lattice();
         self.mesh
@@ -586,6 +623,13 @@ impl Session {
     /// Pins the rest-surface point nearest to `point` where the last frame shows it; returns its
     /// index among drags and pins.
     pub fn pin(&mut self, point: DVec3) -> Result<usize> {
+        if self.positions_on_gpu {
+            return Err(Error::arg(
+                "pin",
+                "the last frame stayed on the GPU, so where the surface is shown is not known \
+                 here: run a frame with read-back first",
+            ));
+        }
         let source = SurfacePoint::closest(&self.mesh, point)?;
         let target = source.position(&self.mesh, &self.positions)?;
         self.drags.push(PointConstraint { source, target });
@@ -740,8 +784,22 @@ impl Session {
         })
     }
 
-    /// Starts a frame with the current lattice and settings (see [`Frame`]).
+    /// Starts a frame with the current lattice and settings (see [`Frame`]); its positions and
+    /// normals come back to [`Session::positions`] and its report is exact.
     pub fn begin_frame(&mut self) -> Result<Frame> {
+        self.start_frame(true)
+    }
+
+    /// Starts a frame whose outputs stay on the GPU ([`Session::gpu_outputs`]), for drawing
+    /// with no read-back: only the GPU's 144-byte frame state is read, its report holds the
+    /// GPU's f32 volume (`exact: false`, volume refused past the f32 bound) and
+    /// [`Session::positions`] keep the last read-back frame's. On the CPU backend it is
+    /// [`Session::begin_frame`].
+    pub fn begin_frame_on_gpu(&mut self) -> Result<Frame> {
+        self.start_frame(false)
+    }
+
+    fn start_frame(&mut self, readback: bool) -> Result<Frame> {
         if self.in_flight {
             return Err(busy("starting a frame"));
         }
@@ -758,6 +816,7 @@ impl Session {
             lattice: self.lattice.clone(),
             correction,
             started_ms,
+            readback,
             #[cfg(feature = "gpu")]
             gpu: self.gpu.take(),
             #[cfg(feature = "gpu")]
@@ -785,10 +844,11 @@ impl Session {
                 r.corrected_volume,
             ],
             r.relative_error,
-            r.constraint_residual,
+            Some(r.constraint_residual),
             frame.started_ms,
             Some(r.times.stages()),
         ));
+        self.positions_on_gpu = false;
         self.normals = vertex_normals(&s.positions, &self.mesh.triangles);
         self.positions = s.positions;
         self.corrected = Some(s.lattice);
@@ -802,6 +862,29 @@ impl Session {
         let (Some(gpu), Some(result)) = (frame.gpu.take(), frame.gpu_result.take()) else {
             return Ok(Some(frame));
         };
+        let result = match result {
+            GpuOutcome::ReadBack(r) => *r,
+            GpuOutcome::OnGpu(Ok(c)) => {
+                self.report = Some(FrameReport::measured(
+                    Backend::WebGpu,
+                    [
+                        c.rest_volume,
+                        c.reference_volume,
+                        c.plain_volume,
+                        c.gpu_volume,
+                    ],
+                    c.relative_error,
+                    None,
+                    frame.started_ms,
+                    None,
+                ));
+                self.positions_on_gpu = true;
+                self.corrected = None;
+                self.gpu = Some(gpu);
+                return Ok(None);
+            }
+            GpuOutcome::OnGpu(Err(e)) => Err(e),
+        };
         match result {
             Ok(s) => {
                 let r = &s.report;
@@ -814,10 +897,11 @@ impl Session {
                         r.corrected_volume,
                     ],
                     r.relative_error,
-                    r.constraint_residual,
+                    Some(r.constraint_residual),
                     frame.started_ms,
                     r.stages,
                 ));
+                self.positions_on_gpu = false;
                 self.positions = s.positions;
                 self.normals = s.normals;
                 self.corrected = Some(s.lattice);
@@ -857,6 +941,13 @@ impl Session {
     /// One whole frame: [`Session::begin_frame`], [`Frame::run`], [`Session::finish_frame`].
     pub async fn update(&mut self) -> Result<&FrameReport> {
         let frame = self.begin_frame()?.run().await;
+        self.finish_frame(frame)
+    }
+
+    /// One frame kept on the GPU: [`Session::begin_frame_on_gpu`], [`Frame::run`],
+    /// [`Session::finish_frame`].
+    pub async fn update_on_gpu(&mut self) -> Result<&FrameReport> {
+        let frame = self.begin_frame_on_gpu()?.run().await;
         self.finish_frame(frame)
     }
 }

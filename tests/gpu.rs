@@ -103,23 +103,22 @@ fn gpu_gives_the_cpus_answer_on_every_case_of_the_parity_matrix() {
 }
 
 /// `n` f32 of `buffer`, copied and mapped.
-fn read_f32(ctx: &GpuContext, buffer: &wgpu::Buffer, n: usize) -> Vec<f32> {
+fn read_f32(ctx: (&wgpu::Device, &wgpu::Queue), buffer: &wgpu::Buffer, n: usize) -> Vec<f32> {
+    let (device, queue) = ctx;
     let size = (4 * n).max(4) as u64;
-    let staging = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+    let staging = device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("test read-back"),
         size,
         usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
         mapped_at_creation: false,
     });
-    let mut encoder = ctx.device.create_command_encoder(&Default::default());
+    let mut encoder = device.create_command_encoder(&Default::default());
     encoder.copy_buffer_to_buffer(buffer, 0, &staging, 0, size);
-    ctx.queue.submit([encoder.finish()]);
+    queue.submit([encoder.finish()]);
     staging
         .slice(..)
         .map_async(wgpu::MapMode::Read, |r| r.unwrap());
-    ctx.device
-        .poll(wgpu::PollType::wait_indefinitely())
-        .unwrap();
+    device.poll(wgpu::PollType::wait_indefinitely()).unwrap();
     let view = staging.slice(..).get_mapped_range().unwrap();
     let data: Vec<f32> = bytemuck::pod_collect_to_vec(&view);
     data[..n].to_vec()
@@ -139,12 +138,16 @@ fn outputs_match(
     if out.vertex_count as usize != n || out.index_count as usize != 3 * mesh.face_count() {
         return Err(format!("counts {} / {}", out.vertex_count, out.index_count));
     }
-    let positions = read_f32(ctx, out.positions, 3 * n);
-    let normals = read_f32(ctx, out.normals, 3 * n);
-    let indices: Vec<u32> = read_f32(ctx, out.indices, 3 * mesh.face_count())
-        .iter()
-        .map(|x| x.to_bits())
-        .collect();
+    let positions = read_f32((&ctx.device, &ctx.queue), out.positions, 3 * n);
+    let normals = read_f32((&ctx.device, &ctx.queue), out.normals, 3 * n);
+    let indices: Vec<u32> = read_f32(
+        (&ctx.device, &ctx.queue),
+        out.indices,
+        3 * mesh.face_count(),
+    )
+    .iter()
+    .map(|x| x.to_bits())
+    .collect();
     let flat: Vec<u32> = mesh.triangles.iter().flatten().copied().collect();
     if indices != flat {
         return Err("index buffer is not the mesh's triangles".into());
@@ -538,7 +541,11 @@ fn a_frame_that_stays_on_the_gpu_writes_the_outputs_and_checks_its_own_volume() 
     let check = pollster::block_on(gpu.solve_on_gpu(&lattice, &correction)).unwrap();
     // The outputs, measured here in f64, keep the volume to the f32 bound.
     let out = gpu.outputs();
-    let flat = read_f32(&ctx, out.positions, 3 * mesh.vertex_count());
+    let flat = read_f32(
+        (&ctx.device, &ctx.queue),
+        out.positions,
+        3 * mesh.vertex_count(),
+    );
     let positions: Vec<DVec3> = flat
         .chunks_exact(3)
         .map(|c| DVec3::new(f64::from(c[0]), f64::from(c[1]), f64::from(c[2])))
@@ -563,4 +570,49 @@ fn a_frame_that_stays_on_the_gpu_writes_the_outputs_and_checks_its_own_volume() 
         pollster::block_on(gpu.solve_on_gpu(&lattice, &correction)),
         Err(Error::GpuInaccurate { .. })
     ));
+}
+
+#[test]
+fn a_session_frame_kept_on_the_gpu_reports_the_f32_volume_and_leaves_positions_to_a_read_back() {
+    use isovol::session::Backend;
+    let Some(mut s) = gpu_session("auto") else {
+        return;
+    };
+    let (device, queue) = s.gpu_mut().unwrap().device_queue();
+    let rest_positions = s.positions().to_vec();
+    let r = pollster::block_on(s.update_on_gpu()).unwrap().clone();
+    assert_eq!(
+        (r.backend, r.exact, r.constraint_residual),
+        (Backend::WebGpu, false, None)
+    );
+    assert!(r.relative_error < 1e-5);
+    assert!(!s.positions_current());
+    assert_eq!(s.positions(), &rest_positions[..], "nothing was read back");
+    assert!(matches!(
+        s.pin(DVec3::Z),
+        Err(Error::InvalidArgument { .. })
+    ));
+    // The outputs hold the frame: their volume, measured here, is the report's to f32.
+    let out = s.gpu_outputs().unwrap();
+    let flat = read_f32(
+        (&device, &queue),
+        out.positions,
+        3 * s.mesh().vertex_count(),
+    );
+    let positions: Vec<DVec3> = flat
+        .chunks_exact(3)
+        .map(|c| DVec3::new(f64::from(c[0]), f64::from(c[1]), f64::from(c[2])))
+        .collect();
+    let m = s.mesh();
+    let v = isovol::mesh::signed_volume(&positions, &m.triangles, DVec3::ZERO);
+    assert!(
+        ((v - r.corrected) / r.rest).abs() < 1e-5,
+        "{v} vs {}",
+        r.corrected
+    );
+    // A read-back frame makes everything current and exact again.
+    let r = pollster::block_on(s.update()).unwrap().clone();
+    assert!(r.exact && s.positions_current());
+    assert!(session_volume_error(&s) < 1e-6);
+    s.pin(DVec3::Z).unwrap();
 }
