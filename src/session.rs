@@ -12,7 +12,7 @@
 //! - Backend [`BackendChoice::Auto`] takes the GPU when a device is attached and builds, and
 //!   otherwise (or once the device is lost, a GPU frame fails its own f64 check
 //!   ([`Error::GpuInaccurate`]) or the GPU refuses an input by its limits ([`Error::GpuLimit`]))
-//!   runs the frame on the CPU and stays there; [`Backend::reason`]-style text says why.
+//!   runs the frame on the CPU and stays there; [`Session::backend_reason`] says why.
 //!   [`BackendChoice::WebGpu`] returns those errors instead, except a lost device, which no
 //!   retry on it can fix.
 //! - A frame is started with [`Session::begin_frame`], run with [`Frame::run`] (the only

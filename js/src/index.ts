@@ -114,12 +114,51 @@ export interface Report extends VolumeSummary {
   backend: Backend;
   /** Volume of the undeformed mesh. */
   rest: number;
-  /** Largest distance of a drag/pin point from its target. */
-  constraintResidual: number;
+  /** Largest distance of a drag/pin point from its target; `null` when not measured (an update kept on the GPU). */
+  constraintResidual: number | null;
+  /**
+   * Whether the volumes and the residual are f64 measurements of the output positions (every
+   * CPU update and every read-back WebGPU update); `false` after `update({ readback: false })`,
+   * whose volumes are the GPU's own f32 reduction.
+   */
+  exact: boolean;
   /** Wall time of the frame in milliseconds. */
   frameMs: number;
   /** Milliseconds per stage: GPU timestamp queries on WebGPU (where the adapter has them), the corrector's own clock on the CPU. */
   stageMs?: Array<[string, number]>;
+}
+
+/** Options of {@link Deformer.update}. */
+export interface UpdateOptions {
+  /**
+   * Read the WebGPU frame's positions and normals back to the CPU (default `true`). With
+   * `false` they stay in {@link Deformer.gpu}'s buffers for drawing, only the GPU's 144-byte
+   * frame state is mapped, the report holds the GPU's f32 volume (`exact: false`; a volume past
+   * the f32 bound is still refused) and {@link Deformer.positions} keep the last read-back
+   * frame's until {@link Deformer.measure}. No effect on the CPU backend.
+   */
+  readback?: boolean;
+}
+
+/**
+ * The WebGPU frame's outputs, for drawing with no read-back. `positions` and `normals` hold
+ * three `f32` per vertex (a `float32x3` attribute, 12-byte stride) in world space and the
+ * mesh's vertex order, usage `STORAGE | VERTEX | COPY_SRC`; `indices` is the `u32` triangle
+ * list, usage `INDEX | STORAGE | COPY_SRC`. Every update writes them (before the first they
+ * hold the rest mesh). Draw with `device`; the buffers belong to the deformer (valid until it
+ * is disposed, re-embedded by a new lattice structure, or falls back to the CPU).
+ */
+export interface GpuOutputs<Device = unknown, Buffer = unknown> {
+  /** The `GPUDevice` the buffers live on. */
+  device: Device;
+  /** `GPUBuffer`: world positions. */
+  positions: Buffer;
+  /** `GPUBuffer`: unit world normals. */
+  normals: Buffer;
+  /** `GPUBuffer`: triangle indices. */
+  indices: Buffer;
+  vertexCount: number;
+  indexCount: number;
 }
 
 /** Mesh validation (counts of what makes a mesh unfit for volume preservation). */
@@ -549,15 +588,20 @@ export class Deformer {
    * and settings are kept. With `backend: 'webgpu'` an inaccurate frame throws
    * `gpu_inaccurate` instead.
    */
-  update(): Promise<void> {
+  update(options: UpdateOptions = {}): Promise<void> {
+    let readback: boolean;
     try {
       this.#call(() => undefined);
+      const o = plainObject(options, 'options');
+      for (const k of Object.keys(o)) if (k !== 'readback') throw invalidArgument(`options.${k}`, 'unknown option (known: readback)');
+      if (o.readback !== undefined && typeof o.readback !== 'boolean') throw invalidArgument('options.readback', 'must be a boolean');
+      readback = o.readback !== false;
     } catch (e) {
       return Promise.reject(e);
     }
     this.#inFlight++;
     const run = async (): Promise<void> => {
-      const promise = this.#call((r) => r.update());
+      const promise = this.#call((r) => r.update(readback));
       try {
         await promise;
       } catch (e) {
@@ -570,6 +614,29 @@ export class Deformer {
     });
     this.#tail = p.catch(() => undefined);
     return p;
+  }
+
+  /**
+   * Measures the current lattice exactly: runs an update that reads the positions back (f64
+   * volume and drag residual from them, `exact: true`) and returns its volumes. After
+   * `update({ readback: false })` this brings {@link Deformer.positions} up to date.
+   */
+  async measure(): Promise<VolumeSummary> {
+    await this.update({ readback: true });
+    return this.volume as VolumeSummary;
+  }
+
+  /**
+   * The WebGPU frame's output buffers for drawing with no read-back (see {@link GpuOutputs}),
+   * or `null` on the CPU backend and while an update is in flight.
+   */
+  get gpu(): GpuOutputs | null {
+    return this.#call((r) => (r.gpuOutputs() as GpuOutputs | undefined) ?? null);
+  }
+
+  /** Whether {@link Deformer.positions} and {@link Deformer.normals} are the last update's (`false` after `update({ readback: false })`). */
+  get positionsCurrent(): boolean {
+    return this.#call((r) => r.positionsCurrent);
   }
 
   /**

@@ -81,7 +81,7 @@ pub struct Report {
     pub times: Timings,
 }
 
-/// The result of [`Deformer::solve`].
+/// The result of [`Deformer::solve`](super::Deformer::solve).
 #[derive(Debug, Clone)]
 pub struct Solution {
     /// Deformed vertex positions (world space), in the mesh's vertex order.

@@ -101,6 +101,8 @@ pub struct GpuReport {
 #[derive(Debug, Clone, Copy)]
 #[non_exhaustive]
 pub struct GpuOutputs<'a> {
+    /// The device the buffers live on (draw with it).
+    pub device: &'a wgpu::Device,
     /// Positions. Usage `STORAGE | VERTEX | COPY_SRC`.
     pub positions: &'a wgpu::Buffer,
     /// Unit normals. Usage `STORAGE | VERTEX | COPY_SRC`.
@@ -647,6 +649,7 @@ impl GpuDeformer {
     /// The outputs the frames write (see [`GpuOutputs`]).
     pub fn outputs(&self) -> GpuOutputs<'_> {
         GpuOutputs {
+            device: &self.device,
             positions: &self.b.out_positions,
             normals: &self.b.out_normals,
             indices: &self.b.out_indices,

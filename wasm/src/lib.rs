@@ -391,10 +391,17 @@ impl WasmDeformer {
     /// Deforms by the user's lattice and corrects the volume on the current backend, with the
     /// session's fallback to the CPU (`Session::finish_frame`). The session stays usable while
     /// the GPU works: edits apply to the next frame; a new lattice structure is refused (`busy`).
-    pub fn update(&self) -> Promise {
+    /// `readback: false` keeps a WebGPU frame's outputs on the GPU (`gpuOutputs()`), reading
+    /// back only its 144-byte state (`Session::begin_frame_on_gpu`).
+    pub fn update(&self, readback: Option<bool>) -> Promise {
         let session = self.session.clone();
         wasm_bindgen_futures::future_to_promise(async move {
-            let frame = session.borrow_mut().begin_frame().map_err(to_js)?;
+            let frame = if readback.unwrap_or(true) {
+                session.borrow_mut().begin_frame()
+            } else {
+                session.borrow_mut().begin_frame_on_gpu()
+            };
+            let frame = frame.map_err(to_js)?;
             let frame = frame.run().await;
             session
                 .borrow_mut()
@@ -402,6 +409,44 @@ impl WasmDeformer {
                 .map(|_| JsValue::UNDEFINED)
                 .map_err(to_js)
         })
+    }
+
+    /// The GPU's output buffers as JS objects, `{device, positions, normals, indices,
+    /// vertexCount, indexCount}` (`GPUDevice`, `GPUBuffer`s; layout in `GpuOutputs`), or
+    /// `undefined` on the CPU backend and while an update runs.
+    #[wasm_bindgen(js_name = gpuOutputs)]
+    pub fn gpu_outputs(&self) -> JsValue {
+        let s = self.session.borrow();
+        let Some(out) = s.gpu_outputs() else {
+            return JsValue::UNDEFINED;
+        };
+        let handles = (
+            out.device.as_webgpu(),
+            out.positions.as_webgpu(),
+            out.normals.as_webgpu(),
+            out.indices.as_webgpu(),
+        );
+        let (Some(device), Some(positions), Some(normals), Some(indices)) = handles else {
+            return JsValue::UNDEFINED;
+        };
+        let o = js_sys::Object::new();
+        let set = |k: &str, v: &JsValue| {
+            let _ = js_sys::Reflect::set(&o, &k.into(), v);
+        };
+        set("device", device.as_ref());
+        set("positions", positions.as_ref());
+        set("normals", normals.as_ref());
+        set("indices", indices.as_ref());
+        set("vertexCount", &out.vertex_count.into());
+        set("indexCount", &out.index_count.into());
+        o.into()
+    }
+
+    /// Whether `positions()` and `normals()` are the last update's (false after one kept on
+    /// the GPU).
+    #[wasm_bindgen(getter, js_name = positionsCurrent)]
+    pub fn positions_current(&self) -> bool {
+        self.session.borrow().positions_current()
     }
 
     /// The last update's report as camelCase JSON (`FrameReport`; `null` before the first).

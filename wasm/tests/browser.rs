@@ -66,7 +66,7 @@ async fn auto_backend_follows_the_adapter_and_keeps_the_volume() {
     assert_eq!(d.backend(), if has_gpu { "webgpu" } else { "cpu" });
     d.preset("squash", "y", 0.6).unwrap();
     d.preset("twist", "y", 90.0).unwrap();
-    JsFuture::from(d.update()).await.unwrap();
+    JsFuture::from(d.update(None)).await.unwrap();
     let r = report(&d);
     let err = r["relativeError"].as_f64().unwrap();
     let plain = r["plainFfd"].as_f64().unwrap() / r["reference"].as_f64().unwrap() - 1.0;
@@ -90,7 +90,7 @@ async fn cpu_backend_is_exact() {
         .unwrap();
     assert_eq!(d.backend(), "cpu");
     d.preset("bend", "x", 50.0).unwrap();
-    JsFuture::from(d.update()).await.unwrap();
+    JsFuture::from(d.update(None)).await.unwrap();
     assert!(report(&d)["relativeError"].as_f64().unwrap() <= 1e-12);
     let glb = d.export_mesh("glb").unwrap().to_vec();
     let back = WasmDeformer::create_from_bytes(&glb, None, r#"{"backend": "cpu"}"#)
@@ -109,11 +109,11 @@ async fn device_loss_falls_back_to_the_cpu_with_the_same_lattice() {
         .await
         .unwrap();
     d.preset("squash", "z", 0.7).unwrap();
-    JsFuture::from(d.update()).await.unwrap();
+    JsFuture::from(d.update(None)).await.unwrap();
     let before = d.lattice_points().to_vec();
     d.destroy_device_for_testing();
     d.preset("twist", "z", 45.0).unwrap();
-    JsFuture::from(d.update()).await.unwrap();
+    JsFuture::from(d.update(None)).await.unwrap();
     console_log!("after loss: {} ({})", d.backend(), d.backend_reason());
     assert_eq!(d.backend(), "cpu");
     assert!(d.backend_reason().contains("lost"));

@@ -29,7 +29,7 @@ async fn cpu_update_time() {
         let mut times = Vec::new();
         for _ in 0..6 {
             let t = now();
-            JsFuture::from(d.update()).await.unwrap();
+            JsFuture::from(d.update(None)).await.unwrap();
             times.push(now() - t);
         }
         times.sort_by(f64::total_cmp);

@@ -29,7 +29,7 @@ export function showReadouts(): void {
   setText('frame-ms', `${r.frameMs.toFixed(2)} ms update · ${app.timing.upload.toFixed(2)} ms upload · ${app.timing.render.toFixed(2)} ms draw · ${app.timing.jacobian.toFixed(2)} ms fold check`);
   const fps = app.frameTimes.length > 1 ? (1000 * (app.frameTimes.length - 1)) / ((app.frameTimes.at(-1) as number) - (app.frameTimes[0] as number)) : 0;
   setText('fps', fps > 0 ? `${fps.toFixed(1)} fps` : '');
-  setText('residual', r.constraintResidual > 0 ? `drag residual ${(r.constraintResidual / app.restDiagonal).toExponential(1)} × diagonal` : '');
+  setText('residual', r.constraintResidual !== null && r.constraintResidual > 0 ? `drag residual ${(r.constraintResidual / app.restDiagonal).toExponential(1)} × diagonal` : '');
   const fold = $('fold');
   fold.textContent = app.foldCount > 0 ? `⚠ The lattice folds: the Jacobian is ≤ 0 at ${app.foldCount.toLocaleString()} vertices (red). Volume is still exact, but the surface turns inside out there.` : '';
   fold.className = app.foldCount > 0 ? 'show' : '';

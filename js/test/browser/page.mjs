@@ -125,6 +125,88 @@ try {
   check("backend 'webgpu' throws gpu_inaccurate for it", thrown?.code === 'gpu_inaccurate', `${thrown?.code}: ${thrown?.message}`);
   w.dispose();
 
+  // Frames kept on the GPU: only the frame state is mapped, the outputs hold the frame and draw.
+  const k = await Deformer.create(bunny, { dims: 6 });
+  k.lattice.preset('twist', 'y', 60);
+  let mapped = 0;
+  const mapAsync = GPUBuffer.prototype.mapAsync;
+  GPUBuffer.prototype.mapAsync = function (mode, offset = 0, size) {
+    mapped += size ?? this.size - offset;
+    return mapAsync.call(this, mode, offset, size);
+  };
+  await k.update({ readback: false });
+  GPUBuffer.prototype.mapAsync = mapAsync;
+  const kr = k.report;
+  check('update({ readback: false }) maps ≤ 1 KB', mapped <= 1024, `${mapped} bytes`);
+  check('... reports the GPU f32 volume (exact: false, no residual) within 1e-5',
+    kr.backend === 'webgpu' && kr.exact === false && kr.relativeError <= 1e-5 && kr.constraintResidual === null, JSON.stringify(kr));
+  check('... leaves positions() to a read-back', k.positionsCurrent === false);
+  const out = k.gpu;
+  check('d.gpu: GPUBuffers with VERTEX / INDEX usage and the counts',
+    out !== null && out.positions instanceof GPUBuffer && (out.positions.usage & GPUBufferUsage.VERTEX) !== 0 &&
+      (out.normals.usage & GPUBufferUsage.VERTEX) !== 0 && (out.indices.usage & GPUBufferUsage.INDEX) !== 0 &&
+      out.vertexCount === k.vertexCount && out.indexCount === 3 * k.faceCount && out.device === devices.at(-1),
+    JSON.stringify({ vertexCount: out?.vertexCount, indexCount: out?.indexCount }));
+  // Read the outputs here (a copy this test makes) and measure their volume in f64.
+  const dev = out.device;
+  const bytes = 12 * out.vertexCount;
+  const staging = dev.createBuffer({ size: bytes, usage: GPUBufferUsage.MAP_READ | GPUBufferUsage.COPY_DST });
+  const enc = dev.createCommandEncoder();
+  enc.copyBufferToBuffer(out.positions, 0, staging, 0, bytes);
+  dev.queue.submit([enc.finish()]);
+  await staging.mapAsync(GPUMapMode.READ);
+  const pos = new Float32Array(staging.getMappedRange().slice(0));
+  staging.unmap();
+  const ix = k.indices();
+  let vol = 0;
+  for (let t = 0; t < ix.length; t += 3) {
+    const [a, b, c] = [ix[t], ix[t + 1], ix[t + 2]].map((i) => [pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]]);
+    vol += a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) + a[2] * (b[0] * c[1] - b[1] * c[0]);
+  }
+  vol /= 6;
+  check("the output buffer's volume (measured here) is the report's within 1e-5", Math.abs(vol - kr.corrected) <= 1e-5 * Math.abs(kr.reference), `${vol} vs ${kr.corrected}`);
+  // Draw the buffers (an orthographic view of the bounding box into a 64×64 target).
+  const boxLo = [Infinity, Infinity, Infinity];
+  const boxHi = [-Infinity, -Infinity, -Infinity];
+  for (let i = 0; i < pos.length; i++) {
+    boxLo[i % 3] = Math.min(boxLo[i % 3], pos[i]);
+    boxHi[i % 3] = Math.max(boxHi[i % 3], pos[i]);
+  }
+  const half = Math.max(boxHi[0] - boxLo[0], boxHi[1] - boxLo[1], boxHi[2] - boxLo[2]) * 0.6;
+  const center = [0, 1, 2].map((a) => (boxLo[a] + boxHi[a]) / 2);
+  const module = dev.createShaderModule({ code: `
+    @vertex fn vs(@location(0) p: vec3<f32>) -> @builtin(position) vec4<f32> {
+      let q = (p - vec3<f32>(${center.join(', ')})) / ${half};
+      return vec4<f32>(q.x, q.y, 0.5 + 0.4 * q.z, 1.0);
+    }
+    @fragment fn fs() -> @location(0) vec4<f32> { return vec4<f32>(1.0, 1.0, 1.0, 1.0); }` });
+  const pipeline = dev.createRenderPipeline({
+    layout: 'auto',
+    vertex: { module, entryPoint: 'vs', buffers: [{ arrayStride: 12, attributes: [{ shaderLocation: 0, offset: 0, format: 'float32x3' }] }] },
+    fragment: { module, entryPoint: 'fs', targets: [{ format: 'rgba8unorm' }] },
+    primitive: { topology: 'triangle-list' },
+  });
+  const target = dev.createTexture({ size: [64, 64], format: 'rgba8unorm', usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC });
+  const pixels = dev.createBuffer({ size: 256 * 64, usage: GPUBufferUsage.MAP_READ | GPUBufferUsage.COPY_DST });
+  const draw = dev.createCommandEncoder();
+  const pass = draw.beginRenderPass({ colorAttachments: [{ view: target.createView(), loadOp: 'clear', storeOp: 'store', clearValue: { r: 0, g: 0, b: 0, a: 0 } }] });
+  pass.setPipeline(pipeline);
+  pass.setVertexBuffer(0, out.positions);
+  pass.setIndexBuffer(out.indices, 'uint32');
+  pass.drawIndexed(out.indexCount);
+  pass.end();
+  draw.copyTextureToBuffer({ texture: target }, { buffer: pixels, bytesPerRow: 256 }, [64, 64]);
+  dev.queue.submit([draw.finish()]);
+  await pixels.mapAsync(GPUMapMode.READ);
+  const lit = new Uint8Array(pixels.getMappedRange()).filter((x, i) => i % 4 === 0 && x === 255).length;
+  pixels.unmap();
+  check('d.gpu buffers draw (the mesh covers part of a 64×64 target)', lit > 200 && lit < 64 * 64, `${lit} lit pixels`);
+  const exact = await k.measure();
+  check('measure(): exact, positions current, the same volume to 1e-5, ≤ 1e-6 from its positions',
+    k.report.exact === true && k.positionsCurrent && Math.abs(exact.corrected - kr.corrected) <= 1e-5 * Math.abs(kr.reference) && measuredError(k) <= 1e-6,
+    JSON.stringify(k.report));
+  k.dispose();
+
   const c = await Deformer.create(bunny, { backend: 'cpu', dims: 6 });
   c.lattice.preset('twist', 'z', 90);
   await c.update();

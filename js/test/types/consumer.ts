@@ -7,6 +7,7 @@ import {
   IsovolError,
   type IsovolErrorCode,
   type DeformerOptions,
+  type GpuOutputs,
   type Lattice,
   type LatticeFile,
   type Report,
@@ -49,6 +50,14 @@ export async function plain(bytes: Uint8Array): Promise<number> {
   d.referenceVolume = 2;
   d.referenceVolume = undefined;
   await d.update();
+  await d.update({ readback: false });
+  const outputs: GpuOutputs | null = d.gpu;
+  const current: boolean = d.positionsCurrent;
+  const measured: VolumeSummary = await d.measure();
+  const exact: boolean | undefined = d.report?.exact;
+  const residual: number | null | undefined = d.report?.constraintResidual;
+  // @ts-expect-error: unknown update option
+  await d.update({ readbak: false });
   const v: VolumeSummary | null = d.volume;
   const r: Report | null = d.report;
   const stages: Array<[string, number]> | undefined = r?.stageMs;
@@ -74,7 +83,7 @@ export async function plain(bytes: Uint8Array): Promise<number> {
   await Deformer.create({ indices: [0, 1, 2] });
   const arrays = await Deformer.create({ positions: new Float32Array(9), indices: [0, 1, 2] });
   arrays.dispose();
-  return (v?.relativeError ?? 0) + p.length + p64.length + nrm.length + idx.length + glb.length + jac.length + val.faces + stages!.length + reason.length + b.length;
+  return (v?.relativeError ?? 0) + p.length + p64.length + nrm.length + idx.length + glb.length + jac.length + val.faces + stages!.length + reason.length + b.length + (outputs?.vertexCount ?? 0) + Number(current) + measured.corrected + Number(exact) + (residual ?? 0);
 }
 
 export function codeOf(e: unknown): IsovolErrorCode | undefined {
