@@ -152,6 +152,26 @@ fn outputs_match(
     if indices != flat {
         return Err("index buffer is not the mesh's triangles".into());
     }
+    // The fold check: det J per vertex against the f64 Jacobian of the frame's corrected
+    // lattice, and the fold count where no determinant is too close to 0 to call in f32.
+    let jacobians = read_f32((&ctx.device, &ctx.queue), out.jacobians, n);
+    let mut folds = 0;
+    let mut ambiguous = false;
+    for (v, &p) in mesh.positions.iter().enumerate() {
+        let det = s.lattice.jacobian(p).determinant();
+        let got = f64::from(jacobians[v]);
+        if (got - det).abs() > 1e-3 * det.abs().max(1.0) {
+            return Err(format!("det J at vertex {v}: {got} vs {det}"));
+        }
+        folds += usize::from(det <= 0.0);
+        ambiguous |= det.abs() < 1e-3;
+    }
+    if !ambiguous && s.report.folds as usize != folds {
+        return Err(format!(
+            "{} folds reported, {folds} measured",
+            s.report.folds
+        ));
+    }
     let diagonal = diagonal(mesh);
     for v in 0..n {
         let p = DVec3::new(
@@ -558,6 +578,7 @@ fn a_frame_that_stays_on_the_gpu_writes_the_outputs_and_checks_its_own_volume() 
     );
     assert!(((check.gpu_volume - measured) / rest).abs() < 1e-5);
     assert!(check.relative_error < 1e-5);
+    assert_eq!(check.folds, 0);
     // The same frame read back gives the same outputs.
     let s = pollster::block_on(gpu.solve(&lattice, &correction)).unwrap();
     outputs_match(&ctx, &gpu, &mesh, &s).unwrap();
@@ -615,4 +636,40 @@ fn a_session_frame_kept_on_the_gpu_reports_the_f32_volume_and_leaves_positions_t
     assert!(r.exact && s.positions_current());
     assert!(session_volume_error(&s) < 1e-6);
     s.pin(DVec3::Z).unwrap();
+}
+
+#[test]
+fn the_gpu_fold_check_counts_the_vertices_a_folded_lattice_turns_inside_out() {
+    let Some(ctx) = context() else { return };
+    let mesh = icosphere(8, 1.0, DVec3::ZERO);
+    let mut lattice = fit(&mesh, &LatticeOptions::default());
+    // Push one inner layer of nodes far through its neighbours along z.
+    let [nu, nv, _] = lattice.dims();
+    for j in 0..nv {
+        for i in 0..nu {
+            let n = lattice.index(i, j, 5);
+            lattice.points_mut()[n].z -= 1.5;
+        }
+    }
+    let folds = lattice.fold_count(&mesh.positions);
+    assert!(folds > 0, "the lattice should fold");
+    let mut gpu = GpuDeformer::new(&ctx.device, &ctx.queue, &mesh, &lattice).unwrap();
+    let plain = Correction::default().with_axes("none").unwrap();
+    let check = pollster::block_on(gpu.solve_on_gpu(&lattice, &plain)).unwrap();
+    let dets: Vec<f64> = mesh
+        .positions
+        .iter()
+        .map(|&p| lattice.jacobian(p).determinant())
+        .collect();
+    let near_zero = dets.iter().filter(|d| d.abs() < 1e-3).count();
+    assert!(
+        (check.folds as usize).abs_diff(folds) <= near_zero,
+        "GPU {} vs CPU {folds} folds ({near_zero} determinants near 0)",
+        check.folds
+    );
+    let s = pollster::block_on(gpu.solve(&lattice, &plain)).unwrap();
+    outputs_match(&ctx, &gpu, &mesh, &s).unwrap_or_else(|e| {
+        // Only determinants near 0 may disagree in sign.
+        assert!(near_zero > 0, "{e}");
+    });
 }

@@ -21,7 +21,7 @@ use wgpu::util::DeviceExt;
 use super::kernels::{self, Buf, K, KERNELS};
 use super::layout::{MAX_DRAGS, MAX_ORDER, Params, ReduceParams, State};
 use super::readback::read_buffers;
-use super::setup::Plan;
+use super::setup::{Plan, derivative_weights};
 use crate::corrector::{Correction, Deformer, SolveInputs, StageTimes};
 use crate::ffd::Lattice;
 use crate::mesh::TriMesh;
@@ -89,6 +89,8 @@ pub struct GpuReport {
     pub constraint_residual: f64,
     /// `Σ α²/ω` of each volume pass (f32).
     pub sum_alpha2: Vec<f64>,
+    /// Vertices where the corrected deformation folds (Jacobian determinant ≤ 0, f32).
+    pub folds: u32,
     /// GPU time per stage, summed over the frame's kernels, from timestamp queries (`None`
     /// where the adapter has none). The f64 check of the read-back positions is not a GPU
     /// stage and is not counted.
@@ -109,6 +111,9 @@ pub struct GpuOutputs<'a> {
     pub normals: &'a wgpu::Buffer,
     /// The mesh's triangles, a `u32` triangle list. Usage `INDEX | STORAGE | COPY_SRC`.
     pub indices: &'a wgpu::Buffer,
+    /// The fold check: the Jacobian determinant of the corrected deformation per vertex, one
+    /// `f32` each (≤ 0: the lattice folds there). Usage `STORAGE | VERTEX | COPY_SRC`.
+    pub jacobians: &'a wgpu::Buffer,
     /// Vertices in `positions` and `normals`.
     pub vertex_count: u32,
     /// Entries of `indices` (three per triangle).
@@ -130,6 +135,8 @@ pub struct GpuFrameCheck {
     pub gpu_volume: f64,
     /// `|gpu_volume − reference| / |reference|` (absolute for a zero reference).
     pub relative_error: f64,
+    /// Vertices where the corrected deformation folds (Jacobian determinant ≤ 0, f32).
+    pub folds: u32,
 }
 
 /// The result of [`GpuDeformer::solve`].
@@ -173,6 +180,9 @@ struct Buffers {
     out_positions: wgpu::Buffer,
     out_normals: wgpu::Buffer,
     out_indices: wgpu::Buffer,
+    vderivs: wgpu::Buffer,
+    jacobian: wgpu::Buffer,
+    folds: wgpu::Buffer,
     /// Per pass slot.
     params: Vec<wgpu::Buffer>,
     /// The reduction's levels ping-pong between these two.
@@ -180,7 +190,7 @@ struct Buffers {
 }
 
 impl Buffers {
-    fn upload(device: &wgpu::Device, plan: &Plan, nodes: usize) -> Buffers {
+    fn upload(device: &wgpu::Device, plan: &Plan, derivs: &[f32], nodes: usize) -> Buffers {
         let zeros = |n: usize| vec![0u8; 4 * n.max(1)];
         let vertices = plan.rest32.len();
         Buffers {
@@ -228,6 +238,13 @@ impl Buffers {
                     | wgpu::BufferUsages::STORAGE
                     | wgpu::BufferUsages::COPY_SRC,
             }),
+            vderivs: storage(device, "vderivs", bytemuck::cast_slice(derivs)),
+            jacobian: output(
+                device,
+                "jacobian",
+                bytemuck::cast_slice(&vec![1.0f32; vertices]),
+            ),
+            folds: storage(device, "folds", &zeros(4)),
             params: (0..SLOTS)
                 .map(|_| {
                     device.create_buffer(&wgpu::BufferDescriptor {
@@ -274,6 +291,9 @@ impl Buffers {
             Buf::RestWorld => &self.rest_world,
             Buf::OutPositions => &self.out_positions,
             Buf::OutNormals => &self.out_normals,
+            Buf::VDerivs => &self.vderivs,
+            Buf::Jacobian => &self.jacobian,
+            Buf::Folds => &self.folds,
             Buf::NodeSource => &self.node_source,
             Buf::ReduceParams | Buf::Segments | Buf::ReduceIn | Buf::ReduceOut => return None,
         })
@@ -525,7 +545,8 @@ impl GpuDeformer {
         let plan = Plan::new(&cpu.working(), dims);
         check_limits(device, &plan, nodes)?;
         let lost = watch(device);
-        let b = Buffers::upload(device, &plan, nodes);
+        let derivs = derivative_weights(&cpu.working(), lattice);
+        let b = Buffers::upload(device, &plan, &derivs, nodes);
 
         let layouts: Vec<wgpu::BindGroupLayout> = KERNELS
             .iter()
@@ -653,6 +674,7 @@ impl GpuDeformer {
             positions: &self.b.out_positions,
             normals: &self.b.out_normals,
             indices: &self.b.out_indices,
+            jacobians: &self.b.jacobian,
             vertex_count: self.base.vertices,
             index_count: 3 * self.base.faces,
         }
@@ -669,7 +691,8 @@ impl GpuDeformer {
         correction: &Correction,
     ) -> Result<GpuFrameCheck> {
         let (_, passes) = self.submit_frame(lattice, correction)?;
-        let bytes = read_buffers(&self.device, &self.queue, &[(&self.b.state, 144)]).await?;
+        let sources = [(&self.b.state, 144), (&self.b.folds, 4)];
+        let bytes = read_buffers(&self.device, &self.queue, &sources).await?;
         self.check_lost()?;
         let state: State = bytemuck::pod_read_unaligned(&bytes[0]);
         degenerate_status(&state, &passes)?;
@@ -696,6 +719,7 @@ impl GpuDeformer {
             plain_volume: w.orientation * f64::from(state.v_plain),
             gpu_volume,
             relative_error,
+            folds: bytemuck::pod_read_unaligned(&bytes[1][..4]),
         })
     }
 
@@ -760,6 +784,7 @@ impl GpuDeformer {
         q.write_buffer(&self.b.drag_info, 0, bytemuck::cast_slice(&info));
         q.write_buffer(&self.b.drag_ids, 0, bytemuck::cast_slice(&ids));
         q.write_buffer(&self.b.state, 0, bytemuck::bytes_of(&state));
+        q.write_buffer(&self.b.folds, 0, &[0u8; 16]);
     }
 
     /// Writes each pass' parameters (and the plain and final measurements') to their uniform
@@ -884,6 +909,7 @@ impl GpuDeformer {
         self.dispatch(&mut encoder, &mut labels, K::Solve, FINAL_SLOT, 1);
         self.dispatch(&mut encoder, &mut labels, K::Normals, 0, vgroups);
         self.dispatch(&mut encoder, &mut labels, K::World, 0, vgroups);
+        self.dispatch(&mut encoder, &mut labels, K::Jacobian, 0, vgroups);
         if let Some(t) = &self.timer {
             let n = (2 * labels.len() as u32).min(t.capacity);
             if n > 0 {
@@ -982,6 +1008,7 @@ impl GpuDeformer {
             (&self.b.state, 144),
             (&self.b.disp, 16 * nodes),
             (&self.b.normals, 16 * vertices),
+            (&self.b.folds, 4),
         ];
         if let Some(t) = &self.timer {
             sources.push((
@@ -999,7 +1026,7 @@ impl GpuDeformer {
         let reference = correction.reference_volume.unwrap_or(w.rest_volume);
         let checked = self.check_frame(&positions, correction, reference)?;
         let normals = self.world_normals(&bytemuck::pod_collect_to_vec(&bytes[3]));
-        let stages = self.stage_times(&labels, bytes.get(4));
+        let stages = self.stage_times(&labels, bytes.get(5));
         let sum_alpha2 = prepared_passes
             .iter()
             .enumerate()
@@ -1019,6 +1046,7 @@ impl GpuDeformer {
                 relative_error: checked.relative_error,
                 constraint_residual: checked.constraint_residual,
                 sum_alpha2,
+                folds: bytemuck::pod_read_unaligned(&bytes[4][..4]),
                 stages,
             },
         })

@@ -50,6 +50,12 @@ pub enum Buf {
     Normals,
     /// The lattice frame for the world-space outputs (`World`).
     World,
+    /// Per inside vertex: its basis derivatives (over the box size), laid out as `VWeights`.
+    VDerivs,
+    /// Output: the Jacobian determinant per mesh vertex (f32).
+    Jacobian,
+    /// The number of folded vertices (`atomic<u32>`).
+    Folds,
     /// Working vertex → mesh vertex.
     Order,
     /// f32 rest positions, world space, mesh order (three per vertex).
@@ -110,6 +116,7 @@ pub(crate) enum K {
     Update = 6,
     Normals = 7,
     World = 8,
+    Jacobian = 9,
 }
 
 impl K {
@@ -119,7 +126,7 @@ impl K {
 }
 
 /// Every kernel, in pipeline order.
-pub const KERNELS: [Kernel; 9] = [
+pub const KERNELS: [Kernel; 10] = [
     Kernel {
         name: "ffd",
         stage: "ffd",
@@ -248,6 +255,22 @@ pub const KERNELS: [Kernel; 9] = [
             (Buf::Normals, Read),
             (Buf::OutPositions, ReadWrite),
             (Buf::OutNormals, ReadWrite),
+        ],
+    },
+    Kernel {
+        name: "jacobian",
+        stage: "output",
+        body: include_str!("shaders/jacobian.wgsl"),
+        state: false,
+        bindings: &[
+            (Buf::Params, Uniform),
+            (Buf::Order, Read),
+            (Buf::VBase, Read),
+            (Buf::VWeights, Read),
+            (Buf::VDerivs, Read),
+            (Buf::Disp, Read),
+            (Buf::Jacobian, ReadWrite),
+            (Buf::Folds, ReadWrite),
         ],
     },
 ];

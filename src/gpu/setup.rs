@@ -5,6 +5,7 @@
 
 use super::layout::{CHUNK, World};
 use crate::corrector::WorkingMesh;
+use crate::ffd::Lattice;
 
 /// The host-side plan of a [`super::GpuDeformer`], in working vertex order.
 pub(crate) struct Plan {
@@ -46,6 +47,29 @@ pub(crate) struct Plan {
     pub rest_normals: Vec<f32>,
     /// The lattice frame's rotation and orientation.
     pub world: World,
+}
+
+/// Per inside vertex (working order), the derivatives of its basis weights per axis, divided by
+/// the box size (so they are derivatives in local coordinates), laid out as [`Plan::weights`]:
+/// what the fold-check kernel needs besides the weights.
+pub(crate) fn derivative_weights(w: &WorkingMesh, lattice: &Lattice) -> Vec<f32> {
+    let inside = w.embedding.inside().len();
+    let orders = w.embedding.orders();
+    let frame = lattice.frame();
+    let mut out = Vec::with_capacity(inside * orders.iter().sum::<usize>());
+    let (mut values, mut derivs) = ([0.0f64; 64], [0.0f64; 64]);
+    for v in 0..inside {
+        let u = frame.param(w.mesh.positions[w.order[v] as usize]);
+        for (a, &order) in orders.iter().enumerate() {
+            lattice.basis(a).eval_with_derivatives(
+                u[a],
+                &mut values[..order],
+                &mut derivs[..order],
+            );
+            out.extend(derivs[..order].iter().map(|&d| (d / frame.size[a]) as f32));
+        }
+    }
+    out
 }
 
 impl Plan {
