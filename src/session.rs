@@ -236,6 +236,10 @@ pub struct FrameReport {
     pub constraint_residual: Option<f64>,
     /// Whether the volumes and the residual are f64 measurements of the output positions.
     pub exact: bool,
+    /// Vertices where the corrected deformation folds (Jacobian determinant ≤ 0), counted by
+    /// the GPU's fold-check kernel; `None` on the CPU, which checks on request
+    /// ([`Session::fold_determinants`]).
+    pub folds: Option<u32>,
     /// Wall time from [`Session::begin_frame`] to [`Session::finish_frame`], ms.
     pub frame_ms: f64,
     /// Time per stage: the corrector's clock on the CPU, timestamp queries on the GPU.
@@ -252,6 +256,7 @@ impl FrameReport {
         constraint_residual: Option<f64>,
         started_ms: f64,
         stages: Option<StageTimes>,
+        folds: Option<u32>,
     ) -> FrameReport {
         FrameReport {
             backend,
@@ -262,6 +267,7 @@ impl FrameReport {
             relative_error,
             constraint_residual,
             exact: constraint_residual.is_some(),
+            folds,
             frame_ms: now_ms() - started_ms,
             stages,
         }
@@ -847,6 +853,7 @@ impl Session {
             Some(r.constraint_residual),
             frame.started_ms,
             Some(r.times.stages()),
+            None,
         ));
         self.positions_on_gpu = false;
         self.normals = vertex_normals(&s.positions, &self.mesh.triangles);
@@ -877,6 +884,7 @@ impl Session {
                     None,
                     frame.started_ms,
                     None,
+                    Some(c.folds),
                 ));
                 self.positions_on_gpu = true;
                 self.corrected = None;
@@ -900,6 +908,7 @@ impl Session {
                     Some(r.constraint_residual),
                     frame.started_ms,
                     r.stages,
+                    Some(r.folds),
                 ));
                 self.positions_on_gpu = false;
                 self.positions = s.positions;

@@ -122,6 +122,8 @@ export interface Report extends VolumeSummary {
    * whose volumes are the GPU's own f32 reduction.
    */
   exact: boolean;
+  /** Vertices where the corrected deformation folds (Jacobian determinant ≤ 0), counted on the GPU each WebGPU update; `null` on the CPU (use {@link Deformer.jacobian}). */
+  folds: number | null;
   /** Wall time of the frame in milliseconds. */
   frameMs: number;
   /** Milliseconds per stage: GPU timestamp queries on WebGPU (where the adapter has them), the corrector's own clock on the CPU. */
@@ -157,6 +159,8 @@ export interface GpuOutputs<Device = unknown, Buffer = unknown> {
   normals: Buffer;
   /** `GPUBuffer`: triangle indices. */
   indices: Buffer;
+  /** `GPUBuffer`: the fold check, the Jacobian determinant per vertex, one `f32` each (≤ 0: folded), usage `STORAGE | VERTEX | COPY_SRC`. */
+  jacobians: Buffer;
   vertexCount: number;
   indexCount: number;
 }

@@ -412,7 +412,7 @@ impl WasmDeformer {
     }
 
     /// The GPU's output buffers as JS objects, `{device, positions, normals, indices,
-    /// vertexCount, indexCount}` (`GPUDevice`, `GPUBuffer`s; layout in `GpuOutputs`), or
+    /// jacobians, vertexCount, indexCount}` (`GPUDevice`, `GPUBuffer`s; layout in `GpuOutputs`), or
     /// `undefined` on the CPU backend and while an update runs.
     #[wasm_bindgen(js_name = gpuOutputs)]
     pub fn gpu_outputs(&self) -> JsValue {
@@ -425,8 +425,11 @@ impl WasmDeformer {
             out.positions.as_webgpu(),
             out.normals.as_webgpu(),
             out.indices.as_webgpu(),
+            out.jacobians.as_webgpu(),
         );
-        let (Some(device), Some(positions), Some(normals), Some(indices)) = handles else {
+        let (Some(device), Some(positions), Some(normals), Some(indices), Some(jacobians)) =
+            handles
+        else {
             return JsValue::UNDEFINED;
         };
         let o = js_sys::Object::new();
@@ -437,6 +440,7 @@ impl WasmDeformer {
         set("positions", positions.as_ref());
         set("normals", normals.as_ref());
         set("indices", indices.as_ref());
+        set("jacobians", jacobians.as_ref());
         set("vertexCount", &out.vertex_count.into());
         set("indexCount", &out.index_count.into());
         o.into()

@@ -35,9 +35,16 @@ async function runUpdate(): Promise<void> {
     notice(`${why}: the volume pipeline continues on the CPU (wasm, f64) with the same lattice.`, 'warn');
     noticeEl.title = d.backendReason;
   }
-  // Fold-over check: a Jacobian per vertex costs about as much as a frame, so while dragging
-  // or animating it runs at most every 250 ms; after an edit it always runs.
-  if ((app.gesture === null && !app.bouncing) || t2 - app.lastFoldCheck > 250) {
+  // Fold-over check: a WebGPU frame counts folds itself; otherwise (CPU, or folds to flag) a
+  // Jacobian per vertex costs about as much as a frame, so while dragging or animating it runs
+  // at most every 250 ms; after an edit it always runs.
+  if (d.report?.folds === 0) {
+    // The WebGPU frame counted no folds itself: no per-vertex check needed.
+    app.foldCount = 0;
+    app.viewer?.setFlags(new Uint8Array(0));
+    app.lastFoldCheck = performance.now();
+    app.timing.jacobian = app.lastFoldCheck - t2;
+  } else if ((app.gesture === null && !app.bouncing) || t2 - app.lastFoldCheck > 250) {
     const jac = d.jacobian();
     const flags = new Uint8Array(jac.length);
     let folds = 0;

@@ -139,12 +139,13 @@ try {
   const kr = k.report;
   check('update({ readback: false }) maps ≤ 1 KB', mapped <= 1024, `${mapped} bytes`);
   check('... reports the GPU f32 volume (exact: false, no residual) within 1e-5',
-    kr.backend === 'webgpu' && kr.exact === false && kr.relativeError <= 1e-5 && kr.constraintResidual === null, JSON.stringify(kr));
+    kr.backend === 'webgpu' && kr.exact === false && kr.relativeError <= 1e-5 && kr.constraintResidual === null && kr.folds === 0, JSON.stringify(kr));
   check('... leaves positions() to a read-back', k.positionsCurrent === false);
   const out = k.gpu;
   check('d.gpu: GPUBuffers with VERTEX / INDEX usage and the counts',
     out !== null && out.positions instanceof GPUBuffer && (out.positions.usage & GPUBufferUsage.VERTEX) !== 0 &&
       (out.normals.usage & GPUBufferUsage.VERTEX) !== 0 && (out.indices.usage & GPUBufferUsage.INDEX) !== 0 &&
+      out.jacobians instanceof GPUBuffer && out.jacobians.size >= 4 * out.vertexCount &&
       out.vertexCount === k.vertexCount && out.indexCount === 3 * k.faceCount && out.device === devices.at(-1),
     JSON.stringify({ vertexCount: out?.vertexCount, indexCount: out?.indexCount }));
   // Read the outputs here (a copy this test makes) and measure their volume in f64.
