@@ -26,7 +26,7 @@ size() { # label, files...: raw and gzip -9 bytes of the files concatenated
 }
 size "isovol_bg.wasm" dist/wasm/isovol_bg.wasm
 size "JS glue (wasm/isovol.js)" dist/wasm/isovol.js
-size "JS API (index.js + errors.js)" dist/index.js dist/errors.js
+size "JS API (index.js + errors.js + device.js)" dist/index.js dist/errors.js dist/device.js
 size "three adapter (three.js)" dist/three.js
 echo "download (wasm + glue + API, each gzip -9): $(( $(gzip -9 -c dist/wasm/isovol_bg.wasm | wc -c) \
-  + $(gzip -9 -c dist/wasm/isovol.js | wc -c) + $(cat dist/index.js dist/errors.js | gzip -9 | wc -c) )) bytes"
+  + $(gzip -9 -c dist/wasm/isovol.js | wc -c) + $(cat dist/index.js dist/errors.js dist/device.js | gzip -9 | wc -c) )) bytes"

@@ -15,6 +15,7 @@
  */
 
 import initWasm, { WasmDeformer, installPanicHook, lastPanic } from './wasm/isovol.js';
+import { lendDevice } from './device.js';
 import { IsovolError, checkAborted, invalidArgument, toIsovolError } from './errors.js';
 
 export { IsovolError } from './errors.js';
@@ -85,6 +86,12 @@ export interface DeformerOptions extends LatticeOptions {
   backend?: BackendChoice;
   /** A file name for bytes input, as a format hint (`bunny.stl`); the content is sniffed first. */
   name?: string;
+  /**
+   * The application's `GPUDevice` (e.g. three.js WebGPURenderer's) for the WebGPU pipeline, so
+   * that compute and drawing share one device and {@link Deformer.gpu}'s buffers bind in the
+   * application's pipelines. Without it the package requests a device of its own.
+   */
+  device?: unknown;
 }
 
 /** A mesh as arrays: `positions` x, y, z per vertex; `indices` three per triangle (omit for a point cloud). */
@@ -428,11 +435,13 @@ export class Deformer {
   static async create(mesh: MeshInput, options: DeformerOptions = {}): Promise<Deformer> {
     await init();
     checkAborted();
-    const { name, ...rest } = plainObject(options, 'options');
+    const { name, device, ...rest } = plainObject(options, 'options');
     if (name !== undefined && typeof name !== 'string') throw invalidArgument('options.name', 'must be a string');
     const json = JSON.stringify(rest);
     let promise: Promise<unknown>;
+    let restore = (): void => undefined;
     try {
+      if (device !== undefined && rest.backend !== 'cpu') restore = lendDevice(device);
       if (mesh instanceof Uint8Array) promise = WasmDeformer.fromBytes(mesh, name, json);
       else if (mesh instanceof ArrayBuffer) promise = WasmDeformer.fromBytes(new Uint8Array(mesh), name, json);
       else if (mesh instanceof DataView) {
@@ -450,6 +459,7 @@ export class Deformer {
         throw invalidArgument('mesh', 'must be file bytes (Uint8Array | ArrayBuffer) or { positions, indices? }');
       }
     } catch (e) {
+      restore();
       throw toIsovolError(e, lastPanic);
     }
     let raw: WasmDeformer;
@@ -457,6 +467,8 @@ export class Deformer {
       raw = (await promise) as WasmDeformer;
     } catch (e) {
       throw toIsovolError(e, lastPanic);
+    } finally {
+      restore();
     }
     return new Deformer(raw);
   }

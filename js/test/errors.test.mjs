@@ -92,6 +92,7 @@ test('unknown or malformed option → invalid_argument naming it', async () => {
   await rejectsCode(Deformer.create(sphere, { basis: 'nurbs' }), 'invalid_argument', /options\.basis/);
   await rejectsCode(Deformer.create(sphere, { preserve: 'xq' }), 'invalid_argument', /preserve/);
   await rejectsCode(Deformer.create(sphere, { name: 7 }), 'invalid_argument', /options\.name/);
+  await rejectsCode(Deformer.create(sphere, { device: {} }), 'invalid_argument', /options\.device/);
   await rejectsCode(Deformer.create(sphere, { dims: 1 }), 'invalid_lattice');
   await rejectsCode(Deformer.create(sphere, 'xyz'), 'invalid_argument', /options/);
 });

@@ -208,6 +208,28 @@ try {
     JSON.stringify(k.report));
   k.dispose();
 
+  // The application's device: the deformer computes on it and requests no device of its own.
+  const appDevice = await (await navigator.gpu.requestAdapter()).requestDevice();
+  const before = devices.length;
+  const shared = await Deformer.create(bunny, { dims: 6, device: appDevice });
+  check("options.device: the deformer uses the application's device and requests none",
+    shared.backend === 'webgpu' && devices.length === before && shared.gpu.device === appDevice,
+    `${shared.backend}: ${shared.backendReason}; devices ${before} → ${devices.length}`);
+  check('... and navigator.gpu.requestAdapter is restored', navigator.gpu.requestAdapter === GPU.prototype.requestAdapter);
+  shared.lattice.preset('twist', 'z', 45);
+  await shared.update();
+  check('... and keeps the volume (measured here, f32 bound)', shared.report.backend === 'webgpu' && measuredError(shared) <= 1e-5,
+    measuredError(shared));
+  shared.dispose();
+  check('disposing the deformer leaves the application device usable', (() => {
+    try {
+      appDevice.createBuffer({ size: 16, usage: GPUBufferUsage.COPY_DST }).destroy();
+      return true;
+    } catch {
+      return false;
+    }
+  })());
+
   const c = await Deformer.create(bunny, { backend: 'cpu', dims: 6 });
   c.lattice.preset('twist', 'z', 90);
   await c.update();
