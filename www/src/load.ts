@@ -20,7 +20,15 @@ export async function loadMesh(bytes: MeshSource, name: string): Promise<void> {
   const t0 = performance.now();
   const backend = params.get('backend') === 'cpu' ? 'cpu' : 'auto';
   // Build the new deformer first: if the file is bad the current mesh and edits stay.
-  const next = await Deformer.create(bytes, { ...latticeOptionsFromForm(), backend, ...(bytes instanceof Uint8Array ? { name } : {}) });
+  // On WebGPU the deformer computes on the viewer's device, so frames go to the screen by a
+  // GPU-side copy (see update.ts).
+  const device = backend === 'auto' && app.viewer?.backend === 'webgpu' ? app.viewer.gpuDevice() : undefined;
+  const next = await Deformer.create(bytes, {
+    ...latticeOptionsFromForm(),
+    backend,
+    ...(bytes instanceof Uint8Array ? { name } : {}),
+    ...(device !== undefined ? { device } : {}),
+  });
   stopBounce();
   await app.quiesce();
   const old = app.deformer;

@@ -15,7 +15,7 @@ export function showReadouts(): void {
   const preserving = app.deformer.preserve !== 'none';
   setText('vol-ref', fmtVolume(r.reference));
   setText('vol-ffd', `${fmtVolume(r.plainFfd)} (${(((r.plainFfd - r.reference) / r.reference) * 100).toFixed(3)} %)`);
-  setText('vol-out', fmtVolume(r.corrected));
+  setText('vol-out', `${fmtVolume(r.corrected)}${r.exact ? '' : ' (GPU, f32)'}`);
   const rel = r.relativeError;
   const relEl = $('vol-err');
   relEl.textContent = rel.toExponential(2);

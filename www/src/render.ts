@@ -2,7 +2,7 @@
 // the viewer with the camera, then the viewer's pass; a renderer that lost its device is reopened.
 
 import type { WasmViewer } from 'isovol-viewer';
-import { input, notice } from './dom.js';
+import { input, notice, noticeEl } from './dom.js';
 import { surfaceMode, syncNumeric } from './form.js';
 import { COLORS, Lines, Points, handleSize, latticeEdges, moveWidget, node } from './overlay.js';
 import { selectionCenter, widgetLength } from './picking.js';
@@ -49,7 +49,10 @@ export async function draw(viewer: WasmViewer): Promise<void> {
     if (viewer.lost) throw new Error('lost');
     if (!viewer.render()) app.redraw = true;
   } catch {
-    notice('The renderer lost its GPU device; reopening it.', 'warn');
+    // On WebGPU the renderer and the volume pipeline share the device: keep the pipeline's
+    // notice (it went on on the CPU) and add the renderer's.
+    const text = noticeEl.textContent ?? '';
+    notice(/continues on the CPU/.test(text) ? `${text} The renderer lost the same device and reopens.` : 'The renderer lost its GPU device; reopening it.', 'warn');
     app.viewer = null;
     app.viewer = await openViewer();
     if (app.deformer !== null) app.viewer.setMesh(app.shown, app.deformer.normals(), app.indices);

@@ -67,6 +67,12 @@ export class AppState {
   updating = false;
   lastReport: Report | null = null;
   foldCount = 0;
+  /** The frame on screen was copied on the GPU: `shown` and the fold flags are an older frame's. */
+  residentShown = false;
+  /** Keep frames on the GPU even without a gesture or the bounce (the frame-time test hook). */
+  keepOnGpu = false;
+  /** Updates run since the page opened. */
+  updateCount = 0;
   lastFoldCheck = 0;
 
   // The bouncing animation.
@@ -89,7 +95,9 @@ export class AppState {
 
   /** Resolves when no update is pending (tests and the surface drag use it). */
   async whenIdle(): Promise<void> {
-    while (this.dirty || this.updating) await new Promise((r) => setTimeout(r, 5));
+    // A frame kept on the GPU is followed by a read-back one once the gesture or bounce ends.
+    const settling = (): boolean => this.residentShown && this.gesture === null && !this.bouncing && !this.keepOnGpu;
+    while (this.dirty || this.updating || settling()) await new Promise((r) => setTimeout(r, 5));
   }
 }
 

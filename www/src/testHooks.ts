@@ -42,11 +42,26 @@ const testHooks = {
   counts: (): [number, number] => [app.deformer?.vertexCount ?? 0, app.deformer?.faceCount ?? 0],
   /**
    * Times `frames` squash-and-stretch frames, one at a time: from the lattice change to the
-   * drawn frame (update + upload + fold check + draw), with the page's per-stage times.
+   * drawn frame (update + upload + fold check + draw), with the page's per-stage times;
+   * `onGpu` keeps them on the GPU (WebGPU: copied to the viewer, no read-back) as the bounce
+   * and gestures do.
    */
-  async bounceTimes(frames: number): Promise<Array<{ total: number; update: number; upload: number; jacobian: number; render: number }>> {
+  /** Updates run since the page opened. */
+  updates: (): number => app.updateCount,
+  /** Whether the deformer computes on the viewer's GPU device (WebGPU, one device). */
+  sharedDevice: (): boolean => {
+    const out = app.deformer?.gpu;
+    return out !== null && out !== undefined && out.device === app.viewer?.gpuDevice();
+  },
+  /** Whether the frame on screen was copied on the GPU (no read-back). */
+  resident: (): boolean => app.residentShown,
+  async bounceTimes(
+    frames: number,
+    onGpu = false,
+  ): Promise<Array<{ total: number; update: number; upload: number; jacobian: number; render: number }>> {
     stopBounce();
     await app.whenIdle();
+    app.keepOnGpu = onGpu;
     const d = app.deformer;
     if (d === null) return [];
     const base = d.lattice.points();
@@ -60,6 +75,7 @@ const testHooks = {
       await app.whenIdle();
       out.push({ total: performance.now() - t0, ...app.timing });
     }
+    app.keepOnGpu = false;
     if (d === app.deformer) d.lattice.setPoints(base);
     app.dirty = true;
     await app.whenIdle();

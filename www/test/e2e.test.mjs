@@ -288,6 +288,68 @@ for (const mode of modes) {
       assert.ok(Math.max(...errors) <= bound, JSON.stringify(errors));
     });
 
+    if (mode === 'webgpu') {
+      test('frames during the bounce and a handle drag stay on the GPU: ≤ 1 KB mapped per frame, f32 read-outs, exact after', async () => {
+        assert.ok(await page.evaluate(() => window.isovolDemo.sharedDevice()), 'the deformer computes on the viewer\'s device');
+        await page.evaluate(() => {
+          window.__mapped = 0;
+          const map = GPUBuffer.prototype.mapAsync;
+          GPUBuffer.prototype.mapAsync = function (mode, offset = 0, size) {
+            window.__mapped += size ?? this.size - offset;
+            return map.call(this, mode, offset, size);
+          };
+        });
+        const counters = () => page.evaluate(() => [window.__mapped, window.isovolDemo.updates()]);
+        // The bounce.
+        await page.click('#bounce');
+        await page.waitForTimeout(300);
+        const [m0, u0] = await counters();
+        const errors = [];
+        for (let i = 0; i < 8; i++) {
+          await page.waitForTimeout(100);
+          const r = await report(page);
+          errors.push(r.relativeError);
+          assert.equal(r.exact, false, JSON.stringify(r));
+        }
+        const [m1, u1] = await counters();
+        assert.ok(await page.evaluate(() => window.isovolDemo.resident()), 'bounce frames are copied on the GPU');
+        await page.click('#bounce');
+        await idle(page);
+        const settled = await report(page);
+        assert.ok(settled.exact && settled.relativeError <= bound, `after the bounce: ${JSON.stringify(settled)}`);
+        const bouncePerFrame = (m1 - m0) / (u1 - u0);
+        assert.ok(u1 - u0 >= 3, `${u1 - u0} updates during the bounce`);
+        assert.ok(bouncePerFrame <= 1024, `${bouncePerFrame} bytes mapped per bounce frame`);
+        assert.ok(Math.max(...errors) <= bound, JSON.stringify(errors));
+        // A handle drag, measured between the press and the release.
+        const n = await isolatedNode(page);
+        const [x, y] = await page.evaluate((k) => window.isovolDemo.nodeOnPage(k), n);
+        await page.mouse.move(x, y);
+        await page.mouse.down();
+        await page.mouse.move(x + 2, y + 2);
+        await page.waitForTimeout(100);
+        const [m2, u2] = await counters();
+        for (let i = 1; i <= 12; i++) {
+          await page.mouse.move(x + 2 + 3 * i, y + 2 - 2 * i);
+          await page.waitForTimeout(40);
+        }
+        await page.waitForTimeout(100);
+        const [m3, u3] = await counters();
+        const during = await report(page);
+        await page.mouse.up();
+        await idle(page);
+        const after = await report(page);
+        const dragPerFrame = (m3 - m2) / Math.max(1, u3 - u2);
+        console.log(`# webgpu: bytes mapped per frame ${bouncePerFrame.toFixed(0)} (bounce, ${u1 - u0} frames), ${dragPerFrame.toFixed(0)} (handle drag, ${u3 - u2} frames)`);
+        assert.ok(u3 - u2 >= 2, `${u3 - u2} updates during the drag`);
+        assert.ok(dragPerFrame <= 1024, `${dragPerFrame} bytes mapped per drag frame`);
+        assert.ok(during.exact === false && during.relativeError <= bound, JSON.stringify(during));
+        assert.ok(after.exact && after.relativeError <= bound, `after the drag: ${JSON.stringify(after)}`);
+        await page.keyboard.press('Control+z');
+        await idle(page);
+      });
+    }
+
     test('surface drag (direct manipulation) meets the target and keeps the volume', async () => {
       await page.selectOption('#mode', 'surface');
       const box = await page.locator('canvas').boundingBox();
@@ -508,8 +570,10 @@ for (const mode of modes) {
       test('losing the WebGPU compute device mid-session: notice, CPU takes over, same lattice', async () => {
         const n = await isolatedNode(page);
         const count = await page.evaluate(() => window.__devices.length);
-        assert.ok(count >= 2, `devices seen: ${count} (viewer + deformer)`);
-        // The deformer's device is the last one requested (the viewer opens first).
+        assert.ok(count >= 1, `devices seen: ${count}`);
+        // One device: the deformer computes on the viewer's (the last one requested), so losing
+        // it loses both; the viewer reopens, the volume pipeline goes on on the CPU.
+        assert.ok(await page.evaluate(() => window.isovolDemo.sharedDevice()), 'the deformer computes on the viewer\'s device');
         await page.evaluate(() => window.__devices.at(-1).destroy());
         const before = await lattice(page);
         await dragNode(page, n, 40, 40);
@@ -528,10 +592,15 @@ for (const mode of modes) {
       const small = await page.evaluate((n) => window.isovolDemo.bounceTimes(n), 12);
       const smallMedian = median(small.map((f) => f.total));
       console.log(`# ${mode}: bunny (1,839 vertices), median frame ${smallMedian.toFixed(1)} ms (update ${median(small.map((f) => f.update)).toFixed(1)} ms)`);
+      // WebGPU frames kept on the GPU (copied to the viewer) against the read-back ones above.
+      const smallOnGpu = mode === 'webgpu' ? await page.evaluate((n) => window.isovolDemo.bounceTimes(n, true), 12) : [];
+      if (mode === 'webgpu') console.log(`# ${mode}: bunny kept on the GPU, median frame ${median(smallOnGpu.map((f) => f.total)).toFixed(1)} ms`);
       await upload(page, 'sphere-100k.off', sphereOff(250, 400));
       assert.match(await page.textContent('#counts'), /100,002 vertices/);
       const frames = await page.evaluate((n) => window.isovolDemo.bounceTimes(n), mode === 'webgpu' ? 4 : 12);
       const r = await report(page);
+      const framesOnGpu = mode === 'webgpu' ? await page.evaluate((n) => window.isovolDemo.bounceTimes(n, true), 4) : [];
+      if (mode === 'webgpu') console.log(`# ${mode}: 100K vertices kept on the GPU, median frame ${median(framesOnGpu.map((f) => f.total)).toFixed(1)} ms`);
       const t = {
         vertices: 100002,
         compute: await page.evaluate(() => window.isovolDemo.backend()),
@@ -543,6 +612,9 @@ for (const mode of modes) {
         relativeError: r.relativeError,
         frames,
         bunny: { vertices: 1839, frameMedianMs: smallMedian, updateMedianMs: median(small.map((f) => f.update)), frames: small },
+        keptOnGpu: mode === 'webgpu'
+          ? { bunnyFrameMedianMs: median(smallOnGpu.map((f) => f.total)), frameMedianMs: median(framesOnGpu.map((f) => f.total)) }
+          : null,
       };
       timings[mode] = t;
       writeFileSync(`${artifacts}frame-times-${mode}.json`, JSON.stringify(t, null, 2));

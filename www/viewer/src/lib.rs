@@ -70,17 +70,28 @@ mod web {
                 .await
                 .map_err(|e| js_error("gpu_unavailable", format!("{name}: no adapter: {e}")))?;
             let info = adapter.get_info();
-            let limits = wgpu::Limits::downlevel_webgl2_defaults()
-                .using_resolution(adapter.limits())
-                .using_alignment(adapter.limits());
-            let limits = wgpu::Limits {
-                max_buffer_size: adapter.limits().max_buffer_size,
-                ..limits
+            // On WebGPU the page's deformer computes on this device too, so ask for what its own
+            // request would (the adapter's limits, timestamp queries where offered).
+            let (limits, features) = if name == "webgpu" {
+                (
+                    adapter.limits(),
+                    adapter.features() & wgpu::Features::TIMESTAMP_QUERY,
+                )
+            } else {
+                let limits = wgpu::Limits::downlevel_webgl2_defaults()
+                    .using_resolution(adapter.limits())
+                    .using_alignment(adapter.limits());
+                let limits = wgpu::Limits {
+                    max_buffer_size: adapter.limits().max_buffer_size,
+                    ..limits
+                };
+                (limits, wgpu::Features::empty())
             };
             let (device, queue) = adapter
                 .request_device(&wgpu::DeviceDescriptor {
                     label: Some("isovol viewer"),
                     required_limits: limits,
+                    required_features: features,
                     ..Default::default()
                 })
                 .await
@@ -172,6 +183,30 @@ mod web {
             self.renderer
                 .update_mesh(&self.device, &self.queue, positions, normals)
                 .map_err(arg_error)
+        }
+
+        /// The `GPUDevice` this renderer draws with (WebGPU only, else `undefined`), to compute
+        /// on the same device (the npm package's `Deformer.create(mesh, { device })`).
+        #[wasm_bindgen(js_name = gpuDevice)]
+        pub fn gpu_device(&self) -> JsValue {
+            self.device
+                .as_webgpu()
+                .map_or(JsValue::UNDEFINED, |d| AsRef::<JsValue>::as_ref(d).clone())
+        }
+
+        /// The mesh's vertex buffers as `GPUBuffer`s, `{positions, normals}` (three `f32` per
+        /// vertex, `COPY_DST`; WebGPU only, else `undefined`), for a GPU-side copy of a frame
+        /// computed on [`WasmViewer::gpu_device`]; valid until the next `setMesh`.
+        #[wasm_bindgen(js_name = meshBuffers)]
+        pub fn mesh_buffers(&self) -> JsValue {
+            let (positions, normals) = self.renderer.mesh_buffers();
+            let (Some(p), Some(n)) = (positions.as_webgpu(), normals.as_webgpu()) else {
+                return JsValue::UNDEFINED;
+            };
+            let o = js_sys::Object::new();
+            let _ = js_sys::Reflect::set(&o, &"positions".into(), p.as_ref());
+            let _ = js_sys::Reflect::set(&o, &"normals".into(), n.as_ref());
+            o.into()
         }
 
         /// Fold-over highlight: one 0/1 per vertex, or empty to clear.

@@ -344,6 +344,13 @@ impl Renderer {
         self.set_flags(device, queue, &[])
     }
 
+    /// The mesh's position and normal vertex buffers (three `f32` per vertex, `COPY_DST`), for
+    /// a GPU-side copy of a frame computed on the same device; valid until the next
+    /// [`Renderer::set_mesh`].
+    pub fn mesh_buffers(&self) -> (&wgpu::Buffer, &wgpu::Buffer) {
+        (&self.positions.buffer, &self.normals.buffer)
+    }
+
     /// New positions and normals for the same vertices (one frame of the deformation).
     pub fn update_mesh(
         &mut self,
