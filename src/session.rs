@@ -289,7 +289,8 @@ pub struct Frame {
     lattice: Lattice,
     correction: Correction,
     started_ms: f64,
-    /// Read the GPU's positions back (otherwise they stay in [`GpuOutputs`]).
+    /// Read the GPU's positions back (otherwise they stay in the GPU's outputs).
+    #[cfg_attr(not(feature = "gpu"), allow(dead_code))]
     readback: bool,
     #[cfg(feature = "gpu")]
     gpu: Option<GpuDeformer>,
