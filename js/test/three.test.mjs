@@ -46,6 +46,10 @@ test('indexed geometry: preset + update writes position/normal in place and keep
   assert.ok(measuredError(ig.deformer) <= 1e-12);
   assert.ok(Math.abs(ig.deformer.volume.plainFfd - ig.deformer.volume.reference) / ig.deformer.volume.reference > 0.01);
   checkWritten(ig, version);
+  // A renderer that cannot take the GPU path (here: no WebGPU at all) falls back to the read-back.
+  const before = attr.version;
+  await ig.update({ renderer: { backend: {} } });
+  assert.ok(attr.version > before, 'written through the read-back path');
   let moved = 0;
   for (let i = 0; i < rest.length; i++) moved = Math.max(moved, Math.abs(rest[i] - attr.array[i]));
   assert.ok(moved > 0.05);

@@ -246,6 +246,62 @@ try {
   check('three adapter on WebGPU', ig.deformer.backend === 'webgpu' && ig.deformer.volume.relativeError <= 1e-5 && box.getAttribute('position').version > version,
     JSON.stringify(ig.deformer.report));
   ig.dispose();
+
+  // three.js WebGPURenderer on the deformer's device: the frame goes into the geometry's GPU
+  // buffers by a gather pass and a copy; nothing but the frame state is mapped, the CPU arrays
+  // are not touched.
+  const TW = await import('three/webgpu');
+  const canvas = document.createElement('canvas');
+  canvas.width = 64;
+  canvas.height = 64;
+  const renderer = new TW.WebGPURenderer({ canvas });
+  await renderer.init();
+  // Draw into a render target: this browser's headless flags do not present WebGPU canvases.
+  renderer.setRenderTarget(new TW.RenderTarget(64, 64));
+  const geo = new TW.BoxGeometry(1, 1, 1, 4, 4, 4);
+  const scene = new TW.Scene();
+  const cam = new TW.PerspectiveCamera(50, 1, 0.1, 10);
+  cam.position.set(2, 2, 3);
+  cam.lookAt(0, 0, 0);
+  scene.add(new TW.Mesh(geo, new TW.MeshNormalMaterial()));
+  const onGpu = await createDeformer(geo, { dims: 5, device: renderer.backend.device });
+  renderer.render(scene, cam); // uploads the attributes
+  onGpu.lattice.preset('bend', 'x', 45);
+  const cpuArray = geo.getAttribute('position').array.slice();
+  let mappedThree = 0;
+  const mapThree = GPUBuffer.prototype.mapAsync;
+  GPUBuffer.prototype.mapAsync = function (mode, offset = 0, size) {
+    mappedThree += size ?? this.size - offset;
+    return mapThree.call(this, mode, offset, size);
+  };
+  await onGpu.update({ renderer });
+  GPUBuffer.prototype.mapAsync = mapThree;
+  check('three WebGPURenderer: update({ renderer }) maps ≤ 1 KB and leaves the CPU arrays alone',
+    mappedThree <= 1024 && onGpu.deformer.report.exact === false &&
+      geo.getAttribute('position').array.every((x, i) => x === cpuArray[i]),
+    `${mappedThree} bytes, ${JSON.stringify(onGpu.deformer.report)}`);
+  const attrBuffer = renderer.backend.get(geo.getAttribute('position')).buffer;
+  const tdev = renderer.backend.device;
+  const nbytes = 12 * geo.getAttribute('position').count;
+  const tstage = tdev.createBuffer({ size: nbytes, usage: GPUBufferUsage.MAP_READ | GPUBufferUsage.COPY_DST });
+  const tenc = tdev.createCommandEncoder();
+  tenc.copyBufferToBuffer(attrBuffer, 0, tstage, 0, nbytes);
+  tdev.queue.submit([tenc.finish()]);
+  await tstage.mapAsync(GPUMapMode.READ);
+  const onGpuPositions = new Float32Array(tstage.getMappedRange().slice(0));
+  tstage.unmap();
+  renderer.render(scene, cam);
+  // The same frame read back and written on the CPU, for comparison.
+  await onGpu.update();
+  const readBack = geo.getAttribute('position').array;
+  let threeDiff = 0;
+  for (let i = 0; i < readBack.length; i++) threeDiff = Math.max(threeDiff, Math.abs(readBack[i] - onGpuPositions[i]));
+  let moved = 0;
+  for (let i = 0; i < readBack.length; i++) moved = Math.max(moved, Math.abs(readBack[i] - cpuArray[i]));
+  check("... the renderer's position buffer holds the frame (≤ 1e-5 from the read-back one; it moved)",
+    threeDiff <= 1e-5 && moved > 0.01, `diff ${threeDiff}, moved ${moved}`);
+  onGpu.dispose();
+  renderer.dispose();
 } catch (e) {
   check('no exception', false, `${e?.name} ${e?.code ?? ''}: ${e?.message}\n${e?.stack}`);
 }

@@ -107,6 +107,7 @@ export async function three(geometry: BufferGeometry): Promise<void> {
   const g: IsovolGeometry = await createDeformer(geometry, options);
   g.lattice.preset('bend', 'y', 45);
   await g.update();
+  await g.update({ renderer: undefined });
   g.apply();
   const map: Uint32Array = g.vertexMap;
   const same: BufferGeometry = g.geometry;
