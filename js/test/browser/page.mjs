@@ -258,14 +258,24 @@ try {
   await renderer.init();
   // Draw into a render target: this browser's headless flags do not present WebGPU canvases.
   renderer.setRenderTarget(new TW.RenderTarget(64, 64));
-  const geo = new TW.BoxGeometry(1, 1, 1, 4, 4, 4);
+  // A glTF: the bunny exported as .glb by the package, loaded by three's GLTFLoader.
+  const { GLTFLoader } = await import('three/addons/loaders/GLTFLoader.js');
+  const exporter = await Deformer.create(bunny, { backend: 'cpu' });
+  const glb = exporter.export('glb');
+  exporter.dispose();
+  const gltf = await new GLTFLoader().parseAsync(glb.buffer.slice(glb.byteOffset, glb.byteOffset + glb.byteLength), '');
+  let geo = null;
+  gltf.scene.traverse((o) => { if (o.isMesh && geo === null) geo = o.geometry; });
+  if (geo.getAttribute('normal') === undefined) geo.computeVertexNormals();
   const scene = new TW.Scene();
-  const cam = new TW.PerspectiveCamera(50, 1, 0.1, 10);
-  cam.position.set(2, 2, 3);
-  cam.lookAt(0, 0, 0);
+  const cam = new TW.PerspectiveCamera(50, 1, 0.1, 1000);
+  geo.computeBoundingSphere();
+  const c0 = geo.boundingSphere.center;
+  cam.position.set(c0.x, c0.y, c0.z + 4 * geo.boundingSphere.radius);
+  cam.lookAt(c0);
   scene.add(new TW.Mesh(geo, new TW.MeshNormalMaterial()));
   const onGpu = await createDeformer(geo, { dims: 5, device: renderer.backend.device });
-  renderer.render(scene, cam); // uploads the attributes
+  renderer.render(scene, cam); // uploads the attributes (the mesh is in view, so not culled)
   onGpu.lattice.preset('bend', 'x', 45);
   const cpuArray = geo.getAttribute('position').array.slice();
   let mappedThree = 0;
@@ -276,7 +286,7 @@ try {
   };
   await onGpu.update({ renderer });
   GPUBuffer.prototype.mapAsync = mapThree;
-  check('three WebGPURenderer: update({ renderer }) maps ≤ 1 KB and leaves the CPU arrays alone',
+  check('three WebGPURenderer, a glTF: update({ renderer }) maps ≤ 1 KB and leaves the CPU arrays alone',
     mappedThree <= 1024 && onGpu.deformer.report.exact === false &&
       geo.getAttribute('position').array.every((x, i) => x === cpuArray[i]),
     `${mappedThree} bytes, ${JSON.stringify(onGpu.deformer.report)}`);
