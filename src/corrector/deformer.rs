@@ -20,7 +20,7 @@ use glam::{DMat3, DVec3};
 
 use super::constraint::PointConstraint;
 use super::gram::solve_gram;
-use super::report::{PassReport, PassTimes, Report, Solution, Timings};
+use super::report::{PassReport, PassTimes, Report, Solution, Timings, relative_error};
 use super::weights::NodeWeights;
 use crate::ffd::{Embedding, Frame, Lattice};
 use crate::mesh::{NeumaierSum, TriMesh, Validation, validate};
@@ -585,11 +585,7 @@ impl Deformer {
         times.total_ms = now_ms() - t_start;
 
         let reference = inputs.reference;
-        let relative_error = if reference != 0.0 {
-            (corrected_volume - reference).abs() / reference.abs()
-        } else {
-            (corrected_volume - reference).abs()
-        };
+        let relative_error = relative_error(corrected_volume, reference);
         // The passes are exact up to rounding; a result this far off means the system was
         // numerically singular in a way the checks above did not catch. Never return it.
         if let Some(&axis) = correction.axes.last()

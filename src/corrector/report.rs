@@ -171,3 +171,13 @@ impl Timings {
         }
     }
 }
+
+/// `|volume − reference| / |reference|`, or the absolute error for a zero reference: how every
+/// backend reports a frame's volume error.
+pub(crate) fn relative_error(volume: f64, reference: f64) -> f64 {
+    if reference != 0.0 {
+        (volume - reference).abs() / reference.abs()
+    } else {
+        (volume - reference).abs()
+    }
+}

@@ -22,7 +22,7 @@ use super::kernels::{self, Buf, K, KERNELS};
 use super::layout::{MAX_DRAGS, MAX_ORDER, Params, ReduceParams, State};
 use super::readback::read_buffers;
 use super::setup::{Plan, derivative_weights};
-use crate::corrector::{Correction, Deformer, SolveInputs, StageTimes};
+use crate::corrector::{Correction, Deformer, SolveInputs, StageTimes, relative_error};
 use crate::ffd::Lattice;
 use crate::mesh::TriMesh;
 use crate::{Axis, DegenerateKind, Error, Result};
@@ -699,20 +699,12 @@ impl GpuDeformer {
         let w = self.cpu.working();
         let reference = correction.reference_volume.unwrap_or(w.rest_volume);
         let gpu_volume = w.orientation * f64::from(state.v_final);
-        let relative_error = if reference != 0.0 {
-            (gpu_volume - reference).abs() / reference.abs()
-        } else {
-            (gpu_volume - reference).abs()
-        };
-        if !correction.axes.is_empty()
-            && (relative_error.is_nan() || relative_error > GPU_VOLUME_TOLERANCE)
-        {
-            return Err(Error::GpuInaccurate {
-                what: "relative volume error (GPU, f32)".into(),
-                measured: relative_error,
-                bound: GPU_VOLUME_TOLERANCE,
-            });
-        }
+        let relative_error = relative_error(gpu_volume, reference);
+        check_volume(
+            correction,
+            "relative volume error (GPU, f32)",
+            relative_error,
+        )?;
         Ok(GpuFrameCheck {
             rest_volume: w.rest_volume,
             reference_volume: reference,
@@ -1107,12 +1099,7 @@ impl GpuDeformer {
         let mesh = self.cpu.working().mesh;
         let corrected_volume =
             crate::mesh::signed_volume(positions, &mesh.triangles, mesh.centroid());
-        // As the CPU reports it: relative, or absolute for a zero reference.
-        let relative_error = if reference != 0.0 {
-            (corrected_volume - reference).abs() / reference.abs()
-        } else {
-            (corrected_volume - reference).abs()
-        };
+        let relative_error = relative_error(corrected_volume, reference);
         let non_finite = positions.iter().filter(|p| !p.is_finite()).count();
         if non_finite > 0 {
             return Err(Error::GpuInaccurate {
@@ -1121,15 +1108,7 @@ impl GpuDeformer {
                 bound: 0.0,
             });
         }
-        if !correction.axes.is_empty()
-            && (relative_error.is_nan() || relative_error > GPU_VOLUME_TOLERANCE)
-        {
-            return Err(Error::GpuInaccurate {
-                what: "relative volume error".into(),
-                measured: relative_error,
-                bound: GPU_VOLUME_TOLERANCE,
-            });
-        }
+        check_volume(correction, "relative volume error", relative_error)?;
         let diagonal = mesh.bounds().map_or(0.0, |(lo, hi)| lo.distance(hi));
         let mut constraint_residual: f64 = 0.0;
         for (k, c) in correction.constraints.iter().enumerate() {
@@ -1166,6 +1145,21 @@ impl GpuDeformer {
         }
         Some(stages)
     }
+}
+
+/// Refuses a frame whose volume (`what`, measured either way) misses the reference by more
+/// than [`GPU_VOLUME_TOLERANCE`] when the correction keeps the volume.
+fn check_volume(correction: &Correction, what: &str, relative_error: f64) -> Result<()> {
+    if !correction.axes.is_empty()
+        && (relative_error.is_nan() || relative_error > GPU_VOLUME_TOLERANCE)
+    {
+        return Err(Error::GpuInaccurate {
+            what: what.into(),
+            measured: relative_error,
+            bound: GPU_VOLUME_TOLERANCE,
+        });
+    }
+    Ok(())
 }
 
 /// What [`GpuDeformer::check_frame`] measured in f64 from the read-back positions.

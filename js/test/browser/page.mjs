@@ -4,16 +4,19 @@
 const results = [];
 const check = (name, ok, detail = '') => results.push({ name, ok: Boolean(ok), detail: String(detail) });
 
-/** Relative volume error of a deformer's output, measured here in f64 from its positions. */
-function measuredError(d) {
-  const p = d.positions64();
-  const ix = d.indices();
+/** Signed volume of triangles `ix` over positions `p` (x, y, z per vertex), in f64. */
+function signedVolume(p, ix) {
   let v = 0;
   for (let t = 0; t < ix.length; t += 3) {
     const [a, b, c] = [ix[t], ix[t + 1], ix[t + 2]].map((i) => [p[3 * i], p[3 * i + 1], p[3 * i + 2]]);
     v += a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) + a[2] * (b[0] * c[1] - b[1] * c[0]);
   }
-  return Math.abs(v / 6 / d.volume.reference - 1);
+  return v / 6;
+}
+
+/** Relative volume error of a deformer's output, measured here in f64 from its positions. */
+function measuredError(d) {
+  return Math.abs(signedVolume(d.positions64(), d.indices()) / d.volume.reference - 1);
 }
 
 // Capture the devices the binding creates, so that the test can destroy one (a "lost GPU").
@@ -158,13 +161,7 @@ try {
   await staging.mapAsync(GPUMapMode.READ);
   const pos = new Float32Array(staging.getMappedRange().slice(0));
   staging.unmap();
-  const ix = k.indices();
-  let vol = 0;
-  for (let t = 0; t < ix.length; t += 3) {
-    const [a, b, c] = [ix[t], ix[t + 1], ix[t + 2]].map((i) => [pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]]);
-    vol += a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) + a[2] * (b[0] * c[1] - b[1] * c[0]);
-  }
-  vol /= 6;
+  const vol = signedVolume(pos, k.indices());
   check("the output buffer's volume (measured here) is the report's within 1e-5", Math.abs(vol - kr.corrected) <= 1e-5 * Math.abs(kr.reference), `${vol} vs ${kr.corrected}`);
   // Draw the buffers (an orthographic view of the bounding box into a 64×64 target).
   const boxLo = [Infinity, Infinity, Infinity];
