@@ -10,6 +10,7 @@ pub use constraint::{PointConstraint, SurfacePoint, closest_on_triangle};
 pub use deformer::{Correction, Deformer, MAX_CONSTRAINTS, parse_axes};
 #[cfg(feature = "gpu")]
 pub(crate) use deformer::{SolveInputs, WorkingMesh};
+#[cfg(feature = "gpu")]
 pub(crate) use report::relative_error;
 pub use report::{PassReport, PassTimes, Report, Solution, StageTimes, Timings};
 pub use weights::NodeWeights;
