@@ -66,6 +66,7 @@ pub mod ffd;
 #[cfg(feature = "gpu")]
 pub mod gpu;
 pub mod mesh;
+mod par;
 pub mod session;
 pub mod spline;
 pub mod surface;
@@ -74,6 +75,7 @@ mod time;
 pub use error::{DegenerateKind, Error, Result};
 pub use glam::{DMat3, DVec3};
 pub use mesh::TriMesh;
+pub use par::threads;
 
 /// The README's and the reference's code blocks, compiled as doctests so they stay true.
 #[cfg(doctest)]

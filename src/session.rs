@@ -236,9 +236,9 @@ pub struct FrameReport {
     pub constraint_residual: Option<f64>,
     /// Whether the volumes and the residual are f64 measurements of the output positions.
     pub exact: bool,
-    /// Vertices where the corrected deformation folds (Jacobian determinant ≤ 0), counted by
-    /// the GPU's fold-check kernel; `None` on the CPU, which checks on request
-    /// ([`Session::fold_determinants`]).
+    /// Vertices where the corrected deformation folds (Jacobian determinant ≤ 0): counted by
+    /// the GPU's fold-check kernel, or by the CPU's per-cell check ([`Session::folded_vertices`]
+    /// lists them).
     pub folds: Option<u32>,
     /// Wall time from [`Session::begin_frame`] to [`Session::finish_frame`], ms.
     pub frame_ms: f64,
@@ -344,6 +344,9 @@ pub struct Session {
     in_flight: bool,
     /// The last frame stayed on the GPU: [`Session::positions`] are an older frame's.
     positions_on_gpu: bool,
+    /// The last CPU frame's folded vertices (`None` after a GPU frame or a lattice change:
+    /// [`Session::folded_vertices`] then checks on request).
+    folded: Option<Vec<u32>>,
     /// The GPU was given up (lost device or an `auto` fallback): frames run on the CPU.
     fell_back: bool,
 }
@@ -396,6 +399,7 @@ impl Session {
             report: None,
             in_flight: false,
             positions_on_gpu: false,
+            folded: None,
             fell_back: false,
         })
     }
@@ -563,6 +567,18 @@ impl Session {
         self.in_flight
     }
 
+    /// The vertices (rest-mesh indices, ascending) where the last frame's (corrected)
+    /// deformation folds: Jacobian determinant ≤ 0. A CPU frame checks as it runs (its report's
+    /// `folds` is their count); otherwise they are checked here, by the same per-cell bound
+    /// with per-vertex Jacobians only where it cannot decide. After a frame kept on the GPU the
+    /// corrected lattice is not known here, so the user's lattice's.
+    pub fn folded_vertices(&self) -> Result<Vec<u32>> {
+        match &self.folded {
+            Some(f) => Ok(f.clone()),
+            None => Ok(self.cpu.fold_check(self.corrected_lattice())?.folded),
+        }
+    }
+
     /// Jacobian determinant of the last frame's (corrected) deformation at each rest vertex:
     /// non-positive where the lattice folds. After a frame kept on the GPU the corrected lattice
     /// is not known here, so the user's lattice's.
@@ -700,6 +716,7 @@ impl Session {
         self.lattice.reset();
         self.drags.clear();
         self.corrected = None;
+        self.folded = None;
     }
 
     /// Loads a `.lattice.json` as the user's lattice (see [`Session::set_lattice`]).
@@ -764,6 +781,7 @@ impl Session {
         }
         self.lattice = lattice;
         self.corrected = None;
+        self.folded = None;
         Ok(())
     }
 
@@ -841,6 +859,10 @@ impl Session {
             Some(frame) => frame,
         };
         let s = self.cpu.solve(&frame.lattice, &frame.correction)?;
+        let t = now_ms();
+        let folds = self.cpu.fold_check(&s.lattice)?;
+        let mut stages = s.report.times.stages();
+        stages.folds_ms = now_ms() - t;
         let r = &s.report;
         self.report = Some(FrameReport::measured(
             Backend::Cpu,
@@ -853,9 +875,10 @@ impl Session {
             r.relative_error,
             Some(r.constraint_residual),
             frame.started_ms,
-            Some(r.times.stages()),
-            None,
+            Some(stages),
+            Some(folds.folded.len() as u32),
         ));
+        self.folded = Some(folds.folded);
         self.positions_on_gpu = false;
         self.normals = vertex_normals(&s.positions, &self.mesh.triangles);
         self.positions = s.positions;
@@ -889,6 +912,7 @@ impl Session {
                 ));
                 self.positions_on_gpu = true;
                 self.corrected = None;
+                self.folded = None;
                 self.gpu = Some(gpu);
                 return Ok(None);
             }
@@ -915,6 +939,7 @@ impl Session {
                 self.positions = s.positions;
                 self.normals = s.normals;
                 self.corrected = Some(s.lattice);
+                self.folded = None;
                 self.gpu = Some(gpu);
                 Ok(None)
             }

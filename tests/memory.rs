@@ -127,17 +127,18 @@ fn bytes_per_vertex() {
     }
     // What docs/limits.md quotes. Kept: the mesh copy (48: 24 per vertex + 12 per face, two faces
     // per vertex), working triangles (24), order and rank (8), rest and current coordinates
-    // (48), the gradient (8) and the embedding: 136 + embedding bytes per vertex. While being
-    // built, validation's sorted half-edges and the sort keys add about 76 + embedding.
+    // (48), the gradient (8), the faces around each vertex (28), the per-face normal component
+    // (16) and the embedding: 180 + embedding bytes per vertex. While being built,
+    // validation's sorted half-edges and the sort keys add about 60 + embedding.
     // A solve allocates the returned positions (24) and per-node buffers.
     assert_eq!(cases[0].0, 32);
     for &(embedding, kept, build, solve) in &cases {
         let embedding = embedding as f64;
         assert!(
-            (kept - (136.0 + embedding)).abs() < 2.0,
-            "{kept} vs 136 + {embedding}"
+            (kept - (180.0 + embedding)).abs() < 2.0,
+            "{kept} vs 180 + {embedding}"
         );
-        assert!(build <= 215.0 + 2.0 * embedding, "{build}");
+        assert!(build <= 243.0 + 2.0 * embedding, "{build}");
         assert!(solve <= 26.0, "{solve}");
     }
 }

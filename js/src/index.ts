@@ -129,7 +129,7 @@ export interface Report extends VolumeSummary {
    * whose volumes are the GPU's own f32 reduction.
    */
   exact: boolean;
-  /** Vertices where the corrected deformation folds (Jacobian determinant ≤ 0), counted on the GPU each WebGPU update; `null` on the CPU (use {@link Deformer.jacobian}). */
+  /** Vertices where the corrected deformation folds (Jacobian determinant ≤ 0), counted every update (on the GPU by its fold-check kernel, on the CPU by a per-cell bound); {@link Deformer.folded} lists them. */
   folds: number | null;
   /** Wall time of the frame in milliseconds. */
   frameMs: number;
@@ -707,7 +707,12 @@ export class Deformer {
     });
   }
 
-  /** Jacobian determinant of the current deformation at each vertex (≤ 0: the lattice folds there). */
+  /** The vertices where the current deformation folds (Jacobian determinant ≤ 0), ascending: what a CPU update found, or checked now per lattice cell (per vertex only where the cell's bound cannot decide: cheap). */
+  folded(): Uint32Array {
+    return this.#call((r) => r.foldedVertices());
+  }
+
+  /** Jacobian determinant of the current deformation at each vertex (≤ 0: the lattice folds there); one evaluation per vertex, so about as costly as an update ({@link Deformer.folded} is the cheap check). */
   jacobian(): Float32Array {
     return this.#call((r) => r.jacobianDeterminants());
   }

@@ -24,6 +24,7 @@ use super::report::{PassReport, PassTimes, Report, Solution, Timings, relative_e
 use super::weights::NodeWeights;
 use crate::ffd::{Embedding, Frame, Lattice};
 use crate::mesh::{NeumaierSum, TriMesh, Validation, validate};
+use crate::par;
 use crate::spline::BasisKind;
 use crate::time::now_ms;
 use crate::{Axis, DegenerateKind, Error, Result};
@@ -164,6 +165,11 @@ pub struct Deformer {
     pub(crate) rank: Vec<u32>,
     /// The triangles in working indices.
     pub(crate) triangles: Vec<[u32; 3]>,
+    /// Faces around each working vertex (ascending), vertex `v`'s at
+    /// `vertex_faces[vertex_face_start[v]..vertex_face_start[v + 1]]`: the gradient sums its
+    /// faces' normals per vertex in this fixed order, so any thread count gives the same bits.
+    pub(crate) vertex_face_start: Vec<u32>,
+    pub(crate) vertex_faces: Vec<u32>,
     pub(crate) validation: Validation,
     pub(crate) frame: Frame,
     pub(crate) structure: ([usize; 3], BasisKind, [usize; 3]),
@@ -181,6 +187,8 @@ pub struct Deformer {
     // Scratch.
     pub(crate) x: [Vec<f64>; 3],
     pub(crate) g: Vec<f64>,
+    /// Per face: the current pass's normal component `N_{f,a}`.
+    pub(crate) face_normal: Vec<f64>,
     pub(crate) alpha: Vec<f64>,
 }
 
@@ -218,6 +226,7 @@ impl Deformer {
             .map(|t| t.map(|i| rank[i as usize]))
             .collect();
         triangles.sort_unstable_by_key(|t| t[0].min(t[1]).min(t[2]));
+        let (vertex_face_start, vertex_faces) = faces_per_vertex(&triangles, mesh.vertex_count());
         let embedding = Embedding::new(lattice, &positions);
         let (center, rest) = frame.centred_local(&positions);
         let validation = validate(mesh);
@@ -225,7 +234,10 @@ impl Deformer {
             mesh: mesh.clone(),
             order,
             rank,
+            face_normal: vec![0.0; triangles.len()],
             triangles,
+            vertex_face_start,
+            vertex_faces,
             validation,
             frame,
             structure: (lattice.dims(), lattice.kind(), lattice.degree()),
@@ -283,7 +295,7 @@ impl Deformer {
         &self.embedding
     }
 
-    fn check_lattice(&self, lattice: &Lattice) -> Result<()> {
+    pub(crate) fn check_lattice(&self, lattice: &Lattice) -> Result<()> {
         let s = (lattice.dims(), lattice.kind(), lattice.degree());
         if *lattice.frame() != self.frame || s != self.structure {
             return Err(Error::arg(
@@ -314,7 +326,11 @@ impl Deformer {
     /// Refuses working coordinates that overflowed (finite control points whose displacement
     /// or weighted sum is not), so no caller ever sees a NaN or infinite position.
     fn check_finite(&self) -> Result<()> {
-        if self.x.iter().all(|c| c.iter().all(|v| v.is_finite())) {
+        let x = &self.x;
+        let finite = par::map_chunks(x[0].len(), |r| {
+            x.iter().all(|c| c[r.clone()].iter().all(|v| v.is_finite()))
+        });
+        if finite.into_iter().all(|f| f) {
             return Ok(());
         }
         Err(overflow())
@@ -324,48 +340,82 @@ impl Deformer {
         let displacement = lattice.local_displacements();
         let coords: [Vec<f64>; 3] =
             std::array::from_fn(|a| displacement.iter().map(|d| d[a]).collect());
-        for a in 0..3 {
-            self.x[a].copy_from_slice(&self.rest[a]);
-        }
-        // Inside vertices come first in working order, so point p is vertex p.
+        // Inside vertices come first in working order, so point p is vertex p; the outside ones
+        // keep their rest coordinates (set at construction, never moved).
         let [x0, x1, x2] = &mut self.x;
-        self.embedding
-            .gather3([&coords[0], &coords[1], &coords[2]], |p, d| {
-                x0[p] += d.x;
-                x1[p] += d.y;
-                x2[p] += d.z;
-            });
+        let [r0, r1, r2] = &self.rest;
+        self.embedding.gather3_onto(
+            [&coords[0], &coords[1], &coords[2]],
+            [r0, r1, r2],
+            [x0, x1, x2],
+        );
     }
 
     fn world_positions(&self) -> Vec<DVec3> {
-        let mut out = self.mesh.positions.clone();
-        for w in 0..self.embedding.inside().len() {
-            let d = DVec3::new(
-                self.x[0][w] - self.rest[0][w],
-                self.x[1][w] - self.rest[1][w],
-                self.x[2][w] - self.rest[2][w],
-            );
-            out[self.order[w] as usize] += self.rotation * d;
-        }
+        let mut out = vec![DVec3::ZERO; self.mesh.vertex_count()];
+        let inside = self.embedding.inside().len();
+        par::for_each_chunk_mut(&mut out, |start, chunk| {
+            for (i, out) in chunk.iter_mut().enumerate() {
+                let o = start + i;
+                let p = self.mesh.positions[o];
+                let w = self.rank[o] as usize;
+                *out = if w < inside {
+                    let d = DVec3::new(
+                        self.x[0][w] - self.rest[0][w],
+                        self.x[1][w] - self.rest[1][w],
+                        self.x[2][w] - self.rest[2][w],
+                    );
+                    p + self.rotation * d
+                } else {
+                    p
+                };
+            }
+        });
         out
     }
 
-    /// Face loop for axis `a`: `g_v = Σ_{f∋v} N_{f,a}`; returns the volume `Σ x_{v,a} g_v / 6`.
-    fn gradient(&mut self, a: usize) -> f64 {
+    /// Face loop for axis `a`: `g_v = Σ_{f∋v} N_{f,a}`, as two loops without write conflicts
+    /// (each face's normal component, then each vertex's sum over its faces in a fixed order);
+    /// returns the volume `Σ x_{v,a} g_v / 6` and `Σ |g_v|` over the inside vertices.
+    fn gradient(&mut self, a: usize) -> (f64, f64) {
         let (b, c) = ((a + 1) % 3, (a + 2) % 3);
         let (xb, xc) = (&self.x[b], &self.x[c]);
-        let g = &mut self.g;
-        g.fill(0.0);
-        for t in &self.triangles {
-            let [l, m, n] = t.map(|i| i as usize);
-            let (e1b, e1c) = (xb[m] - xb[l], xc[m] - xc[l]);
-            let (e2b, e2c) = (xb[n] - xb[l], xc[n] - xc[l]);
-            let normal = e1b * e2c - e1c * e2b;
-            g[l] += normal;
-            g[m] += normal;
-            g[n] += normal;
+        let triangles = &self.triangles;
+        par::for_each_chunk_mut(&mut self.face_normal, |start, chunk| {
+            for (normal, t) in chunk.iter_mut().zip(&triangles[start..]) {
+                let [l, m, n] = t.map(|i| i as usize);
+                let (e1b, e1c) = (xb[m] - xb[l], xc[m] - xc[l]);
+                let (e2b, e2c) = (xb[n] - xb[l], xc[n] - xc[l]);
+                *normal = e1b * e2c - e1c * e2b;
+            }
+        });
+        let (normals, starts, faces) = (
+            &self.face_normal,
+            &self.vertex_face_start,
+            &self.vertex_faces,
+        );
+        let (xa, inside) = (&self.x[a], self.embedding.inside().len());
+        let partials = par::map_chunks_mut(&mut self.g, |start, chunk| {
+            let mut volume = NeumaierSum::default();
+            let mut magnitude = 0.0;
+            for (i, g) in chunk.iter_mut().enumerate() {
+                let v = start + i;
+                let around = &faces[starts[v] as usize..starts[v + 1] as usize];
+                *g = around.iter().map(|&f| normals[f as usize]).sum();
+                volume.add(xa[v] * *g);
+                if v < inside {
+                    magnitude += g.abs();
+                }
+            }
+            (volume, magnitude)
+        });
+        let mut volume = NeumaierSum::default();
+        let mut magnitude = 0.0;
+        for (v, m) in partials {
+            volume.merge(v);
+            magnitude += m;
         }
-        self.measured_volume(a)
+        (volume.value() / 6.0, magnitude)
     }
 
     /// The largest face area of the current positions' bounding box: the size against which a
@@ -374,24 +424,22 @@ impl Deformer {
     /// coordinate difference along it is rounding.
     fn area_scale(&self) -> f64 {
         let extent = |x: &[f64]| {
-            let (lo, hi) = x
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
-                    (lo.min(v), hi.max(v))
+            let bounds = |x: &[f64], init| {
+                x.iter()
+                    .fold(init, |(lo, hi): (f64, f64), &v| (lo.min(v), hi.max(v)))
+            };
+            let parts = par::map_chunks(x.len(), |r| {
+                bounds(&x[r], (f64::INFINITY, f64::NEG_INFINITY))
+            });
+            let (lo, hi) = parts
+                .into_iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (l, h)| {
+                    (lo.min(l), hi.max(h))
                 });
             if hi >= lo { hi - lo } else { 0.0 }
         };
         let [ex, ey, ez] = [extent(&self.x[0]), extent(&self.x[1]), extent(&self.x[2])];
         (ex * ey).max(ey * ez).max(ez * ex)
-    }
-
-    /// `Σ x_{v,a} g_v / 6` with the current `g` (valid for axis `a`'s gradient).
-    fn measured_volume(&self, a: usize) -> f64 {
-        let mut s = NeumaierSum::default();
-        for (x, g) in self.x[a].iter().zip(&self.g) {
-            s.add(x * g);
-        }
-        s.value() / 6.0
     }
 
     /// Checks a solve's inputs and builds what every backend needs: inverse weights, drag rows
@@ -554,8 +602,7 @@ impl Deformer {
             pt.solve_ms = now_ms() - t;
 
             let t = now_ms();
-            let xa = &mut self.x[a];
-            self.embedding.gather(&delta, |p, d| xa[p] += d);
+            self.embedding.gather_add(&delta, &mut self.x[a]);
             pt.update_ms = now_ms() - t;
 
             reports.push(PassReport {
@@ -616,7 +663,7 @@ impl Deformer {
     /// Stage 1 of a volume pass along `axis`: the vertex gradient `g` and the current (world)
     /// volume, refused when non-finite or when `g` is cancellation noise against the box's area.
     fn pass_gradient(&mut self, axis: Axis, area_scale: &mut Option<f64>) -> Result<f64> {
-        let volume = self.gradient(axis.index());
+        let (volume, gradient) = self.gradient(axis.index());
         if !volume.is_finite() {
             return Err(Error::Degenerate {
                 axis,
@@ -624,8 +671,6 @@ impl Deformer {
             });
         }
         let scale = *area_scale.get_or_insert_with(|| self.area_scale());
-        let inside = self.embedding.inside().len();
-        let gradient: f64 = self.g[..inside].iter().map(|g| g.abs()).sum();
         // A gradient this far below the box's area is cancellation noise, whose "solution"
         // would be garbage.
         if gradient <= GRADIENT_NOISE * scale {
@@ -640,8 +685,7 @@ impl Deformer {
     /// Stage 2: `α = Bᵀ g / 6`.
     fn pass_alpha(&mut self) {
         self.alpha.fill(0.0);
-        let g = &self.g;
-        self.embedding.scatter(|p| g[p], &mut self.alpha);
+        self.embedding.scatter(&self.g, &mut self.alpha);
         for al in &mut self.alpha {
             *al /= 6.0;
         }
@@ -807,12 +851,43 @@ fn morton(u: DVec3) -> u32 {
     spread(u.x) | (spread(u.y) << 1) | (spread(u.z) << 2)
 }
 
-/// Volume of the triangles over coordinate arrays (already centred), compensated.
+/// Volume of the triangles over coordinate arrays (already centred), compensated; per-chunk
+/// partials merged in chunk order.
 fn volume_of(triangles: &[[u32; 3]], x: &[Vec<f64>; 3]) -> f64 {
-    let mut s = NeumaierSum::default();
     let p = |i: u32| DVec3::new(x[0][i as usize], x[1][i as usize], x[2][i as usize]);
-    for t in triangles {
-        s.add(p(t[0]).dot(p(t[1]).cross(p(t[2]))));
+    let partials = par::map_chunks(triangles.len(), |r| {
+        let mut s = NeumaierSum::default();
+        for t in &triangles[r] {
+            s.add(p(t[0]).dot(p(t[1]).cross(p(t[2]))));
+        }
+        s
+    });
+    let mut s = NeumaierSum::default();
+    for partial in partials {
+        s.merge(partial);
     }
     s.value() / 6.0
+}
+
+/// The faces around each vertex, grouped by vertex (ascending face index within a group): the
+/// group starts (`vertex_count + 1` entries) and the face indices.
+fn faces_per_vertex(triangles: &[[u32; 3]], vertex_count: usize) -> (Vec<u32>, Vec<u32>) {
+    let mut start = vec![0u32; vertex_count + 1];
+    for t in triangles {
+        for &v in t {
+            start[v as usize + 1] += 1;
+        }
+    }
+    for v in 0..vertex_count {
+        start[v + 1] += start[v];
+    }
+    let mut next = start.clone();
+    let mut faces = vec![0u32; 3 * triangles.len()];
+    for (f, t) in triangles.iter().enumerate() {
+        for &v in t {
+            faces[next[v as usize] as usize] = f as u32;
+            next[v as usize] += 1;
+        }
+    }
+    (start, faces)
 }

@@ -2,6 +2,7 @@
 
 mod constraint;
 mod deformer;
+mod folds;
 mod gram;
 mod report;
 mod weights;
@@ -10,6 +11,7 @@ pub use constraint::{PointConstraint, SurfacePoint, closest_on_triangle};
 pub use deformer::{Correction, Deformer, MAX_CONSTRAINTS, parse_axes};
 #[cfg(feature = "gpu")]
 pub(crate) use deformer::{SolveInputs, WorkingMesh};
+pub use folds::FoldCheck;
 #[cfg(feature = "gpu")]
 pub(crate) use report::relative_error;
 pub use report::{PassReport, PassTimes, Report, Solution, StageTimes, Timings};

@@ -111,16 +111,18 @@ pub struct StageTimes {
     pub measure_ms: f64,
     /// World-space output (positions, normals on the GPU, the corrected lattice).
     pub output_ms: f64,
+    /// The fold check of the corrected deformation (Jacobian determinant ≤ 0).
+    pub folds_ms: f64,
 }
 
 impl StageTimes {
     /// The stages' names, in pipeline order.
-    pub const NAMES: [&'static str; 7] = [
-        "ffd", "gradient", "alpha", "solve", "update", "measure", "output",
+    pub const NAMES: [&'static str; 8] = [
+        "ffd", "gradient", "alpha", "solve", "update", "measure", "output", "folds",
     ];
 
     /// `(name, ms)` per stage, in pipeline order.
-    pub fn named(&self) -> [(&'static str, f64); 7] {
+    pub fn named(&self) -> [(&'static str, f64); 8] {
         let ms = [
             self.ffd_ms,
             self.gradient_ms,
@@ -129,6 +131,7 @@ impl StageTimes {
             self.update_ms,
             self.measure_ms,
             self.output_ms,
+            self.folds_ms,
         ];
         std::array::from_fn(|i| (Self::NAMES[i], ms[i]))
     }
@@ -144,6 +147,7 @@ impl StageTimes {
             "update" => &mut self.update_ms,
             "measure" => &mut self.measure_ms,
             "output" => &mut self.output_ms,
+            "folds" => &mut self.folds_ms,
             _ => return false,
         };
         *slot += ms;
@@ -168,6 +172,7 @@ impl Timings {
             update_ms: sum(|p| p.update_ms),
             measure_ms: self.measure_ms,
             output_ms: self.output_ms,
+            folds_ms: 0.0,
         }
     }
 }

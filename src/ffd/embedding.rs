@@ -12,9 +12,12 @@
 // Index loops mirror the tensor-product sums and unroll for constant orders.
 #![allow(clippy::needless_range_loop)]
 
+use std::ops::Range;
+
 use glam::DVec3;
 
 use super::Lattice;
+use crate::par;
 use crate::spline::uniform_cubic;
 
 /// Compact embedding of a point set in a lattice.
@@ -162,61 +165,171 @@ impl Embedding {
         out
     }
 
-    /// `out[n] += Σ_p value(p) · B_n(u_p)` over the inside points, `p` indexing `inside()`.
-    pub fn scatter(&self, value: impl Fn(usize) -> f64, out: &mut [f64]) {
-        #[cfg(target_arch = "x86_64")]
-        if self.orders == [4, 4, 4] && out.len() >= self.node_count() {
-            // SAFETY: the CPU has the kernel's features, and `out` holds every node (checked).
-            match simd::level() {
-                2 => return unsafe { simd::avx512::scatter_444(self, value, out) },
-                1 => return unsafe { simd::avx2::scatter_444(self, value, out) },
-                _ => {}
+    /// `out[n] += Σ_p value[p] · B_n(u_p)` over the inside points (`value` indexed like
+    /// `inside()`): the transpose `Bᵀ value`. Cut into fixed chunks of points (see [`crate::par`]):
+    /// each chunk sums into its own block of nodes, and the blocks are added to `out` in chunk
+    /// order, so the result is bit-identical for every thread count.
+    ///
+    /// # Panics
+    /// When `value` has fewer entries than inside points or `out` fewer than `node_count()`.
+    pub fn scatter(&self, value: &[f64], out: &mut [f64]) {
+        let n = self.base.len();
+        assert!(value.len() >= n && out.len() >= self.node_count());
+        let span = self.block_span();
+        let partials = par::map_chunks(n, |points| {
+            let (lo, hi) = self.base[points.clone()]
+                .iter()
+                .fold((u32::MAX, 0), |(lo, hi), &b| (lo.min(b), hi.max(b)));
+            let lo = lo as usize;
+            // Every point's block of nodes lies in lo..hi + span.
+            let mut block = vec![0.0; hi as usize + span - lo];
+            self.scatter_range(points, |p| value[p], &mut block, lo);
+            (lo, block)
+        });
+        for (lo, block) in partials {
+            for (o, b) in out[lo..lo + block.len()].iter_mut().zip(&block) {
+                *o += b;
             }
-        }
-        match self.orders {
-            [4, 4, 4] => self.scatter_impl::<4, 4, 4>(value, out),
-            [3, 3, 3] => self.scatter_impl::<3, 3, 3>(value, out),
-            [2, 2, 2] => self.scatter_impl::<2, 2, 2>(value, out),
-            [ou, ov, ow] => self.scatter_dyn(ou, ov, ow, value, out),
         }
     }
 
-    /// `apply(p, Σ_n node[n] · B_n(u_p))` for every inside point `p` (indexing `inside()`).
-    pub fn gather(&self, node: &[f64], apply: impl FnMut(usize, f64)) {
-        #[cfg(target_arch = "x86_64")]
-        if self.orders == [4, 4, 4] && node.len() >= self.node_count() {
-            // SAFETY: as in `scatter`.
+    /// `out[p] += Σ_n node[n] · B_n(u_p)` for every inside point `p` (indexing `inside()`): `B node`.
+    /// Points are independent, so any thread count gives the same bits.
+    ///
+    /// # Panics
+    /// When `node` has fewer entries than `node_count()` or `out` fewer than inside points.
+    pub fn gather_add(&self, node: &[f64], out: &mut [f64]) {
+        let n = self.base.len();
+        assert!(node.len() >= self.node_count() && out.len() >= n);
+        par::for_each_chunk_mut(&mut out[..n], |start, chunk| {
+            self.gather_range(start..start + chunk.len(), node, |p, v| {
+                chunk[p - start] += v
+            });
+        });
+    }
+
+    /// `out[a][p] = base[a][p] + Σ_n node[a][n] · B_n(u_p)` for every inside point `p` and the
+    /// three coordinates `a` (one pass, shared weight products): the plain FFD's displacement
+    /// added to the rest coordinates.
+    ///
+    /// # Panics
+    /// When a `node` array has fewer entries than `node_count()`, or a `base` or `out` array
+    /// fewer than inside points.
+    pub fn gather3_onto(&self, node: [&[f64]; 3], base: [&[f64]; 3], out: [&mut [f64]; 3]) {
+        let n = self.base.len();
+        assert!(node.iter().all(|a| a.len() >= self.node_count()));
+        assert!(base.iter().all(|a| a.len() >= n) && out.iter().all(|a| a.len() >= n));
+        let [o0, o1, o2] = out;
+        par::for_each_chunk_mut3(
+            [&mut o0[..n], &mut o1[..n], &mut o2[..n]],
+            |start, [x, y, z]| {
+                self.gather3_range(start..start + x.len(), node, |p, d| {
+                    let i = p - start;
+                    x[i] = base[0][p] + d.x;
+                    y[i] = base[1][p] + d.y;
+                    z[i] = base[2][p] + d.z;
+                });
+            },
+        );
+    }
+
+    /// Number of node indices one point's block spans, from its first node to its last.
+    fn block_span(&self) -> usize {
+        let [ou, ov, ow] = self.orders;
+        let (nu, nuv) = (self.dims[0], self.dims[0] * self.dims[1]);
+        (ou - 1) + (ov - 1) * nu + (ow - 1) * nuv + 1
+    }
+
+    // The kernels over a range of points, one thread each. The choice of SIMD kernel is made
+    // here, once per call: AVX-512VL or AVX2 + FMA at run time on x86-64, SIMD128 at compile
+    // time on wasm32 (`-C target-feature=+simd128`), else the portable kernels.
+
+    /// `out[n − offset] += Σ_{p ∈ points} value(p) · B_n(u_p)`; `out` must hold every node of
+    /// the points' blocks from `offset` on.
+    fn scatter_range(
+        &self,
+        points: Range<usize>,
+        value: impl Fn(usize) -> f64,
+        out: &mut [f64],
+        offset: usize,
+    ) {
+        if self.orders == [4, 4, 4] {
+            // Checked here so the SIMD kernels may index without checks.
+            let fits = self.base[points.clone()].iter().all(|&b| {
+                (b as usize) >= offset && b as usize + self.block_span() <= offset + out.len()
+            });
+            assert!(fits, "scatter block out of range");
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: the CPU has the kernel's features; every block lies in `out` (checked).
             match simd::level() {
-                2 => return unsafe { simd::avx512::gather_444(self, node, apply) },
-                1 => return unsafe { simd::avx2::gather_444(self, node, apply) },
+                2 => return unsafe { simd::avx512::scatter_444(self, points, value, out, offset) },
+                1 => return unsafe { simd::avx2::scatter_444(self, points, value, out, offset) },
                 _ => {}
             }
+            #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+            // SAFETY: every block lies in `out` (checked).
+            return unsafe { simd128::scatter_444(self, points, value, out, offset) };
         }
+        #[allow(unreachable_code)]
         match self.orders {
-            [4, 4, 4] => self.gather_impl::<4, 4, 4>(node, apply),
-            [3, 3, 3] => self.gather_impl::<3, 3, 3>(node, apply),
-            [2, 2, 2] => self.gather_impl::<2, 2, 2>(node, apply),
-            [ou, ov, ow] => self.gather_dyn(ou, ov, ow, node, apply),
+            [4, 4, 4] => self.scatter_impl::<4, 4, 4>(points, value, out, offset),
+            [3, 3, 3] => self.scatter_impl::<3, 3, 3>(points, value, out, offset),
+            [2, 2, 2] => self.scatter_impl::<2, 2, 2>(points, value, out, offset),
+            [ou, ov, ow] => self.scatter_dyn(ou, ov, ow, points, value, out, offset),
         }
     }
 
-    /// `apply(p, Σ_n node[n] · B_n(u_p))` for vectors given as three coordinate arrays (one
-    /// pass, shared weight products).
-    pub fn gather3(&self, node: [&[f64]; 3], apply: impl FnMut(usize, DVec3)) {
-        #[cfg(target_arch = "x86_64")]
-        if self.orders == [4, 4, 4] && node.iter().all(|n| n.len() >= self.node_count()) {
-            // SAFETY: as in `scatter`.
+    /// `apply(p, Σ_n node[n] · B_n(u_p))` for `p` in `points`; `node` holds every node.
+    fn gather_range(&self, points: Range<usize>, node: &[f64], apply: impl FnMut(usize, f64)) {
+        assert!(points.end <= self.base.len() && node.len() >= self.node_count());
+        if self.orders == [4, 4, 4] {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: the CPU has the kernel's features; `node` holds every node (checked).
             match simd::level() {
-                2 => return unsafe { simd::avx512::gather3_444(self, node, apply) },
-                1 => return unsafe { simd::avx2::gather3_444(self, node, apply) },
+                2 => return unsafe { simd::avx512::gather_444(self, points, node, apply) },
+                1 => return unsafe { simd::avx2::gather_444(self, points, node, apply) },
                 _ => {}
             }
+            #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+            // SAFETY: `node` holds every node (checked).
+            return unsafe { simd128::gather_444(self, points, node, apply) };
         }
+        #[allow(unreachable_code)]
         match self.orders {
-            [4, 4, 4] => self.gather3_impl::<4, 4, 4>(node, apply),
-            [3, 3, 3] => self.gather3_impl::<3, 3, 3>(node, apply),
-            [2, 2, 2] => self.gather3_impl::<2, 2, 2>(node, apply),
-            [ou, ov, ow] => self.gather3_dyn(ou, ov, ow, node, apply),
+            [4, 4, 4] => self.gather_impl::<4, 4, 4>(points, node, apply),
+            [3, 3, 3] => self.gather_impl::<3, 3, 3>(points, node, apply),
+            [2, 2, 2] => self.gather_impl::<2, 2, 2>(points, node, apply),
+            [ou, ov, ow] => self.gather_dyn(ou, ov, ow, points, node, apply),
+        }
+    }
+
+    /// `apply(p, Σ_n node[n] · B_n(u_p))` for vectors given as three coordinate arrays.
+    fn gather3_range(
+        &self,
+        points: Range<usize>,
+        node: [&[f64]; 3],
+        apply: impl FnMut(usize, DVec3),
+    ) {
+        assert!(points.end <= self.base.len());
+        assert!(node.iter().all(|n| n.len() >= self.node_count()));
+        if self.orders == [4, 4, 4] {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: as in `gather_range`.
+            match simd::level() {
+                2 => return unsafe { simd::avx512::gather3_444(self, points, node, apply) },
+                1 => return unsafe { simd::avx2::gather3_444(self, points, node, apply) },
+                _ => {}
+            }
+            #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+            // SAFETY: as in `gather_range`.
+            return unsafe { simd128::gather3_444(self, points, node, apply) };
+        }
+        #[allow(unreachable_code)]
+        match self.orders {
+            [4, 4, 4] => self.gather3_impl::<4, 4, 4>(points, node, apply),
+            [3, 3, 3] => self.gather3_impl::<3, 3, 3>(points, node, apply),
+            [2, 2, 2] => self.gather3_impl::<2, 2, 2>(points, node, apply),
+            [ou, ov, ow] => self.gather3_dyn(ou, ov, ow, points, node, apply),
         }
     }
 
@@ -224,18 +337,21 @@ impl Embedding {
 
     fn scatter_impl<const OU: usize, const OV: usize, const OW: usize>(
         &self,
+        points: Range<usize>,
         value: impl Fn(usize) -> f64,
         out: &mut [f64],
+        offset: usize,
     ) {
         let (nu, nuv) = (self.dims[0], self.dims[0] * self.dims[1]);
-        for (p, &b) in self.base.iter().enumerate() {
+        for p in points {
+            let b = self.base[p] as usize - offset;
             let g = value(p);
             let (wu, wv, ww) = (self.w::<OU>(0, p), self.w::<OV>(1, p), self.w::<OW>(2, p));
             for k in 0..OW {
                 let gk = g * ww[k];
                 for j in 0..OV {
                     let c = gk * wv[j];
-                    let row = b as usize + j * nu + k * nuv;
+                    let row = b + j * nu + k * nuv;
                     let dst: &mut [f64; OU] = (&mut out[row..row + OU]).try_into().unwrap();
                     for i in 0..OU {
                         dst[i] += c * wu[i];
@@ -247,11 +363,13 @@ impl Embedding {
 
     fn gather_impl<const OU: usize, const OV: usize, const OW: usize>(
         &self,
+        points: Range<usize>,
         node: &[f64],
         mut apply: impl FnMut(usize, f64),
     ) {
         let (nu, nuv) = (self.dims[0], self.dims[0] * self.dims[1]);
-        for (p, &b) in self.base.iter().enumerate() {
+        for p in points {
+            let b = self.base[p];
             let (wu, wv, ww) = (self.w::<OU>(0, p), self.w::<OV>(1, p), self.w::<OW>(2, p));
             let mut sum = 0.0;
             for k in 0..OW {
@@ -273,11 +391,13 @@ impl Embedding {
 
     fn gather3_impl<const OU: usize, const OV: usize, const OW: usize>(
         &self,
+        points: Range<usize>,
         node: [&[f64]; 3],
         mut apply: impl FnMut(usize, DVec3),
     ) {
         let (nu, nuv) = (self.dims[0], self.dims[0] * self.dims[1]);
-        for (p, &b) in self.base.iter().enumerate() {
+        for p in points {
+            let b = self.base[p];
             let (wu, wv, ww) = (self.w::<OU>(0, p), self.w::<OV>(1, p), self.w::<OW>(2, p));
             let mut sum = DVec3::ZERO;
             for k in 0..OW {
@@ -299,24 +419,28 @@ impl Embedding {
 
     // Any orders (mixed degrees, Bernstein): weights are always stored then.
 
+    #[allow(clippy::too_many_arguments)]
     fn scatter_dyn(
         &self,
         ou: usize,
         ov: usize,
         ow: usize,
+        points: Range<usize>,
         value: impl Fn(usize) -> f64,
         out: &mut [f64],
+        offset: usize,
     ) {
         let (nu, nuv) = (self.dims[0], self.dims[0] * self.dims[1]);
         let [wu, wv, ww] = &self.weights;
-        for (p, &b) in self.base.iter().enumerate() {
+        for p in points {
+            let b = self.base[p] as usize - offset;
             let g = value(p);
             let wu = &wu[p * ou..p * ou + ou];
             for k in 0..ow {
                 let gk = g * ww[p * ow + k];
                 for j in 0..ov {
                     let c = gk * wv[p * ov + j];
-                    let row = b as usize + j * nu + k * nuv;
+                    let row = b + j * nu + k * nuv;
                     for (d, &wi) in out[row..row + ou].iter_mut().zip(wu) {
                         *d += c * wi;
                     }
@@ -330,12 +454,14 @@ impl Embedding {
         ou: usize,
         ov: usize,
         ow: usize,
+        points: Range<usize>,
         node: &[f64],
         mut apply: impl FnMut(usize, f64),
     ) {
         let (nu, nuv) = (self.dims[0], self.dims[0] * self.dims[1]);
         let [wu, wv, ww] = &self.weights;
-        for (p, &b) in self.base.iter().enumerate() {
+        for p in points {
+            let b = self.base[p];
             let wu = &wu[p * ou..p * ou + ou];
             let mut sum = 0.0;
             for k in 0..ow {
@@ -356,12 +482,14 @@ impl Embedding {
         ou: usize,
         ov: usize,
         ow: usize,
+        points: Range<usize>,
         node: [&[f64]; 3],
         mut apply: impl FnMut(usize, DVec3),
     ) {
         let (nu, nuv) = (self.dims[0], self.dims[0] * self.dims[1]);
         let [wu, wv, ww] = &self.weights;
-        for (p, &b) in self.base.iter().enumerate() {
+        for p in points {
+            let b = self.base[p];
             let wu = &wu[p * ou..p * ou + ou];
             let mut sum = DVec3::ZERO;
             for k in 0..ow {
@@ -412,6 +540,7 @@ mod simd {
     macro_rules! kernels {
         ($features:literal) => {
             use std::arch::x86_64::*;
+            use std::ops::Range;
 
             use glam::DVec3;
 
@@ -469,18 +598,20 @@ mod simd {
             }
 
             /// # Safety
-            /// `out` must hold the lattice's nodes (checked by the caller): every point's 4×4×4 block
-            /// of nodes then lies inside it by construction of `base`.
+            /// Every point's 4×4×4 block of nodes, shifted down by `offset`, must lie in `out`
+            /// (checked by the caller).
             #[target_feature(enable = $features)]
             pub unsafe fn scatter_444(
                 e: &Embedding,
+                points: Range<usize>,
                 value: impl Fn(usize) -> f64,
                 out: &mut [f64],
+                offset: usize,
             ) {
                 let (nu, nuv) = (e.dims[0], e.dims[0] * e.dims[1]);
                 let out = out.as_mut_ptr();
-                let n = e.base.len();
-                let mut p = 0;
+                let n = points.end;
+                let mut p = points.start;
                 // Points come sorted by cell (the deformer orders its vertices so): a run of points in
                 // one cell adds into the same 64 nodes, which stay in registers for the whole run.
                 while p < n {
@@ -515,7 +646,7 @@ mod simd {
                         for j in 0..4 {
                             // SAFETY: see the function's contract.
                             unsafe {
-                                let dst = out.add(b as usize + j * nu + k * nuv);
+                                let dst = out.add(b as usize - offset + j * nu + k * nuv);
                                 _mm256_storeu_pd(
                                     dst,
                                     _mm256_add_pd(_mm256_loadu_pd(dst), acc[4 * k + j]),
@@ -531,12 +662,14 @@ mod simd {
             #[target_feature(enable = $features)]
             pub unsafe fn gather_444(
                 e: &Embedding,
+                points: Range<usize>,
                 node: &[f64],
                 mut apply: impl FnMut(usize, f64),
             ) {
                 let (nu, nuv) = (e.dims[0], e.dims[0] * e.dims[1]);
                 let node = node.as_ptr();
-                for (p, &b) in e.base.iter().enumerate() {
+                for p in points {
+                    let b = e.base[p];
                     let wu = weights(e, 0, p);
                     let wv = weights_array(e, 1, p);
                     let ww = weights_array(e, 2, p);
@@ -561,12 +694,14 @@ mod simd {
             #[target_feature(enable = $features)]
             pub unsafe fn gather3_444(
                 e: &Embedding,
+                points: Range<usize>,
                 node: [&[f64]; 3],
                 mut apply: impl FnMut(usize, DVec3),
             ) {
                 let (nu, nuv) = (e.dims[0], e.dims[0] * e.dims[1]);
                 let [nx, ny, nz] = node.map(|n| n.as_ptr());
-                for (p, &b) in e.base.iter().enumerate() {
+                for p in points {
+                    let b = e.base[p];
                     let wu = weights(e, 0, p);
                     let wv = weights_array(e, 1, p);
                     let ww = weights_array(e, 2, p);
@@ -619,17 +754,232 @@ mod simd {
     }
 }
 
+/// The SIMD128 kernels of wasm32 (compiled in with `-C target-feature=+simd128`, which the
+/// workspace's `.cargo/config.toml` sets): the x86 kernels' shape with two lanes, so one lattice
+/// row of four nodes is two vectors. wasm has no fused multiply-add outside relaxed SIMD, so
+/// each step is a multiply and an add, as in the portable kernels.
+#[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+mod simd128 {
+    use core::arch::wasm32::*;
+    use std::ops::Range;
+
+    use glam::DVec3;
+
+    use super::Embedding;
+
+    /// Two f64 from `p` (no alignment needed).
+    #[inline(always)]
+    unsafe fn load2(p: *const f64) -> v128 {
+        // SAFETY: the caller guarantees two readable f64 at `p`.
+        unsafe { v128_load(p as *const v128) }
+    }
+
+    #[inline(always)]
+    unsafe fn store2(p: *mut f64, v: v128) {
+        // SAFETY: the caller guarantees two writable f64 at `p`.
+        unsafe { v128_store(p as *mut v128, v) }
+    }
+
+    /// `a · b + c`.
+    #[inline(always)]
+    fn madd(a: v128, b: v128, c: v128) -> v128 {
+        f64x2_add(f64x2_mul(a, b), c)
+    }
+
+    #[inline(always)]
+    fn hsum(v: v128) -> f64 {
+        f64x2_extract_lane::<0>(v) + f64x2_extract_lane::<1>(v)
+    }
+
+    /// The four uniform cubic weights at local parameter `s` (`M · [1, s, s², s³]` by Horner),
+    /// as lanes (w0, w1) and (w2, w3).
+    #[inline(always)]
+    fn cubic(s: f64) -> [v128; 2] {
+        const SIXTH: f64 = 1.0 / 6.0;
+        let s = f64x2_splat(s);
+        let lo = madd(
+            madd(
+                madd(f64x2(-SIXTH, 3.0 * SIXTH), s, f64x2(3.0 * SIXTH, -1.0)),
+                s,
+                f64x2(-3.0 * SIXTH, 0.0),
+            ),
+            s,
+            f64x2(SIXTH, 4.0 * SIXTH),
+        );
+        let hi = madd(
+            madd(
+                madd(f64x2(-3.0 * SIXTH, SIXTH), s, f64x2(3.0 * SIXTH, 0.0)),
+                s,
+                f64x2(3.0 * SIXTH, 0.0),
+            ),
+            s,
+            f64x2(SIXTH, 0.0),
+        );
+        [lo, hi]
+    }
+
+    /// The weights of point `p` on axis `a` as two vectors.
+    #[inline(always)]
+    fn weights(e: &Embedding, a: usize, p: usize) -> [v128; 2] {
+        if e.weights[a].is_empty() {
+            cubic(e.local[a][p])
+        } else {
+            let w: &[f64; 4] = e.weights[a][p * 4..p * 4 + 4].try_into().unwrap();
+            [f64x2(w[0], w[1]), f64x2(w[2], w[3])]
+        }
+    }
+
+    /// The weights of point `p` on axis `a` as scalars.
+    #[inline(always)]
+    fn weights_array(e: &Embedding, a: usize, p: usize) -> [f64; 4] {
+        let [lo, hi] = weights(e, a, p);
+        [
+            f64x2_extract_lane::<0>(lo),
+            f64x2_extract_lane::<1>(lo),
+            f64x2_extract_lane::<0>(hi),
+            f64x2_extract_lane::<1>(hi),
+        ]
+    }
+
+    /// # Safety
+    /// Every point's 4×4×4 block of nodes, shifted down by `offset`, must lie in `out`
+    /// (checked by the caller).
+    pub unsafe fn scatter_444(
+        e: &Embedding,
+        points: Range<usize>,
+        value: impl Fn(usize) -> f64,
+        out: &mut [f64],
+        offset: usize,
+    ) {
+        let (nu, nuv) = (e.dims[0], e.dims[0] * e.dims[1]);
+        let out = out.as_mut_ptr();
+        let n = points.end;
+        let mut p = points.start;
+        // As on x86: a run of points in one cell sums into 16 rows of accumulators.
+        while p < n {
+            let b = e.base[p];
+            let mut acc = [[f64x2_splat(0.0); 2]; 16];
+            while p < n && e.base[p] == b {
+                let g = value(p);
+                let wu = weights(e, 0, p);
+                let wv = weights_array(e, 1, p);
+                let ww = weights_array(e, 2, p);
+                for k in 0..4 {
+                    let gk = f64x2_splat(g * ww[k]);
+                    let h = [f64x2_mul(gk, wu[0]), f64x2_mul(gk, wu[1])];
+                    for j in 0..4 {
+                        let c = f64x2_splat(wv[j]);
+                        let a = &mut acc[4 * k + j];
+                        a[0] = madd(c, h[0], a[0]);
+                        a[1] = madd(c, h[1], a[1]);
+                    }
+                }
+                p += 1;
+            }
+            for k in 0..4 {
+                for j in 0..4 {
+                    let a = acc[4 * k + j];
+                    // SAFETY: see the function's contract.
+                    unsafe {
+                        let dst = out.add(b as usize - offset + j * nu + k * nuv);
+                        store2(dst, f64x2_add(load2(dst), a[0]));
+                        store2(dst.add(2), f64x2_add(load2(dst.add(2)), a[1]));
+                    }
+                }
+            }
+        }
+    }
+
+    /// # Safety
+    /// `node` must hold the lattice's nodes (checked by the caller).
+    pub unsafe fn gather_444(
+        e: &Embedding,
+        points: Range<usize>,
+        node: &[f64],
+        mut apply: impl FnMut(usize, f64),
+    ) {
+        let (nu, nuv) = (e.dims[0], e.dims[0] * e.dims[1]);
+        let node = node.as_ptr();
+        for p in points {
+            let b = e.base[p] as usize;
+            let wu = weights(e, 0, p);
+            let wv = weights_array(e, 1, p);
+            let ww = weights_array(e, 2, p);
+            let mut lanes = [f64x2_splat(0.0); 2];
+            for (k, &wk) in ww.iter().enumerate() {
+                let mut acc = [f64x2_splat(0.0); 2];
+                for (j, &wj) in wv.iter().enumerate() {
+                    let c = f64x2_splat(wj);
+                    // SAFETY: see the function's contract.
+                    let row = unsafe { node.add(b + j * nu + k * nuv) };
+                    let (r0, r1) = unsafe { (load2(row), load2(row.add(2))) };
+                    acc = [madd(c, r0, acc[0]), madd(c, r1, acc[1])];
+                }
+                let c = f64x2_splat(wk);
+                lanes = [madd(c, acc[0], lanes[0]), madd(c, acc[1], lanes[1])];
+            }
+            apply(
+                p,
+                hsum(f64x2_add(
+                    f64x2_mul(lanes[0], wu[0]),
+                    f64x2_mul(lanes[1], wu[1]),
+                )),
+            );
+        }
+    }
+
+    /// # Safety
+    /// Each of `node` must hold the lattice's nodes (checked by the caller).
+    pub unsafe fn gather3_444(
+        e: &Embedding,
+        points: Range<usize>,
+        node: [&[f64]; 3],
+        mut apply: impl FnMut(usize, DVec3),
+    ) {
+        let (nu, nuv) = (e.dims[0], e.dims[0] * e.dims[1]);
+        let ptr = node.map(|n| n.as_ptr());
+        for p in points {
+            let b = e.base[p] as usize;
+            let wu = weights(e, 0, p);
+            let wv = weights_array(e, 1, p);
+            let ww = weights_array(e, 2, p);
+            let mut lanes = [[f64x2_splat(0.0); 2]; 3];
+            for (k, &wk) in ww.iter().enumerate() {
+                let mut acc = [[f64x2_splat(0.0); 2]; 3];
+                for (j, &wj) in wv.iter().enumerate() {
+                    let c = f64x2_splat(wj);
+                    let row = b + j * nu + k * nuv;
+                    for (a, &n) in acc.iter_mut().zip(&ptr) {
+                        // SAFETY: see the function's contract.
+                        let (r0, r1) = unsafe { (load2(n.add(row)), load2(n.add(row + 2))) };
+                        *a = [madd(c, r0, a[0]), madd(c, r1, a[1])];
+                    }
+                }
+                let c = f64x2_splat(wk);
+                for (l, a) in lanes.iter_mut().zip(&acc) {
+                    *l = [madd(c, a[0], l[0]), madd(c, a[1], l[1])];
+                }
+            }
+            let s = lanes.map(|l| hsum(f64x2_add(f64x2_mul(l[0], wu[0]), f64x2_mul(l[1], wu[1]))));
+            apply(p, DVec3::new(s[0], s[1], s[2]));
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::ffd::LatticeOptions;
     use crate::mesh::primitives::icosphere;
 
-    /// The SIMD kernels compute the same sums as the portable ones, on sorted and unsorted
-    /// points, for stored weights (clamped) and recomputed ones (uniform).
-    #[test]
+    /// The SIMD kernels (AVX2, AVX-512 natively; SIMD128 on wasm) compute the same sums as the
+    /// portable ones, on unsorted points spanning several chunks, for stored weights (clamped)
+    /// and recomputed ones (uniform).
+    #[cfg_attr(not(target_arch = "wasm32"), test)]
+    #[cfg_attr(target_arch = "wasm32", wasm_bindgen_test::wasm_bindgen_test)]
     fn simd_kernels_match_portable_kernels() {
-        let mesh = icosphere(9, 1.0, glam::DVec3::new(0.1, 0.2, -0.3));
+        let mesh = icosphere(30, 1.0, glam::DVec3::new(0.1, 0.2, -0.3));
+        assert!(mesh.vertex_count() > crate::par::CHUNK, "several chunks");
         let (lo, hi) = mesh.bounds().unwrap();
         for kind in [
             crate::spline::BasisKind::BSpline(crate::spline::KnotKind::Uniform),
@@ -652,30 +1002,35 @@ mod tests {
             let node2: Vec<f64> = node.iter().map(|x| x * -0.5 + 1.0).collect();
             let node3: Vec<f64> = node.iter().map(|x| x * x).collect();
 
+            let m = e.inside().len();
             let mut reference = vec![0.0; n];
-            e.scatter_impl::<4, 4, 4>(|p| values[p], &mut reference);
-            let mut gathered = vec![0.0; e.inside().len()];
-            e.gather_impl::<4, 4, 4>(&node, |p, v| gathered[p] = v);
-            let mut gathered3 = vec![DVec3::ZERO; e.inside().len()];
-            e.gather3_impl::<4, 4, 4>([&node, &node2, &node3], |p, v| gathered3[p] = v);
+            e.scatter_impl::<4, 4, 4>(0..m, |p| values[p], &mut reference, 0);
+            let mut gathered = vec![0.0; m];
+            e.gather_impl::<4, 4, 4>(0..m, &node, |p, v| gathered[p] = v);
+            let mut gathered3 = vec![DVec3::ZERO; m];
+            e.gather3_impl::<4, 4, 4>(0..m, [&node, &node2, &node3], |p, v| gathered3[p] = v);
 
+            // The public kernels: chunked, on this build's best SIMD.
             let scale = reference.iter().map(|x| x.abs()).fold(1.0, f64::max);
             let mut out = vec![0.0; n];
-            e.scatter(|p| values[p], &mut out);
+            e.scatter(&values, &mut out);
             for (a, b) in out.iter().zip(&reference) {
                 assert!(
                     (a - b).abs() <= 1e-12 * scale,
                     "{kind:?} scatter {a} vs {b}"
                 );
             }
-            let mut g = vec![0.0; e.inside().len()];
-            e.gather(&node, |p, v| g[p] = v);
-            let mut g3 = vec![DVec3::ZERO; e.inside().len()];
-            e.gather3([&node, &node2, &node3], |p, v| g3[p] = v);
-            for p in 0..g.len() {
+            let mut g = vec![0.0; m];
+            e.gather_add(&node, &mut g);
+            let zero = vec![0.0; m];
+            let mut g3 = [vec![0.0; m], vec![0.0; m], vec![0.0; m]];
+            let [gx, gy, gz] = &mut g3;
+            e.gather3_onto([&node, &node2, &node3], [&zero, &zero, &zero], [gx, gy, gz]);
+            for p in 0..m {
                 assert!((g[p] - gathered[p]).abs() <= 1e-13, "{kind:?} gather");
+                let v = DVec3::new(g3[0][p], g3[1][p], g3[2][p]);
                 assert!(
-                    (g3[p] - gathered3[p]).abs().max_element() <= 1e-13,
+                    (v - gathered3[p]).abs().max_element() <= 1e-13,
                     "{kind:?} gather3"
                 );
             }
@@ -685,7 +1040,7 @@ mod tests {
                 if has!("avx2") && has!("fma") {
                     let mut o2 = vec![0.0; n];
                     // SAFETY: features checked; `o2` holds every node.
-                    unsafe { simd::avx2::scatter_444(&e, |p| values[p], &mut o2) };
+                    unsafe { simd::avx2::scatter_444(&e, 0..m, |p| values[p], &mut o2, 0) };
                     for (a, b) in o2.iter().zip(&reference) {
                         assert!((a - b).abs() <= 1e-12 * scale, "avx2 scatter");
                     }
@@ -693,7 +1048,7 @@ mod tests {
                 if has!("avx512f") && has!("avx512vl") {
                     let mut o3 = vec![0.0; n];
                     // SAFETY: as above.
-                    unsafe { simd::avx512::scatter_444(&e, |p| values[p], &mut o3) };
+                    unsafe { simd::avx512::scatter_444(&e, 0..m, |p| values[p], &mut o3, 0) };
                     for (a, b) in o3.iter().zip(&reference) {
                         assert!((a - b).abs() <= 1e-12 * scale, "avx512 scatter");
                     }

@@ -2,11 +2,13 @@
 //! `.lattice.json` file format.
 
 mod embedding;
+mod folds;
 mod frame;
 pub mod json;
 mod lattice;
 pub mod presets;
 
 pub use embedding::Embedding;
+pub use folds::CellFolds;
 pub use frame::Frame;
 pub use lattice::{Lattice, LatticeOptions};

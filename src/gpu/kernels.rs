@@ -259,7 +259,7 @@ pub const KERNELS: [Kernel; 10] = [
     },
     Kernel {
         name: "jacobian",
-        stage: "output",
+        stage: "folds",
         body: include_str!("shaders/jacobian.wgsl"),
         state: false,
         bindings: &[

@@ -175,6 +175,14 @@ impl NeumaierSum {
         self.sum = t;
     }
 
+    /// Adds another partial sum (its total and its compensation): combining per-chunk partials
+    /// in a fixed order gives the same bits however the chunks were scheduled.
+    #[inline]
+    pub fn merge(&mut self, other: NeumaierSum) {
+        self.add(other.sum);
+        self.compensation += other.compensation;
+    }
+
     /// The compensated total.
     #[inline]
     pub fn value(&self) -> f64 {

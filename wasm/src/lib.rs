@@ -458,6 +458,14 @@ impl WasmDeformer {
         wire::json(&self.session.borrow().report())
     }
 
+    /// The vertices where the current (corrected) deformation folds (Jacobian determinant ≤ 0),
+    /// ascending: the last CPU frame's, or checked now by the per-cell bound.
+    #[wasm_bindgen(js_name = foldedVertices)]
+    pub fn folded_vertices(&self) -> Result<Uint32Array, JsValue> {
+        let folded = self.session.borrow().folded_vertices().map_err(to_js)?;
+        Ok(Uint32Array::from(&folded[..]))
+    }
+
     /// Jacobian determinant of the current (corrected) deformation at each vertex, for fold-over
     /// warnings: non-positive means the lattice folds there.
     #[wasm_bindgen(js_name = jacobianDeterminants)]

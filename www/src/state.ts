@@ -73,7 +73,6 @@ export class AppState {
   keepOnGpu = false;
   /** Updates run since the page opened. */
   updateCount = 0;
-  lastFoldCheck = 0;
 
   // The bouncing animation.
   bouncing = false;

@@ -38,6 +38,8 @@ const testHooks = {
   latticePoints: (): number[] => Array.from(app.deformer?.lattice.points() ?? []),
   selection: (): number[] => [...app.selection],
   folds: (): number => app.foldCount,
+  /** Folded vertices counted from one Jacobian determinant per vertex (independent of the page's check). */
+  jacobianFolds: (): number => Array.from(app.deformer?.jacobian() ?? []).filter((j) => !(j > 0)).length,
   notice: (): string => noticeEl.textContent ?? '',
   counts: (): [number, number] => [app.deformer?.vertexCount ?? 0, app.deformer?.faceCount ?? 0],
   /**
@@ -69,7 +71,6 @@ const testHooks = {
     for (let i = 0; i < frames && d === app.deformer; i++) {
       d.lattice.setPoints(base);
       d.lattice.preset('squash', 'y', 1 - 0.3 * Math.abs(Math.sin((Math.PI * (i + 1)) / 6)));
-      app.lastFoldCheck = 0;
       app.dirty = true;
       const t0 = performance.now();
       await app.whenIdle();

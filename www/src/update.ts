@@ -77,33 +77,21 @@ async function runUpdate(): Promise<void> {
     notice(`${why}: the volume pipeline continues on the CPU (wasm, f64) with the same lattice.`, 'warn');
     noticeEl.title = d.backendReason;
   }
-  // Fold-over check: a WebGPU frame counts folds itself; otherwise (CPU, or folds to flag) a
-  // Jacobian per vertex costs about as much as a frame, so while dragging or animating it runs
-  // at most every 250 ms; after an edit it always runs.
-  if (resident) {
-    // Per-vertex flags wait for the read-back frame; the count is the GPU's.
-    app.foldCount = d.report?.folds ?? 0;
-  } else if (d.report?.folds === 0) {
-    // The WebGPU frame counted no folds itself: no per-vertex check needed.
-    app.foldCount = 0;
-    app.viewer?.setFlags(new Uint8Array(0));
-    app.lastFoldCheck = performance.now();
-    app.timing.jacobian = app.lastFoldCheck - t2;
-  } else if ((app.gesture === null && !app.bouncing) || t2 - app.lastFoldCheck > 250) {
-    const jac = d.jacobian();
-    const flags = new Uint8Array(jac.length);
-    let folds = 0;
-    for (let i = 0; i < jac.length; i++) {
-      if (!((jac[i] as number) > 0)) {
-        flags[i] = 1;
-        folds++;
-      }
+  // Fold-over check: every update counts folds (the GPU's kernel, or the CPU's per-cell bound);
+  // the red per-vertex flags come from the same cheap check, only when there are folds.
+  const folds = d.report?.folds ?? 0;
+  app.foldCount = folds;
+  if (!resident) {
+    let flags = new Uint8Array(0);
+    if (folds > 0) {
+      flags = new Uint8Array(d.vertexCount);
+      for (const v of d.folded()) flags[v] = 1;
     }
-    app.foldCount = folds;
-    app.viewer?.setFlags(folds > 0 ? flags : new Uint8Array(0));
-    app.lastFoldCheck = performance.now();
-    app.timing.jacobian = app.lastFoldCheck - t2;
+    app.viewer?.setFlags(flags);
   }
+  // The check's own time is a stage of the update; the flags' is added.
+  const checkMs = d.report?.stageMs?.find(([name]) => name === 'folds')?.[1] ?? 0;
+  app.timing.jacobian = checkMs + (performance.now() - t2);
   showReadouts();
 }
 

@@ -557,6 +557,7 @@ for (const mode of modes) {
       await idle(page);
       const folds = await page.evaluate(() => window.isovolDemo.folds());
       assert.ok(folds > 0, 'a node thrown 1.5 lattice widths folds the map');
+      assert.equal(folds, await page.evaluate(() => window.isovolDemo.jacobianFolds()), 'the per-cell check finds what a Jacobian per vertex finds');
       assert.match(await page.textContent('#fold'), /Jacobian is ≤ 0 at [\d,]+ vertices/);
       assert.ok((await report(page)).relativeError <= bound);
       await shot('08-fold');

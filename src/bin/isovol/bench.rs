@@ -42,6 +42,10 @@ pub struct BenchArgs {
     /// pipeline (with the CPU one as baseline, in the same run).
     #[arg(long, value_enum, default_value = "cpu")]
     pub backend: crate::Backend,
+    /// Thread counts of the CPU thread-scaling table, comma-separated (default: 1 and every
+    /// core); 1 thread is always measured as the baseline. The main table runs on 1 thread.
+    #[arg(long)]
+    pub threads: Option<String>,
 }
 
 /// Medians of one case.
@@ -79,7 +83,7 @@ fn now() -> std::time::Instant {
     std::time::Instant::now()
 }
 
-/// The benchmark's user deformation: squash and twist along z, moving every node.
+/// A stage's time summed over the passes.
 fn sum_stage(r: &Report, f: impl Fn(&isovol::corrector::PassTimes) -> f64) -> f64 {
     r.times.passes.iter().map(f).sum()
 }
@@ -243,9 +247,15 @@ pub fn run(args: BenchArgs) -> Result<()> {
         "| mesh | vertices | faces | setup ms | ffd | gradient ×3 | alpha ×3 | solve ×3 | update ×3 | **frame ms** | rel. error | paper CSR frame ms | nnz(B) | speedup |"
     );
     println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+    let threads = thread_counts(args.threads.as_deref())?;
+    let single = crate::common::thread_pool(1)?;
     let mut rows = Vec::new();
-    for (name, mesh) in cases {
-        let row = bench_case(name, &mesh, &args)?;
+    let mut scaling = Vec::new();
+    for (name, mesh) in &cases {
+        let row = single.install(|| bench_case(name.clone(), mesh, &args))?;
+        if threads.len() > 1 {
+            scaling.push((name.clone(), thread_rows(mesh, &args, &threads)?));
+        }
         let (b_ms, nnz, speedup) = match &row.baseline {
             Some(b) => (
                 format!("{:.1}", b.frame_ms),
@@ -273,6 +283,14 @@ pub fn run(args: BenchArgs) -> Result<()> {
         );
         rows.push(row);
     }
+    if !scaling.is_empty() {
+        print_thread_table(&scaling, args.frames);
+        if scaling.iter().flat_map(|(_, r)| r).any(|r| !r.same_bits) {
+            return Err(Error::Internal(
+                "thread counts gave different output positions".into(),
+            ));
+        }
+    }
     if let Some(path) = &args.json {
         let text = serde_json::to_string_pretty(&rows).unwrap_or_default();
         std::fs::write(path, text).map_err(|source| Error::Io {
@@ -282,4 +300,104 @@ pub fn run(args: BenchArgs) -> Result<()> {
         println!("\nwrote {}", path.display());
     }
     Ok(())
+}
+
+/// The thread counts to measure: `--threads` (comma-separated), or 1 and every core; always
+/// starting with 1, the baseline.
+fn thread_counts(arg: Option<&str>) -> Result<Vec<usize>> {
+    let mut counts = vec![1];
+    match arg {
+        Some(text) => {
+            for part in text.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+                let n: usize = part.parse().map_err(|_| Error::InvalidArgument {
+                    name: "--threads".into(),
+                    message: format!("`{part}` is not a thread count"),
+                })?;
+                if n == 0 {
+                    return Err(Error::InvalidArgument {
+                        name: "--threads".into(),
+                        message: "must be at least 1".into(),
+                    });
+                }
+                counts.push(n);
+            }
+        }
+        None => counts.push(crate::common::cores()),
+    }
+    counts.sort_unstable();
+    counts.dedup();
+    Ok(counts)
+}
+
+/// One row of the thread-scaling table.
+struct ThreadRow {
+    threads: usize,
+    frame_ms: f64,
+    same_bits: bool,
+}
+
+/// The full exact frame (`solve`: plain FFD, xyz correction, measurement, output) on each thread
+/// count, medians; the positions are compared byte for byte with 1 thread's.
+fn thread_rows(mesh: &TriMesh, args: &BenchArgs, threads: &[usize]) -> Result<Vec<ThreadRow>> {
+    let lattice = bench_lattice(mesh, args.dims)?;
+    let mut deformer = Deformer::new(mesh, &lattice)?;
+    let correction = Correction::default();
+    let mut reference: Option<Vec<DVec3>> = None;
+    let mut rows = Vec::new();
+    for &n in threads {
+        let pool = crate::common::thread_pool(n)?;
+        let (times, positions) = pool.install(|| -> Result<_> {
+            let mut times = Vec::new();
+            let mut positions = Vec::new();
+            for _ in 0..args.frames.max(1) + 1 {
+                let t = now();
+                let s = deformer.solve(&lattice, &correction)?;
+                times.push(t.elapsed().as_secs_f64() * 1e3);
+                positions = s.positions;
+            }
+            times.remove(0); // warm-up
+            Ok((times, positions))
+        })?;
+        let bits = |p: &[DVec3]| -> Vec<u64> {
+            p.iter()
+                .flat_map(|v| v.to_array().map(f64::to_bits))
+                .collect()
+        };
+        let same_bits = match &reference {
+            Some(r) => bits(r) == bits(&positions),
+            None => {
+                reference = Some(positions);
+                true
+            }
+        };
+        rows.push(ThreadRow {
+            threads: n,
+            frame_ms: median(times),
+            same_bits,
+        });
+    }
+    Ok(rows)
+}
+
+fn print_thread_table(scaling: &[(String, Vec<ThreadRow>)], frames: usize) {
+    println!(
+        "\nthreads: the whole exact frame (solve: plain FFD + xyz correction + measurement + output), median of {frames}; \
+         speedup against 1 thread in the same run; output positions compared bit for bit with 1 thread's\n"
+    );
+    println!("| mesh | threads | frame ms | speedup | per thread | same bits |");
+    println!("|---|---:|---:|---:|---:|:---:|");
+    for (name, rows) in scaling {
+        let base = rows[0].frame_ms;
+        for r in rows {
+            let speedup = base / r.frame_ms;
+            println!(
+                "| {name} | {} | {:.2} | {:.2}× | {:.2} | {} |",
+                r.threads,
+                r.frame_ms,
+                speedup,
+                speedup / r.threads as f64,
+                if r.same_bits { "yes" } else { "**NO**" }
+            );
+        }
+    }
 }

@@ -54,3 +54,26 @@ pub fn median(mut v: Vec<f64>) -> f64 {
         n => 0.5 * (v[n / 2 - 1] + v[n / 2]),
     }
 }
+
+/// A thread pool of `n` threads for the CPU corrector (`--threads`); results are bit-identical
+/// for every `n`.
+pub fn thread_pool(n: usize) -> isovol::Result<rayon::ThreadPool> {
+    if n == 0 {
+        return Err(isovol::Error::InvalidArgument {
+            name: "--threads".into(),
+            message: "must be at least 1".into(),
+        });
+    }
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(n)
+        .build()
+        .map_err(|e| isovol::Error::InvalidArgument {
+            name: "--threads".into(),
+            message: format!("cannot start {n} threads: {e}"),
+        })
+}
+
+/// This machine's logical cores.
+pub fn cores() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}

@@ -83,6 +83,10 @@ pub struct DeformArgs {
     /// Where the pipeline runs: the f64 CPU corrector, or the wgpu compute pipeline (f32).
     #[arg(long, value_enum, default_value = "cpu")]
     pub backend: crate::Backend,
+    /// Threads of the CPU corrector (default: every core); the output is bit-identical for
+    /// every count.
+    #[arg(long)]
+    pub threads: Option<usize>,
 }
 
 impl DeformArgs {
@@ -122,6 +126,11 @@ fn read_file(path: &PathBuf) -> Result<String> {
 }
 
 pub fn run(args: DeformArgs) -> Result<()> {
+    let threads = args.threads.unwrap_or_else(crate::common::cores);
+    crate::common::thread_pool(threads)?.install(|| deform(args))
+}
+
+fn deform(args: DeformArgs) -> Result<()> {
     let mesh = read_mesh(&args.input)?;
     let mut lattice = match &args.lattice {
         Some(path) => json::from_json(&read_file(path)?)?,

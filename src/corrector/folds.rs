@@ -1,0 +1,73 @@
+//! The fold check of a deformed mesh: which vertices the deformation turns inside out
+//! (Jacobian determinant ≤ 0), decided per lattice cell by the bound of [`Lattice::cell_folds`]
+//! and per vertex only in the cells it cannot decide.
+
+use super::Deformer;
+use crate::Result;
+use crate::ffd::{CellFolds, Lattice};
+use crate::par;
+
+/// The outcome of [`Deformer::fold_check`].
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+#[non_exhaustive]
+pub struct FoldCheck {
+    /// The folded vertices (indices into the rest mesh, ascending).
+    pub folded: Vec<u32>,
+    /// Lattice cells that hold vertices.
+    pub cells: usize,
+    /// Of those, the cells the bound decided (no per-vertex work).
+    pub cells_decided: usize,
+    /// Vertices whose Jacobian was evaluated one by one (those of undecided cells).
+    pub vertices_evaluated: usize,
+}
+
+impl Deformer {
+    /// Which vertices `lattice` (of this deformer's frame, dims and basis; typically a
+    /// solution's corrected lattice) folds. Vertices outside the box are never folded.
+    pub fn fold_check(&self, lattice: &Lattice) -> Result<FoldCheck> {
+        self.check_lattice(lattice)?;
+        // Working order sorts the inside vertices by cell: a run of equal `base` is one cell.
+        let base = self.embedding.base();
+        let parts = par::map_chunks(base.len(), |range| {
+            let mut part = FoldCheck::default();
+            let mut p = range.start;
+            while p < range.end {
+                let cell = base[p];
+                let end = p + base[p..range.end]
+                    .iter()
+                    .take_while(|&&b| b == cell)
+                    .count();
+                let vertices = &self.order[p..end];
+                part.cells += 1;
+                match lattice.cell_folds(lattice.ijk(cell as usize)) {
+                    CellFolds::None => part.cells_decided += 1,
+                    CellFolds::All => {
+                        part.cells_decided += 1;
+                        part.folded.extend_from_slice(vertices);
+                    }
+                    CellFolds::Unknown => {
+                        part.vertices_evaluated += vertices.len();
+                        part.folded.extend(
+                            vertices
+                                .iter()
+                                .copied()
+                                .filter(|&v| lattice.folds_at(self.mesh.positions[v as usize])),
+                        );
+                    }
+                }
+                p = end;
+            }
+            part
+        });
+        let mut check = FoldCheck::default();
+        for part in parts {
+            check.folded.extend(part.folded);
+            // A cell cut by a chunk boundary is counted once per piece.
+            check.cells += part.cells;
+            check.cells_decided += part.cells_decided;
+            check.vertices_evaluated += part.vertices_evaluated;
+        }
+        check.folded.sort_unstable();
+        Ok(check)
+    }
+}
