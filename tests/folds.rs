@@ -8,7 +8,7 @@ mod common;
 mod parity;
 
 use isovol::Axis;
-use isovol::corrector::Deformer;
+use isovol::corrector::{Correction, Deformer};
 use isovol::ffd::{Lattice, presets};
 use isovol::mesh::TriMesh;
 
@@ -57,7 +57,7 @@ fn fold_check_finds_exactly_the_vertices_a_per_vertex_check_finds() {
 }
 
 #[test]
-fn the_bound_decides_every_cell_of_a_moderate_edit_and_every_cell_at_rest() {
+fn the_bound_decides_every_cell_at_rest_and_of_a_moderate_edit_before_and_after_correction() {
     let mesh = isovol::mesh::primitives::icosphere(40, 1.0, isovol::DVec3::ZERO);
     let (lo, hi) = mesh.bounds().unwrap();
     let mut lattice = Lattice::fit(lo, hi, &Default::default()).unwrap();
@@ -73,4 +73,11 @@ fn the_bound_decides_every_cell_of_a_moderate_edit_and_every_cell_at_rest() {
     assert!(edited.folded.is_empty());
     assert_eq!(edited.vertices_evaluated, 0, "{edited:?}");
     assert_eq!(brute_force(&lattice, &mesh), edited.folded);
+    // The corrected lattice's control net is far rougher (offsets follow the surface), but its
+    // cells' Bézier forms still decide.
+    let mut d = d;
+    let corrected = d.solve(&lattice, &Correction::default()).unwrap().lattice;
+    let check = d.fold_check(&corrected).unwrap();
+    assert!(check.folded.is_empty() && check.vertices_evaluated == 0, "{check:?}");
+    assert_eq!(brute_force(&corrected, &mesh), check.folded);
 }

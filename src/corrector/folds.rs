@@ -4,7 +4,9 @@
 
 use super::Deformer;
 use crate::Result;
-use crate::ffd::{CellFolds, Lattice};
+use glam::DVec3;
+
+use crate::ffd::{CellFolds, Lattice, classify_uniform_cubic_cell};
 use crate::par;
 
 /// The outcome of [`Deformer::fold_check`].
@@ -15,7 +17,7 @@ pub struct FoldCheck {
     pub folded: Vec<u32>,
     /// Lattice cells that hold vertices.
     pub cells: usize,
-    /// Of those, the cells the bound decided (no per-vertex work).
+    /// Of those, the cells the bound decided everywhere (no per-vertex work).
     pub cells_decided: usize,
     /// Vertices whose Jacobian was evaluated one by one (those of undecided cells).
     pub vertices_evaluated: usize,
@@ -39,7 +41,36 @@ impl Deformer {
                     .count();
                 let vertices = &self.order[p..end];
                 part.cells += 1;
-                match lattice.cell_folds(lattice.ijk(cell as usize)) {
+                let first = lattice.ijk(cell as usize);
+                if self.embedding.local_params(p).is_some() {
+                    // Uniform cubic: the cell's Bézier form, subdivided where undecided.
+                    let mut params: Vec<(DVec3, u32)> = (p..end)
+                        .map(|w| {
+                            (
+                                self.embedding.local_params(w).unwrap_or_default(),
+                                self.order[w],
+                            )
+                        })
+                        .collect();
+                    let mut undecided = Vec::new();
+                    classify_uniform_cubic_cell(
+                        lattice,
+                        first,
+                        &mut params,
+                        &mut part.folded,
+                        &mut undecided,
+                    );
+                    part.cells_decided += undecided.is_empty() as usize;
+                    part.vertices_evaluated += undecided.len();
+                    part.folded.extend(
+                        undecided
+                            .into_iter()
+                            .filter(|&v| lattice.folds_at(self.mesh.positions[v as usize])),
+                    );
+                    p = end;
+                    continue;
+                }
+                match lattice.cell_folds(first) {
                     CellFolds::None => part.cells_decided += 1,
                     CellFolds::All => {
                         part.cells_decided += 1;

@@ -34,6 +34,9 @@ pub struct Embedding {
     /// Local mode (uniform cubic on every axis): per inside point and axis, the parameter
     /// within its knot span.
     local: [Vec<f64>; 3],
+    /// Per chunk of inside points ([`par::CHUNK`]): the smallest and largest first node, which
+    /// bound the nodes the chunk's scatter touches.
+    chunk_nodes: Vec<(u32, u32)>,
     point_count: usize,
 }
 
@@ -51,6 +54,7 @@ impl Embedding {
             base: Vec::new(),
             weights: Default::default(),
             local: Default::default(),
+            chunk_nodes: Vec::new(),
             point_count: points.len(),
         };
         // Reserved for every point and trimmed at the end: growth by doubling would leave up to
@@ -95,6 +99,14 @@ impl Embedding {
             e.local.iter_mut().for_each(Vec::shrink_to_fit);
             e.weights.iter_mut().for_each(Vec::shrink_to_fit);
         }
+        e.chunk_nodes = e
+            .base
+            .chunks(par::CHUNK)
+            .map(|c| {
+                c.iter()
+                    .fold((u32::MAX, 0), |(lo, hi), &b| (lo.min(b), hi.max(b)))
+            })
+            .collect();
         e
     }
 
@@ -138,6 +150,13 @@ impl Embedding {
         !self.local[0].is_empty() || (self.weights[0].is_empty() && !self.base.is_empty())
     }
 
+    /// For the uniform cubic B-spline on every axis: inside point `p`'s parameters within its
+    /// cell (`[0, 1]³`, the cell's first node being `base()[p]`); `None` for other bases.
+    pub fn local_params(&self, p: usize) -> Option<DVec3> {
+        self.is_local()
+            .then(|| DVec3::new(self.local[0][p], self.local[1][p], self.local[2][p]))
+    }
+
     /// Number of weights per axis (`degree + 1`).
     pub fn orders(&self) -> [usize; 3] {
         self.orders
@@ -177,13 +196,12 @@ impl Embedding {
         assert!(value.len() >= n && out.len() >= self.node_count());
         let span = self.block_span();
         let partials = par::map_chunks(n, |points| {
-            let (lo, hi) = self.base[points.clone()]
-                .iter()
-                .fold((u32::MAX, 0), |(lo, hi), &b| (lo.min(b), hi.max(b)));
+            let (lo, hi) = self.chunk_nodes[points.start / par::CHUNK];
             let lo = lo as usize;
             // Every point's block of nodes lies in lo..hi + span.
             let mut block = vec![0.0; hi as usize + span - lo];
-            self.scatter_range(points, |p| value[p], &mut block, lo);
+            // SAFETY: every point's first node is in lo..=hi, so its block is in the block.
+            unsafe { self.scatter_range(points, |p| value[p], &mut block, lo) };
             (lo, block)
         });
         for (lo, block) in partials {
@@ -244,9 +262,12 @@ impl Embedding {
     // here, once per call: AVX-512VL or AVX2 + FMA at run time on x86-64, SIMD128 at compile
     // time on wasm32 (`-C target-feature=+simd128`), else the portable kernels.
 
-    /// `out[n − offset] += Σ_{p ∈ points} value(p) · B_n(u_p)`; `out` must hold every node of
-    /// the points' blocks from `offset` on.
-    fn scatter_range(
+    /// `out[n − offset] += Σ_{p ∈ points} value(p) · B_n(u_p)`.
+    ///
+    /// # Safety
+    /// Every point's block of nodes, shifted down by `offset`, lies in `out` (the SIMD kernels
+    /// index without checks).
+    unsafe fn scatter_range(
         &self,
         points: Range<usize>,
         value: impl Fn(usize) -> f64,
@@ -254,20 +275,15 @@ impl Embedding {
         offset: usize,
     ) {
         if self.orders == [4, 4, 4] {
-            // Checked here so the SIMD kernels may index without checks.
-            let fits = self.base[points.clone()].iter().all(|&b| {
-                (b as usize) >= offset && b as usize + self.block_span() <= offset + out.len()
-            });
-            assert!(fits, "scatter block out of range");
             #[cfg(target_arch = "x86_64")]
-            // SAFETY: the CPU has the kernel's features; every block lies in `out` (checked).
+            // SAFETY: the CPU has the kernel's features; every block lies in `out` (contract).
             match simd::level() {
                 2 => return unsafe { simd::avx512::scatter_444(self, points, value, out, offset) },
                 1 => return unsafe { simd::avx2::scatter_444(self, points, value, out, offset) },
                 _ => {}
             }
             #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
-            // SAFETY: every block lies in `out` (checked).
+            // SAFETY: every block lies in `out` (contract).
             return unsafe { simd128::scatter_444(self, points, value, out, offset) };
         }
         #[allow(unreachable_code)]

@@ -13,9 +13,16 @@
 //! `|det J − det M| ≤ (|m_0| + r_0)(|m_1| + r_1)(|m_2| + r_2) − |m_0||m_1||m_2|`.
 //!
 //! A cell whose `det M` exceeds that bound has no fold; one whose `det M` is below minus the
-//! bound folds everywhere; the others are checked point by point. Most cells of a moderate
-//! edit are decided by the bound, so a whole check costs a few hundred cells, not a Jacobian
-//! per vertex.
+//! bound folds everywhere; the others are checked point by point.
+//!
+//! The B-spline net of a corrected lattice is rough (the correction's offsets follow the
+//! surface node by node), so for the uniform cubic B-spline the bound is taken on each cell's
+//! **Bézier form** instead (`b_0 = (p_0 + 4p_1 + p_2)/6`, … per axis: averages that smooth the
+//! net), whose derivative net `b_{i+1} − b_i` has the same hull property; a block it cannot
+//! decide is halved along each axis by de Casteljau, three levels deep at most and only where
+//! points lie, before its points are checked one by one. The bench job's cells (416K vertices,
+//! twist and squash, before and after correction) are all decided this way: a check costs a
+//! few hundred cells, not a Jacobian per vertex.
 //!
 //! Everything is in frame-local coordinates (`Rᵀ P`), where the rest lattice's Jacobian is
 //! `diag(size)`: a positive determinant means "not folded" for either frame handedness.
@@ -90,21 +97,7 @@ impl Lattice {
             centre[a] = m;
             radius[a] = r;
         }
-        let det = DMat3::from_cols(centre[0], centre[1], centre[2]).determinant();
-        let n = centre.map(|m| m.length());
-        let outer = (n[0] + radius[0]) * (n[1] + radius[1]) * (n[2] + radius[2]);
-        let bound = outer - n[0] * n[1] * n[2];
-        // The bound and det are computed with rounding: keep a margin of it.
-        let margin = 1e-12 * outer;
-        if !(det.is_finite() && bound.is_finite()) {
-            CellFolds::Unknown
-        } else if det - bound > margin {
-            CellFolds::None
-        } else if det + bound < -margin {
-            CellFolds::All
-        } else {
-            CellFolds::Unknown
-        }
+        verdict(centre, radius)
     }
 
     /// Whether the deformation folds at world point `p` (Jacobian determinant ≤ 0 or not
@@ -113,4 +106,175 @@ impl Lattice {
         let det = self.jacobian(p).determinant();
         det.is_nan() || det <= 0.0
     }
+}
+
+/// The bound's verdict from the columns' hull centres and radii (see the module docs).
+fn verdict(centre: [DVec3; 3], radius: [f64; 3]) -> CellFolds {
+    let det = DMat3::from_cols(centre[0], centre[1], centre[2]).determinant();
+    let n = centre.map(|m| m.length());
+    let outer = (n[0] + radius[0]) * (n[1] + radius[1]) * (n[2] + radius[2]);
+    let bound = outer - n[0] * n[1] * n[2];
+    // The bound and det are computed with rounding: keep a margin of it.
+    let margin = 1e-12 * outer;
+    if !(det.is_finite() && bound.is_finite()) {
+        CellFolds::Unknown
+    } else if det - bound > margin {
+        CellFolds::None
+    } else if det + bound < -margin {
+        CellFolds::All
+    } else {
+        CellFolds::Unknown
+    }
+}
+
+/// Deepest subdivision of a uniform cubic cell (8 children per level).
+const MAX_DEPTH: u32 = 3;
+
+/// A uniform cubic cell as a tricubic Bézier block (node `i + 4j + 16k`), frame-local.
+type Bezier = [DVec3; 64];
+
+/// Sorts the points of one uniform cubic cell (`first`: its first node; each point's local
+/// span parameters in `[0, 1]³` and an id) into folded and undecided ones. The cell's B-spline
+/// control points are converted to its Bézier form, whose derivative nets bound the Jacobian
+/// much more tightly than the B-spline net; a block the bound cannot decide is split at its
+/// middle by de Casteljau (down to [`MAX_DEPTH`] levels, only where points lie), and the points
+/// of blocks still undecided are left for a per-point check.
+pub fn classify_uniform_cubic_cell(
+    lattice: &Lattice,
+    first: [usize; 3],
+    points: &mut [(DVec3, u32)],
+    folded: &mut Vec<u32>,
+    undecided: &mut Vec<u32>,
+) {
+    let rt = lattice.frame().rotation().transpose();
+    let mut b: Bezier = [DVec3::ZERO; 64];
+    for k in 0..4 {
+        for j in 0..4 {
+            for i in 0..4 {
+                let n = lattice.index(first[0] + i, first[1] + j, first[2] + k);
+                b[i + 4 * j + 16 * k] = rt * lattice.points()[n];
+            }
+        }
+    }
+    // B-spline → Bézier per axis: b0 = (p0 + 4p1 + p2)/6, b1 = (2p1 + p2)/3,
+    // b2 = (p1 + 2p2)/3, b3 = (p1 + 4p2 + p3)/6.
+    for axis in 0..3 {
+        each_line(&mut b, axis, |p| {
+            [
+                (p[0] + 4.0 * p[1] + p[2]) / 6.0,
+                (2.0 * p[1] + p[2]) / 3.0,
+                (p[1] + 2.0 * p[2]) / 3.0,
+                (p[1] + 4.0 * p[2] + p[3]) / 6.0,
+            ]
+        });
+    }
+    classify_block(&b, DVec3::ZERO, 1.0, 0, points, folded, undecided);
+}
+
+/// Applies `f` to every line of four control points along `axis`.
+fn each_line(b: &mut Bezier, axis: usize, f: impl Fn([DVec3; 4]) -> [DVec3; 4]) {
+    let stride = [1, 4, 16][axis];
+    for other in 0..16 {
+        // The start of the line: the other two indices spread over the other two axes.
+        let (lo, hi) = (other % 4, other / 4);
+        let start = match axis {
+            0 => 4 * lo + 16 * hi,
+            1 => lo + 16 * hi,
+            _ => lo + 4 * hi,
+        };
+        let line = std::array::from_fn(|i| b[start + i * stride]);
+        for (i, p) in f(line).into_iter().enumerate() {
+            b[start + i * stride] = p;
+        }
+    }
+}
+
+fn classify_block(
+    b: &Bezier,
+    lo: DVec3,
+    size: f64,
+    depth: u32,
+    points: &mut [(DVec3, u32)],
+    folded: &mut Vec<u32>,
+    undecided: &mut Vec<u32>,
+) {
+    if points.is_empty() {
+        return;
+    }
+    match bezier_verdict(b) {
+        CellFolds::None => return,
+        CellFolds::All => return folded.extend(points.iter().map(|p| p.1)),
+        CellFolds::Unknown if depth == MAX_DEPTH => {
+            return undecided.extend(points.iter().map(|p| p.1));
+        }
+        CellFolds::Unknown => {}
+    }
+    // Split at the middle along each axis: eight children, the points partitioned among them.
+    let half = size * 0.5;
+    let mid = lo + DVec3::splat(half);
+    let mut children = [[DVec3::ZERO; 64]; 8];
+    for (c, child) in children.iter_mut().enumerate() {
+        *child = *b;
+        for axis in 0..3 {
+            let right = (c >> axis) & 1 == 1;
+            each_line(child, axis, |p| {
+                let m = (p[0] + 3.0 * p[1] + 3.0 * p[2] + p[3]) / 8.0;
+                if right {
+                    [
+                        m,
+                        (p[1] + 2.0 * p[2] + p[3]) / 4.0,
+                        (p[2] + p[3]) / 2.0,
+                        p[3],
+                    ]
+                } else {
+                    [
+                        p[0],
+                        (p[0] + p[1]) / 2.0,
+                        (p[0] + 2.0 * p[1] + p[2]) / 4.0,
+                        m,
+                    ]
+                }
+            });
+        }
+    }
+    // Partition in place by child index (bit a set: the upper half along axis a).
+    let child_of = |p: DVec3| -> usize {
+        (p.x > mid.x) as usize | ((p.y > mid.y) as usize) << 1 | ((p.z > mid.z) as usize) << 2
+    };
+    points.sort_unstable_by_key(|p| child_of(p.0));
+    let mut rest = points;
+    for (c, child) in children.iter().enumerate() {
+        let count = rest.iter().take_while(|p| child_of(p.0) == c).count();
+        let (mine, others) = rest.split_at_mut(count);
+        let offset = DVec3::new(
+            (c & 1) as f64 * half,
+            ((c >> 1) & 1) as f64 * half,
+            ((c >> 2) & 1) as f64 * half,
+        );
+        classify_block(child, lo + offset, half, depth + 1, mine, folded, undecided);
+        rest = others;
+    }
+}
+
+/// The bound on a Bézier block: its derivative nets along each axis (`b_{i+1} − b_i`, the
+/// positive factor 3 dropped) hold the Jacobian's columns in their convex hulls.
+fn bezier_verdict(b: &Bezier) -> CellFolds {
+    let mut centre = [DVec3::ZERO; 3];
+    let mut radius = [0.0; 3];
+    for axis in 0..3 {
+        let stride = [1, 4, 16][axis];
+        let diffs = || {
+            (0..64)
+                .filter(move |n| (n / stride) % 4 < 3)
+                .map(move |n| b[n + stride] - b[n])
+        };
+        let (lo, hi) = diffs().fold(
+            (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+            |(lo, hi), q| (lo.min(q), hi.max(q)),
+        );
+        let m = (lo + hi) * 0.5;
+        centre[axis] = m;
+        radius[axis] = diffs().map(|q| q.distance(m)).fold(0.0, f64::max);
+    }
+    verdict(centre, radius)
 }
