@@ -78,6 +78,9 @@ fn the_bound_decides_every_cell_at_rest_and_of_a_moderate_edit_before_and_after_
     let mut d = d;
     let corrected = d.solve(&lattice, &Correction::default()).unwrap().lattice;
     let check = d.fold_check(&corrected).unwrap();
-    assert!(check.folded.is_empty() && check.vertices_evaluated == 0, "{check:?}");
+    assert!(
+        check.folded.is_empty() && check.vertices_evaluated == 0,
+        "{check:?}"
+    );
     assert_eq!(brute_force(&corrected, &mesh), check.folded);
 }

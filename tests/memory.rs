@@ -61,6 +61,7 @@ fn measure<T>(f: impl FnOnce() -> T) -> (T, isize, usize) {
     (value, after as isize - before as isize, peak - before)
 }
 
+#[cfg(feature = "parallel")]
 #[test]
 fn bytes_per_vertex() {
     // 163,842 vertices, 327,680 faces.
@@ -105,10 +106,18 @@ fn bytes_per_vertex() {
         let (deformer, kept, build_peak) = measure(|| Deformer::new(&mesh, &lattice).unwrap());
         let embedding = deformer.embedding().bytes_per_point();
         let mut deformer = deformer;
+        let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
         let (solution, output, solve_peak) =
-            measure(|| deformer.solve(&lattice, &Correction::default()).unwrap());
+            measure(|| one.install(|| deformer.solve(&lattice, &Correction::default()).unwrap()));
         assert!(solution.report.relative_error <= 1e-12);
         drop(solution);
+        // On several threads the first solve also builds the faces around each vertex (28) and
+        // a per-face scratch value (16), which the deformer then keeps.
+        let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        let (solution, _, threaded_peak) =
+            measure(|| two.install(|| deformer.solve(&lattice, &Correction::default()).unwrap()));
+        drop(solution);
+        assert!(threaded_peak as f64 / n <= 26.0 + 45.0, "{}", threaded_peak as f64 / n);
         let per = |b: f64| b / n;
         println!(
             "{name}: embedding {embedding} B/vertex; Deformer keeps {:.1} B/vertex (peak {:.1} while \
@@ -127,18 +136,17 @@ fn bytes_per_vertex() {
     }
     // What docs/limits.md quotes. Kept: the mesh copy (48: 24 per vertex + 12 per face, two faces
     // per vertex), working triangles (24), order and rank (8), rest and current coordinates
-    // (48), the gradient (8), the faces around each vertex (28), the per-face normal component
-    // (16) and the embedding: 180 + embedding bytes per vertex. While being built,
-    // validation's sorted half-edges and the sort keys add about 60 + embedding.
+    // (48), the gradient (8) and the embedding: 136 + embedding bytes per vertex. While being
+    // built, validation's sorted half-edges and the sort keys add about 76 + embedding.
     // A solve allocates the returned positions (24) and per-node buffers.
     assert_eq!(cases[0].0, 32);
     for &(embedding, kept, build, solve) in &cases {
         let embedding = embedding as f64;
         assert!(
-            (kept - (180.0 + embedding)).abs() < 2.0,
-            "{kept} vs 180 + {embedding}"
+            (kept - (136.0 + embedding)).abs() < 2.0,
+            "{kept} vs 136 + {embedding}"
         );
-        assert!(build <= 243.0 + 2.0 * embedding, "{build}");
+        assert!(build <= 215.0 + 2.0 * embedding, "{build}");
         assert!(solve <= 26.0, "{solve}");
     }
 }

@@ -165,11 +165,6 @@ pub struct Deformer {
     pub(crate) rank: Vec<u32>,
     /// The triangles in working indices.
     pub(crate) triangles: Vec<[u32; 3]>,
-    /// Faces around each working vertex (ascending), vertex `v`'s at
-    /// `vertex_faces[vertex_face_start[v]..vertex_face_start[v + 1]]`: the gradient sums its
-    /// faces' normals per vertex in this fixed order, so any thread count gives the same bits.
-    pub(crate) vertex_face_start: Vec<u32>,
-    pub(crate) vertex_faces: Vec<u32>,
     pub(crate) validation: Validation,
     pub(crate) frame: Frame,
     pub(crate) structure: ([usize; 3], BasisKind, [usize; 3]),
@@ -187,8 +182,9 @@ pub struct Deformer {
     // Scratch.
     pub(crate) x: [Vec<f64>; 3],
     pub(crate) g: Vec<f64>,
-    /// Per face: the current pass's normal component `N_{f,a}`.
-    pub(crate) face_normal: Vec<f64>,
+    /// The faces around each vertex, for the gradient on several threads (built on first
+    /// use: 44 bytes per vertex that one thread never needs).
+    pub(crate) faces_around: Option<FacesAround>,
     pub(crate) alpha: Vec<f64>,
 }
 
@@ -226,7 +222,6 @@ impl Deformer {
             .map(|t| t.map(|i| rank[i as usize]))
             .collect();
         triangles.sort_unstable_by_key(|t| t[0].min(t[1]).min(t[2]));
-        let (vertex_face_start, vertex_faces) = faces_per_vertex(&triangles, mesh.vertex_count());
         let embedding = Embedding::new(lattice, &positions);
         let (center, rest) = frame.centred_local(&positions);
         let validation = validate(mesh);
@@ -234,10 +229,8 @@ impl Deformer {
             mesh: mesh.clone(),
             order,
             rank,
-            face_normal: vec![0.0; triangles.len()],
+            faces_around: None,
             triangles,
-            vertex_face_start,
-            vertex_faces,
             validation,
             frame,
             structure: (lattice.dims(), lattice.kind(), lattice.degree()),
@@ -374,37 +367,64 @@ impl Deformer {
         out
     }
 
-    /// Face loop for axis `a`: `g_v = Σ_{f∋v} N_{f,a}`, as two loops without write conflicts
-    /// (each face's normal component, then each vertex's sum over its faces in a fixed order);
-    /// returns the volume `Σ x_{v,a} g_v / 6` and `Σ |g_v|` over the inside vertices.
+    /// Face loop for axis `a`: `g_v = Σ_{f∋v} N_{f,a}`; returns the volume `Σ x_{v,a} g_v / 6`
+    /// and `Σ |g_v|` over the inside vertices (per-chunk partials, merged in chunk order).
+    ///
+    /// On one thread the face loop adds each face's term to its three vertices; on several,
+    /// each face's term is written first and then each vertex sums its faces (no write
+    /// conflicts). Both add a vertex's face terms in ascending face order starting from zero,
+    /// so `g` — and everything after it — has the same bits on every thread count.
     fn gradient(&mut self, a: usize) -> (f64, f64) {
         let (b, c) = ((a + 1) % 3, (a + 2) % 3);
         let (xb, xc) = (&self.x[b], &self.x[c]);
+        let normal = |t: &[u32; 3]| {
+            let [l, m, n] = t.map(|i| i as usize);
+            let (e1b, e1c) = (xb[m] - xb[l], xc[m] - xc[l]);
+            let (e2b, e2c) = (xb[n] - xb[l], xc[n] - xc[l]);
+            e1b * e2c - e1c * e2b
+        };
         let triangles = &self.triangles;
-        par::for_each_chunk_mut(&mut self.face_normal, |start, chunk| {
-            for (normal, t) in chunk.iter_mut().zip(&triangles[start..]) {
-                let [l, m, n] = t.map(|i| i as usize);
-                let (e1b, e1c) = (xb[m] - xb[l], xc[m] - xc[l]);
-                let (e2b, e2c) = (xb[n] - xb[l], xc[n] - xc[l]);
-                *normal = e1b * e2c - e1c * e2b;
+        if par::threads() > 1 {
+            let vertices = self.g.len();
+            let around = self
+                .faces_around
+                .get_or_insert_with(|| FacesAround::new(triangles, vertices));
+            par::for_each_chunk_mut(&mut around.normal, |start, chunk| {
+                for (n, t) in chunk.iter_mut().zip(&triangles[start..]) {
+                    *n = normal(t);
+                }
+            });
+            let around = &*around;
+            par::for_each_chunk_mut(&mut self.g, |start, chunk| {
+                for (i, g) in chunk.iter_mut().enumerate() {
+                    let v = start + i;
+                    let faces =
+                        &around.faces[around.start[v] as usize..around.start[v + 1] as usize];
+                    let mut sum = 0.0;
+                    for &f in faces {
+                        sum += around.normal[f as usize];
+                    }
+                    *g = sum;
+                }
+            });
+        } else {
+            let g = &mut self.g;
+            g.fill(0.0);
+            for t in triangles {
+                let n = normal(t);
+                for &v in t {
+                    g[v as usize] += n;
+                }
             }
-        });
-        let (normals, starts, faces) = (
-            &self.face_normal,
-            &self.vertex_face_start,
-            &self.vertex_faces,
-        );
-        let (xa, inside) = (&self.x[a], self.embedding.inside().len());
-        let partials = par::map_chunks_mut(&mut self.g, |start, chunk| {
+        }
+        let (g, xa, inside) = (&self.g, &self.x[a], self.embedding.inside().len());
+        let partials = par::map_chunks(g.len(), |r| {
             let mut volume = NeumaierSum::default();
             let mut magnitude = 0.0;
-            for (i, g) in chunk.iter_mut().enumerate() {
-                let v = start + i;
-                let around = &faces[starts[v] as usize..starts[v + 1] as usize];
-                *g = around.iter().map(|&f| normals[f as usize]).sum();
-                volume.add(xa[v] * *g);
+            for v in r {
+                volume.add(xa[v] * g[v]);
                 if v < inside {
-                    magnitude += g.abs();
+                    magnitude += g[v].abs();
                 }
             }
             (volume, magnitude)
@@ -867,6 +887,28 @@ fn volume_of(triangles: &[[u32; 3]], x: &[Vec<f64>; 3]) -> f64 {
         s.merge(partial);
     }
     s.value() / 6.0
+}
+
+/// The faces around each vertex, grouped by vertex in ascending face order, and a per-face
+/// scratch value: what the gradient needs to run on several threads without write conflicts.
+#[derive(Debug, Clone)]
+pub(crate) struct FacesAround {
+    /// Vertex `v`'s faces are `faces[start[v]..start[v + 1]]`.
+    start: Vec<u32>,
+    faces: Vec<u32>,
+    /// Per face: the current pass's normal component `N_{f,a}`.
+    normal: Vec<f64>,
+}
+
+impl FacesAround {
+    fn new(triangles: &[[u32; 3]], vertex_count: usize) -> FacesAround {
+        let (start, faces) = faces_per_vertex(triangles, vertex_count);
+        FacesAround {
+            start,
+            faces,
+            normal: vec![0.0; triangles.len()],
+        }
+    }
 }
 
 /// The faces around each vertex, grouped by vertex (ascending face index within a group): the
