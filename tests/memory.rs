@@ -106,18 +106,28 @@ fn bytes_per_vertex() {
         let (deformer, kept, build_peak) = measure(|| Deformer::new(&mesh, &lattice).unwrap());
         let embedding = deformer.embedding().bytes_per_point();
         let mut deformer = deformer;
-        let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+        let one = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
         let (solution, output, solve_peak) =
             measure(|| one.install(|| deformer.solve(&lattice, &Correction::default()).unwrap()));
         assert!(solution.report.relative_error <= 1e-12);
         drop(solution);
         // On several threads the first solve also builds the faces around each vertex (28) and
         // a per-face scratch value (16), which the deformer then keeps.
-        let two = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+        let two = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
         let (solution, _, threaded_peak) =
             measure(|| two.install(|| deformer.solve(&lattice, &Correction::default()).unwrap()));
         drop(solution);
-        assert!(threaded_peak as f64 / n <= 26.0 + 45.0, "{}", threaded_peak as f64 / n);
+        assert!(
+            threaded_peak as f64 / n <= 26.0 + 45.0,
+            "{}",
+            threaded_peak as f64 / n
+        );
         let per = |b: f64| b / n;
         println!(
             "{name}: embedding {embedding} B/vertex; Deformer keeps {:.1} B/vertex (peak {:.1} while \

@@ -60,7 +60,11 @@ try {
     const ms = performance.now() - t;
     if (f > 0) frames.push({ updateMs: ms, stageMs: d.report.stageMs, folds: d.report.folds, relativeError: d.report.relativeError });
   }
-  await post({ vertices: d.vertexCount, threads: d.threads ?? 1, frames });
+  // The per-vertex check the per-cell one replaces: one Jacobian determinant per vertex.
+  const t = performance.now();
+  const jacobianFolds = Array.from(d.jacobian()).filter((j) => !(j > 0)).length;
+  const perVertexMs = performance.now() - t;
+  await post({ vertices: d.vertexCount, threads: d.threads ?? 1, frames, perVertexMs, jacobianFolds });
 } catch (e) {
   await post({ error: String(e?.stack ?? e) });
 }

@@ -29,25 +29,27 @@ if (!existsSync(join(repo, mesh))) throw new Error(`${mesh} is missing: run scri
 if (!existsSync(join(js, 'dist/wasm/isovol_bg.wasm'))) throw new Error('js/dist is missing: run js/scripts/build.sh');
 const median = (v) => [...v].sort((a, b) => a - b)[Math.floor(v.length / 2)];
 
-// The same wasm without SIMD128 (RUSTFLAGS replaces the workspace's +simd128), own target dir.
+// The same wasm without its SIMD128 kernels (`--cfg isovol_no_simd128`), own target dir.
 const portableDir = join(js, 'bench/build');
 const portable = join(portableDir, 'isovol_portable.wasm');
 console.error('building the wasm without SIMD128 (first run: a few minutes) ...');
 const portableTarget = join(repo, 'target/wasm-portable');
 execFileSync('cargo', ['build', '-p', 'isovol-wasm', '--target', 'wasm32-unknown-unknown', '--profile', 'wasm-release',
-  '--target-dir', portableTarget], { cwd: repo, stdio: 'inherit', env: { ...process.env, RUSTFLAGS: '-Ctarget-cpu=generic' } });
+  '--target-dir', portableTarget], { cwd: repo, stdio: 'inherit', env: { ...process.env, RUSTFLAGS: '--cfg isovol_no_simd128' } });
 await mkdir(portableDir, { recursive: true });
 execFileSync('wasm-bindgen', ['--target', 'web', '--out-dir', portableDir, '--out-name', 'isovol',
   join(portableTarget, 'wasm32-unknown-unknown/wasm-release/isovol_wasm.wasm')], { stdio: 'inherit' });
 execFileSync('node', [join(js, 'node_modules/binaryen/bin/wasm-opt'), '-Oz', '--enable-bulk-memory', '--enable-nontrapping-float-to-int',
   '--enable-sign-ext', '--enable-mutable-globals', join(portableDir, 'isovol_bg.wasm'), '-o', portable], { stdio: 'inherit' });
 
-// Native, one thread, the same job.
-console.error('native bench (1 thread) ...');
-const jsonPath = join(await mkdtemp(join(tmpdir(), 'isovol-bench-')), 'native.json');
-execFileSync(join(repo, 'target/release/isovol'), ['bench', '--vertices', '2562', '--mesh', mesh, '--subdivide', String(subdivide),
-  '--frames', String(frames), '--no-baseline', '--threads', '1', '--json', jsonPath], { cwd: repo, stdio: ['ignore', 'ignore', 'inherit'] });
-const native = JSON.parse(await readFile(jsonPath, 'utf8')).at(-1);
+// Native, one thread, the same job (run between the browser runs too; the fastest median counts).
+async function nativeRun() {
+  console.error('native bench (1 thread) ...');
+  const jsonPath = join(await mkdtemp(join(tmpdir(), 'isovol-bench-')), 'native.json');
+  execFileSync(join(repo, 'target/release/isovol'), ['bench', '--vertices', '2562', '--mesh', mesh, '--subdivide', String(subdivide),
+    '--frames', String(frames), '--no-baseline', '--threads', '1', '--json', jsonPath], { cwd: repo, stdio: ['ignore', 'ignore', 'inherit'] });
+  return JSON.parse(await readFile(jsonPath, 'utf8')).at(-1);
+}
 
 /** One page load in Chromium; resolves with what the page posts. */
 async function inChromium(query) {
@@ -91,10 +93,20 @@ async function inChromium(query) {
 }
 
 const query = (wasm) => new URLSearchParams({ mesh: `/${mesh}`, subdivide, frames, ...(wasm ? { wasm } : {}) }).toString();
-console.error('Chromium: SIMD128 build ...');
-const simd = await inChromium(query());
-console.error('Chromium: build without SIMD128 ...');
-const plain = await inChromium(query('/bench/build/isovol_portable.wasm'));
+// Interleaved, twice each: this kind of machine's speed drifts; each build's fastest run counts.
+const updateMedian = (r) => median(r.frames.map((f) => f.updateMs));
+const runs = { native: [], simd: [], plain: [] };
+for (let round = 0; round < 2; round++) {
+  runs.native.push(await nativeRun());
+  console.error('Chromium: SIMD128 build ...');
+  runs.simd.push(await inChromium(query()));
+  console.error('Chromium: build without SIMD128 ...');
+  runs.plain.push(await inChromium(query('/bench/build/isovol_portable.wasm')));
+}
+runs.native.push(await nativeRun());
+const native = runs.native.reduce((a, b) => (b.total_ms < a.total_ms ? b : a));
+const simd = runs.simd.reduce((a, b) => (updateMedian(b) < updateMedian(a) ? b : a));
+const plain = runs.plain.reduce((a, b) => (updateMedian(b) < updateMedian(a) ? b : a));
 
 const stage = (r, name) => median(r.frames.map((f) => (f.stageMs ?? []).find(([n]) => n === name)?.[1] ?? 0));
 const row = (label, r) => {
@@ -104,12 +116,14 @@ const row = (label, r) => {
   return `| ${label} | ${r.threads} | ${solve.toFixed(1)} | ${folds.toFixed(1)} | ${update.toFixed(1)} | ${(solve / native.total_ms).toFixed(2)}× | ${(update / native.total_ms).toFixed(2)}× |`;
 };
 const cpu = execFileSync('sh', ['-c', "grep -m1 'model name' /proc/cpuinfo | cut -d: -f2"]).toString().trim();
-console.log(`\nCPU corrector, ${mesh} subdivided ×${subdivide} (${native.vertices} vertices), 10³ uniform cubic lattice, squash 0.7 + twist 60°, xyz; medians of ${frames} frames; ${cpu}; Chromium headless\n`);
+console.log(`\nCPU corrector, ${mesh} subdivided ×${subdivide} (${native.vertices} vertices), 10³ uniform cubic lattice, squash 0.7 + twist 60°, xyz; medians of ${frames} frames, the fastest of interleaved runs; ${cpu}; Chromium headless\n`);
 console.log('| build | threads | solve ms (stages) | fold check ms | update() ms | solve / native | update() / native |');
 console.log('|---|---:|---:|---:|---:|---:|---:|');
 console.log(`| native (AVX2/AVX-512), \`isovol bench --threads 1\` | 1 | ${native.total_ms.toFixed(1)} | – | – | 1.00× | – |`);
 console.log(row('wasm, SIMD128 (the npm package)', simd));
 console.log(row('wasm, no SIMD128', plain));
+console.log(`\nfold check: per cell ${stage(simd, 'folds').toFixed(1)} ms (SIMD128 build) against one Jacobian per vertex (\`jacobian()\`) ${simd.perVertexMs.toFixed(1)} ms; both find ${simd.frames[0].folds} / ${simd.jacobianFolds} folded vertices`);
+console.log(`native runs (total ms): ${runs.native.map((r) => r.total_ms.toFixed(1)).join(', ')}; wasm update() medians: SIMD128 ${runs.simd.map((r) => updateMedian(r).toFixed(1)).join(', ')}, no SIMD128 ${runs.plain.map((r) => updateMedian(r).toFixed(1)).join(', ')}`);
 console.log(`\nnative stages: ffd ${native.ffd_ms.toFixed(1)}, gradient ${native.gradient_ms.toFixed(1)}, alpha ${native.alpha_ms.toFixed(1)}, update ${native.update_ms.toFixed(1)}, measure ${native.measure_ms.toFixed(1)} ms`);
 for (const [label, r] of [['SIMD128', simd], ['no SIMD128', plain]]) {
   const names = (r.frames[0].stageMs ?? []).map(([n]) => n);

@@ -344,24 +344,30 @@ impl Deformer {
         );
     }
 
+    /// The deformed world positions, in the mesh's own vertex order: the inside vertices'
+    /// world displacements in working order first (sequential reads), then one gather per
+    /// vertex.
     fn world_positions(&self) -> Vec<DVec3> {
-        let mut out = vec![DVec3::ZERO; self.mesh.vertex_count()];
         let inside = self.embedding.inside().len();
+        let mut moved = vec![DVec3::ZERO; inside];
+        par::for_each_chunk_mut(&mut moved, |start, chunk| {
+            for (i, m) in chunk.iter_mut().enumerate() {
+                let w = start + i;
+                let d = DVec3::new(
+                    self.x[0][w] - self.rest[0][w],
+                    self.x[1][w] - self.rest[1][w],
+                    self.x[2][w] - self.rest[2][w],
+                );
+                *m = self.rotation * d;
+            }
+        });
+        let mut out = vec![DVec3::ZERO; self.mesh.vertex_count()];
         par::for_each_chunk_mut(&mut out, |start, chunk| {
             for (i, out) in chunk.iter_mut().enumerate() {
                 let o = start + i;
-                let p = self.mesh.positions[o];
                 let w = self.rank[o] as usize;
-                *out = if w < inside {
-                    let d = DVec3::new(
-                        self.x[0][w] - self.rest[0][w],
-                        self.x[1][w] - self.rest[1][w],
-                        self.x[2][w] - self.rest[2][w],
-                    );
-                    p + self.rotation * d
-                } else {
-                    p
-                };
+                let p = self.mesh.positions[o];
+                *out = if w < inside { p + moved[w] } else { p };
             }
         });
         out
@@ -420,13 +426,11 @@ impl Deformer {
         let (g, xa, inside) = (&self.g, &self.x[a], self.embedding.inside().len());
         let partials = par::map_chunks(g.len(), |r| {
             let mut volume = NeumaierSum::default();
-            let mut magnitude = 0.0;
-            for v in r {
-                volume.add(xa[v] * g[v]);
-                if v < inside {
-                    magnitude += g[v].abs();
-                }
+            for (x, g) in xa[r.clone()].iter().zip(&g[r.clone()]) {
+                volume.add(x * g);
             }
+            let inside = r.start.min(inside)..r.end.min(inside);
+            let magnitude: f64 = g[inside].iter().map(|g| g.abs()).sum();
             (volume, magnitude)
         });
         let mut volume = NeumaierSum::default();

@@ -259,8 +259,8 @@ impl Embedding {
     }
 
     // The kernels over a range of points, one thread each. The choice of SIMD kernel is made
-    // here, once per call: AVX-512VL or AVX2 + FMA at run time on x86-64, SIMD128 at compile
-    // time on wasm32 (`-C target-feature=+simd128`), else the portable kernels.
+    // here, once per call: AVX-512VL or AVX2 + FMA at run time on x86-64, SIMD128 on wasm32
+    // (unless built with `--cfg isovol_no_simd128`), else the portable kernels.
 
     /// `out[n − offset] += Σ_{p ∈ points} value(p) · B_n(u_p)`.
     ///
@@ -282,7 +282,7 @@ impl Embedding {
                 1 => return unsafe { simd::avx2::scatter_444(self, points, value, out, offset) },
                 _ => {}
             }
-            #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+            #[cfg(all(target_arch = "wasm32", not(isovol_no_simd128)))]
             // SAFETY: every block lies in `out` (contract).
             return unsafe { simd128::scatter_444(self, points, value, out, offset) };
         }
@@ -306,7 +306,7 @@ impl Embedding {
                 1 => return unsafe { simd::avx2::gather_444(self, points, node, apply) },
                 _ => {}
             }
-            #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+            #[cfg(all(target_arch = "wasm32", not(isovol_no_simd128)))]
             // SAFETY: `node` holds every node (checked).
             return unsafe { simd128::gather_444(self, points, node, apply) };
         }
@@ -336,7 +336,7 @@ impl Embedding {
                 1 => return unsafe { simd::avx2::gather3_444(self, points, node, apply) },
                 _ => {}
             }
-            #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+            #[cfg(all(target_arch = "wasm32", not(isovol_no_simd128)))]
             // SAFETY: as in `gather_range`.
             return unsafe { simd128::gather3_444(self, points, node, apply) };
         }
@@ -770,11 +770,13 @@ mod simd {
     }
 }
 
-/// The SIMD128 kernels of wasm32 (compiled in with `-C target-feature=+simd128`, which the
-/// workspace's `.cargo/config.toml` sets): the x86 kernels' shape with two lanes, so one lattice
-/// row of four nodes is two vectors. wasm has no fused multiply-add outside relaxed SIMD, so
-/// each step is a multiply and an add, as in the portable kernels.
-#[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+/// The SIMD128 kernels of wasm32: the x86 kernels' shape with two lanes, so one lattice row of
+/// four nodes is two vectors. wasm has no fused multiply-add outside relaxed SIMD, so each step
+/// is a multiply and an add, as in the portable kernels. Only these functions are compiled for
+/// SIMD128 (`#[target_feature]`), not the whole crate: LLVM's auto-vectorised SIMD128 made the
+/// scalar loops (the face loop, the output) up to twice as slow in V8. `--cfg isovol_no_simd128`
+/// leaves them out, to measure what they gain.
+#[cfg(all(target_arch = "wasm32", not(isovol_no_simd128)))]
 mod simd128 {
     use core::arch::wasm32::*;
     use std::ops::Range;
@@ -784,32 +786,37 @@ mod simd128 {
     use super::Embedding;
 
     /// Two f64 from `p` (no alignment needed).
-    #[inline(always)]
+    #[inline]
+    #[target_feature(enable = "simd128")]
     unsafe fn load2(p: *const f64) -> v128 {
         // SAFETY: the caller guarantees two readable f64 at `p`.
         unsafe { v128_load(p as *const v128) }
     }
 
-    #[inline(always)]
+    #[inline]
+    #[target_feature(enable = "simd128")]
     unsafe fn store2(p: *mut f64, v: v128) {
         // SAFETY: the caller guarantees two writable f64 at `p`.
         unsafe { v128_store(p as *mut v128, v) }
     }
 
     /// `a · b + c`.
-    #[inline(always)]
+    #[inline]
+    #[target_feature(enable = "simd128")]
     fn madd(a: v128, b: v128, c: v128) -> v128 {
         f64x2_add(f64x2_mul(a, b), c)
     }
 
-    #[inline(always)]
+    #[inline]
+    #[target_feature(enable = "simd128")]
     fn hsum(v: v128) -> f64 {
         f64x2_extract_lane::<0>(v) + f64x2_extract_lane::<1>(v)
     }
 
     /// The four uniform cubic weights at local parameter `s` (`M · [1, s, s², s³]` by Horner),
     /// as lanes (w0, w1) and (w2, w3).
-    #[inline(always)]
+    #[inline]
+    #[target_feature(enable = "simd128")]
     fn cubic(s: f64) -> [v128; 2] {
         const SIXTH: f64 = 1.0 / 6.0;
         let s = f64x2_splat(s);
@@ -835,7 +842,8 @@ mod simd128 {
     }
 
     /// The weights of point `p` on axis `a` as two vectors.
-    #[inline(always)]
+    #[inline]
+    #[target_feature(enable = "simd128")]
     fn weights(e: &Embedding, a: usize, p: usize) -> [v128; 2] {
         if e.weights[a].is_empty() {
             cubic(e.local[a][p])
@@ -846,7 +854,8 @@ mod simd128 {
     }
 
     /// The weights of point `p` on axis `a` as scalars.
-    #[inline(always)]
+    #[inline]
+    #[target_feature(enable = "simd128")]
     fn weights_array(e: &Embedding, a: usize, p: usize) -> [f64; 4] {
         let [lo, hi] = weights(e, a, p);
         [
@@ -860,6 +869,7 @@ mod simd128 {
     /// # Safety
     /// Every point's 4×4×4 block of nodes, shifted down by `offset`, must lie in `out`
     /// (checked by the caller).
+    #[target_feature(enable = "simd128")]
     pub unsafe fn scatter_444(
         e: &Embedding,
         points: Range<usize>,
@@ -908,6 +918,7 @@ mod simd128 {
 
     /// # Safety
     /// `node` must hold the lattice's nodes (checked by the caller).
+    #[target_feature(enable = "simd128")]
     pub unsafe fn gather_444(
         e: &Embedding,
         points: Range<usize>,
@@ -946,6 +957,7 @@ mod simd128 {
 
     /// # Safety
     /// Each of `node` must hold the lattice's nodes (checked by the caller).
+    #[target_feature(enable = "simd128")]
     pub unsafe fn gather3_444(
         e: &Embedding,
         points: Range<usize>,

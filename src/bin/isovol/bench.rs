@@ -68,6 +68,9 @@ struct Row {
     relative_error: f64,
     plain_change: f64,
     baseline: Option<BaselineRow>,
+    /// The last frame's output, the thread table's reference.
+    #[serde(skip)]
+    positions: Vec<DVec3>,
 }
 
 #[derive(Serialize)]
@@ -145,6 +148,7 @@ fn bench_case(name: String, mesh: &TriMesh, args: &BenchArgs) -> Result<Row> {
         relative_error: last.report.relative_error,
         plain_change: last.report.plain_volume / last.report.reference_volume - 1.0,
         baseline,
+        positions: last.positions,
     })
 }
 
@@ -254,7 +258,13 @@ pub fn run(args: BenchArgs) -> Result<()> {
     for (name, mesh) in &cases {
         let row = single.install(|| bench_case(name.clone(), mesh, &args))?;
         if threads.len() > 1 {
-            scaling.push((name.clone(), thread_rows(mesh, &args, &threads)?));
+            let one = ThreadRow {
+                threads: 1,
+                frame_ms: row.total_ms,
+                same_bits: true,
+            };
+            let more = thread_rows(mesh, &args, &threads[1..], &row.positions)?;
+            scaling.push((name.clone(), std::iter::once(one).chain(more).collect()));
         }
         let (b_ms, nnz, speedup) = match &row.baseline {
             Some(b) => (
@@ -336,13 +346,24 @@ struct ThreadRow {
     same_bits: bool,
 }
 
-/// The full exact frame (`solve`: plain FFD, xyz correction, measurement, output) on each thread
-/// count, medians; the positions are compared byte for byte with 1 thread's.
-fn thread_rows(mesh: &TriMesh, args: &BenchArgs, threads: &[usize]) -> Result<Vec<ThreadRow>> {
+/// The whole exact frame (`solve`: plain FFD, xyz correction, measurement, output; its own
+/// clock, as the main table's total) on each thread count, medians; the positions are compared
+/// byte for byte with `reference`, 1 thread's.
+fn thread_rows(
+    mesh: &TriMesh,
+    args: &BenchArgs,
+    threads: &[usize],
+    reference: &[DVec3],
+) -> Result<Vec<ThreadRow>> {
     let lattice = bench_lattice(mesh, args.dims)?;
     let mut deformer = Deformer::new(mesh, &lattice)?;
     let correction = Correction::default();
-    let mut reference: Option<Vec<DVec3>> = None;
+    let bits = |p: &[DVec3]| -> Vec<u64> {
+        p.iter()
+            .flat_map(|v| v.to_array().map(f64::to_bits))
+            .collect()
+    };
+    let reference = bits(reference);
     let mut rows = Vec::new();
     for &n in threads {
         let pool = crate::common::thread_pool(n)?;
@@ -350,26 +371,14 @@ fn thread_rows(mesh: &TriMesh, args: &BenchArgs, threads: &[usize]) -> Result<Ve
             let mut times = Vec::new();
             let mut positions = Vec::new();
             for _ in 0..args.frames.max(1) + 1 {
-                let t = now();
                 let s = deformer.solve(&lattice, &correction)?;
-                times.push(t.elapsed().as_secs_f64() * 1e3);
+                times.push(s.report.times.total_ms);
                 positions = s.positions;
             }
             times.remove(0); // warm-up
             Ok((times, positions))
         })?;
-        let bits = |p: &[DVec3]| -> Vec<u64> {
-            p.iter()
-                .flat_map(|v| v.to_array().map(f64::to_bits))
-                .collect()
-        };
-        let same_bits = match &reference {
-            Some(r) => bits(r) == bits(&positions),
-            None => {
-                reference = Some(positions);
-                true
-            }
-        };
+        let same_bits = bits(&positions) == reference;
         rows.push(ThreadRow {
             threads: n,
             frame_ms: median(times),
@@ -382,7 +391,7 @@ fn thread_rows(mesh: &TriMesh, args: &BenchArgs, threads: &[usize]) -> Result<Ve
 fn print_thread_table(scaling: &[(String, Vec<ThreadRow>)], frames: usize) {
     println!(
         "\nthreads: the whole exact frame (solve: plain FFD + xyz correction + measurement + output), median of {frames}; \
-         speedup against 1 thread in the same run; output positions compared bit for bit with 1 thread's\n"
+         1 thread is the table above; output positions compared bit for bit with 1 thread's\n"
     );
     println!("| mesh | threads | frame ms | speedup | per thread | same bits |");
     println!("|---|---:|---:|---:|---:|:---:|");

@@ -211,8 +211,8 @@ fn deform(args: DeformArgs) -> Result<()> {
     let solution = deformer.solve(&lattice, &correction)?;
     write_outputs(&args, &mesh, solution.positions, &solution.lattice)?;
     let r = &solution.report;
-    // Vertices where the corrected lattice folds (Jacobian determinant ≤ 0).
-    let folded = solution.lattice.fold_count(&mesh.positions);
+    // Vertices where the corrected lattice folds (Jacobian determinant ≤ 0), per lattice cell.
+    let folded = deformer.fold_check(&solution.lattice)?.folded.len();
     if args.report_json() {
         let mut v = serde_json::to_value(r).unwrap_or_default();
         v["folded_vertices"] = folded.into();
