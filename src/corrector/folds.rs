@@ -6,6 +6,7 @@ use super::Deformer;
 use crate::Result;
 use glam::DVec3;
 
+use crate::ffd::lattice::JacobianScratch;
 use crate::ffd::{CellFolds, Lattice, classify_uniform_cubic_cell};
 use crate::par;
 
@@ -32,6 +33,7 @@ impl Deformer {
         let base = self.embedding.base();
         let parts = par::map_chunks(base.len(), |range| {
             let mut part = FoldCheck::default();
+            let mut scratch = JacobianScratch::new(lattice);
             let mut p = range.start;
             while p < range.end {
                 let cell = base[p];
@@ -62,11 +64,9 @@ impl Deformer {
                     );
                     part.cells_decided += undecided.is_empty() as usize;
                     part.vertices_evaluated += undecided.len();
-                    part.folded.extend(
-                        undecided
-                            .into_iter()
-                            .filter(|&v| lattice.folds_at(self.mesh.positions[v as usize])),
-                    );
+                    part.folded.extend(undecided.into_iter().filter(|&v| {
+                        lattice.folds_at_with(self.mesh.positions[v as usize], &mut scratch)
+                    }));
                     p = end;
                     continue;
                 }
@@ -78,12 +78,9 @@ impl Deformer {
                     }
                     CellFolds::Unknown => {
                         part.vertices_evaluated += vertices.len();
-                        part.folded.extend(
-                            vertices
-                                .iter()
-                                .copied()
-                                .filter(|&v| lattice.folds_at(self.mesh.positions[v as usize])),
-                        );
+                        part.folded.extend(vertices.iter().copied().filter(|&v| {
+                            lattice.folds_at_with(self.mesh.positions[v as usize], &mut scratch)
+                        }));
                     }
                 }
                 p = end;

@@ -185,9 +185,9 @@ impl Embedding {
     }
 
     /// `out[n] += Σ_p value[p] · B_n(u_p)` over the inside points (`value` indexed like
-    /// `inside()`): the transpose `Bᵀ value`. Cut into fixed chunks of points (see [`crate::par`]):
-    /// each chunk sums into its own block of nodes, and the blocks are added to `out` in chunk
-    /// order, so the result is bit-identical for every thread count.
+    /// `inside()`): the transpose `Bᵀ value`. Cut into fixed chunks of points (8,192 each,
+    /// whatever the thread count): each chunk sums into its own block of nodes, and the blocks
+    /// are added to `out` in chunk order, so the result is bit-identical for every thread count.
     ///
     /// # Panics
     /// When `value` has fewer entries than inside points or `out` fewer than `node_count()`.

@@ -30,6 +30,7 @@
 use glam::{DMat3, DVec3};
 
 use super::Lattice;
+use super::lattice::JacobianScratch;
 use crate::spline::BasisKind;
 
 /// What the bound says about one cell.
@@ -103,7 +104,12 @@ impl Lattice {
     /// Whether the deformation folds at world point `p` (Jacobian determinant ≤ 0 or not
     /// finite); never outside the box.
     pub fn folds_at(&self, p: DVec3) -> bool {
-        let det = self.jacobian(p).determinant();
+        self.folds_at_with(p, &mut JacobianScratch::new(self))
+    }
+
+    /// [`Lattice::folds_at`] with reused basis buffers.
+    pub(crate) fn folds_at_with(&self, p: DVec3, scratch: &mut JacobianScratch) -> bool {
+        let det = self.jacobian_with(p, scratch).determinant();
         det.is_nan() || det <= 0.0
     }
 }
@@ -137,7 +143,7 @@ type Bezier = [DVec3; 64];
 /// span parameters in `[0, 1]³` and an id) into folded and undecided ones. The cell's B-spline
 /// control points are converted to its Bézier form, whose derivative nets bound the Jacobian
 /// much more tightly than the B-spline net; a block the bound cannot decide is split at its
-/// middle by de Casteljau (down to [`MAX_DEPTH`] levels, only where points lie), and the points
+/// middle by de Casteljau (down to three levels, only where points lie), and the points
 /// of blocks still undecided are left for a per-point check.
 pub fn classify_uniform_cubic_cell(
     lattice: &Lattice,

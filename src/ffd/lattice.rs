@@ -291,7 +291,7 @@ impl Lattice {
             .count()
     }
 
-    fn jacobian_with(&self, p: DVec3, s: &mut JacobianScratch) -> DMat3 {
+    pub(crate) fn jacobian_with(&self, p: DVec3, s: &mut JacobianScratch) -> DMat3 {
         let u = self.frame.param(p);
         if !Lattice::contains_param(u) {
             return DMat3::IDENTITY;
@@ -320,13 +320,13 @@ impl Lattice {
 }
 
 /// Per-axis basis values and derivatives, reused across Jacobian evaluations.
-struct JacobianScratch {
+pub(crate) struct JacobianScratch {
     values: [Vec<f64>; 3],
     derivs: [Vec<f64>; 3],
 }
 
 impl JacobianScratch {
-    fn new(lattice: &Lattice) -> Self {
+    pub(crate) fn new(lattice: &Lattice) -> Self {
         JacobianScratch {
             values: std::array::from_fn(|a| vec![0.0; lattice.bases[a].order()]),
             derivs: std::array::from_fn(|a| vec![0.0; lattice.bases[a].order()]),

@@ -5,7 +5,7 @@ mod embedding;
 mod folds;
 mod frame;
 pub mod json;
-mod lattice;
+pub(crate) mod lattice;
 pub mod presets;
 
 pub use embedding::Embedding;
