@@ -51,13 +51,9 @@ fn device_with(limits: impl FnOnce(wgpu::Limits) -> wgpu::Limits) -> (wgpu::Devi
 
 /// Meshes of `data/meshes/` in the parity matrix (fetched by `scripts/fetch-meshes.sh`).
 fn real_meshes() -> Vec<(String, TriMesh)> {
-    let dir = std::path::Path::new("data/meshes");
-    if !dir.exists() {
-        if std::env::var_os("ISOVOL_SKIP_REAL_MESHES").is_some() {
-            return Vec::new();
-        }
-        panic!("data/meshes is missing: run scripts/fetch-meshes.sh");
-    }
+    let Some(dir) = common::real_mesh_dir() else {
+        return Vec::new();
+    };
     [
         "armadillo.off",
         "bunny00.off",

@@ -66,13 +66,9 @@ fn run(threads: usize, mesh: &TriMesh, lattice: &Lattice, correction: &Correctio
 }
 
 fn real_meshes() -> Vec<(String, TriMesh)> {
-    let dir = std::path::Path::new("data/meshes");
-    if !dir.exists() {
-        if std::env::var_os("ISOVOL_SKIP_REAL_MESHES").is_some() {
-            return Vec::new();
-        }
-        panic!("data/meshes is missing: run scripts/fetch-meshes.sh");
-    }
+    let Some(dir) = common::real_mesh_dir() else {
+        return Vec::new();
+    };
     let armadillo = isovol::mesh::io::read_mesh(&dir.join("armadillo.off")).unwrap();
     let fine = subdivide_midpoint(&armadillo);
     let bunny = isovol::mesh::io::read_mesh(&dir.join("bunny00.off")).unwrap();

@@ -906,34 +906,11 @@ pub(crate) struct FacesAround {
 
 impl FacesAround {
     fn new(triangles: &[[u32; 3]], vertex_count: usize) -> FacesAround {
-        let (start, faces) = faces_per_vertex(triangles, vertex_count);
+        let (start, faces) = crate::mesh::faces_around(triangles, vertex_count);
         FacesAround {
             start,
             faces,
             normal: vec![0.0; triangles.len()],
         }
     }
-}
-
-/// The faces around each vertex, grouped by vertex (ascending face index within a group): the
-/// group starts (`vertex_count + 1` entries) and the face indices.
-fn faces_per_vertex(triangles: &[[u32; 3]], vertex_count: usize) -> (Vec<u32>, Vec<u32>) {
-    let mut start = vec![0u32; vertex_count + 1];
-    for t in triangles {
-        for &v in t {
-            start[v as usize + 1] += 1;
-        }
-    }
-    for v in 0..vertex_count {
-        start[v + 1] += start[v];
-    }
-    let mut next = start.clone();
-    let mut faces = vec![0u32; 3 * triangles.len()];
-    for (f, t) in triangles.iter().enumerate() {
-        for &v in t {
-            faces[next[v as usize] as usize] = f as u32;
-            next[v as usize] += 1;
-        }
-    }
-    (start, faces)
 }

@@ -88,7 +88,7 @@ impl Plan {
         // The volume is one more list, after the nodes': every chunk's volume partial.
         node_source.extend((0..chunks.len()).map(|c| (vol_base + c) as u32));
         lengths.push(chunks.len());
-        let (inc_offset, inc_face) = incidence(w.triangles, vertices);
+        let (inc_offset, inc_face) = crate::mesh::faces_around(w.triangles, vertices);
         let rest32 = (0..vertices)
             .map(|v| {
                 [
@@ -220,28 +220,6 @@ fn node_lists(
     (source, lengths)
 }
 
-/// Vertex → incident faces (CSR): offsets (`vertices + 1`) and face ids.
-fn incidence(triangles: &[[u32; 3]], vertices: usize) -> (Vec<u32>, Vec<u32>) {
-    let mut offset = vec![0u32; vertices + 1];
-    for t in triangles {
-        for &v in t {
-            offset[v as usize + 1] += 1;
-        }
-    }
-    for v in 0..vertices {
-        offset[v + 1] += offset[v];
-    }
-    let mut fill = offset.clone();
-    let mut face = vec![0u32; triangles.len() * 3];
-    for (f, t) in triangles.iter().enumerate() {
-        for &v in t {
-            face[fill[v as usize] as usize] = f as u32;
-            fill[v as usize] += 1;
-        }
-    }
-    (offset, face)
-}
-
 /// The segments of a multi-level reduction of lists of `lengths` inputs stored one after
 /// another from `start`, level by level: each segment sums ≤ [`CHUNK`] consecutive inputs into
 /// one output; a level's outputs (a list per input list, in order) are the next level's
@@ -274,7 +252,7 @@ pub(crate) fn reduction_levels(lengths: &[usize], start: usize) -> Vec<Vec<[u32;
 
 #[cfg(test)]
 mod tests {
-    use super::{CHUNK, chunks, incidence, node_lists, reduction_levels};
+    use super::{CHUNK, chunks, node_lists, reduction_levels};
 
     /// Replays the levels on the CPU (exact integer sums) and checks each list's total, the
     /// depth (⌈log₆₄ n⌉ levels, at least one) and the segment sizes.
@@ -329,12 +307,5 @@ mod tests {
         assert_eq!(seen, (0..24).collect::<Vec<u32>>());
         // Node 0 is only in cell 0's slot 0: chunks 0 and 1.
         assert_eq!(&source[..lengths[0]], &[0, 8]);
-    }
-
-    #[test]
-    fn incidence_lists_each_faces_corners() {
-        let (offset, face) = incidence(&[[0, 1, 2], [2, 1, 3]], 4);
-        assert_eq!(offset, vec![0, 1, 3, 5, 6]);
-        assert_eq!(face, vec![0, 0, 1, 0, 1, 1]);
     }
 }

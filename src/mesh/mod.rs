@@ -155,6 +155,37 @@ pub fn vertex_normals(positions: &[DVec3], triangles: &[[u32; 3]]) -> Vec<DVec3>
         .collect()
 }
 
+/// The faces around each vertex (CSR): offsets (`vertices + 1` entries) and face indices,
+/// ascending within each vertex. Vertex `v`'s faces are `faces[offset[v]..offset[v + 1]]`.
+pub(crate) fn faces_around(triangles: &[[u32; 3]], vertices: usize) -> (Vec<u32>, Vec<u32>) {
+    let mut offset = vec![0u32; vertices + 1];
+    for t in triangles {
+        for &v in t {
+            offset[v as usize + 1] += 1;
+        }
+    }
+    for v in 0..vertices {
+        offset[v + 1] += offset[v];
+    }
+    let mut fill = offset.clone();
+    let mut faces = vec![0u32; triangles.len() * 3];
+    for (f, t) in triangles.iter().enumerate() {
+        for &v in t {
+            faces[fill[v as usize] as usize] = f as u32;
+            fill[v as usize] += 1;
+        }
+    }
+    (offset, faces)
+}
+
+#[cfg(test)]
+#[test]
+fn faces_around_lists_each_faces_corners_in_face_order() {
+    let (offset, faces) = faces_around(&[[0, 1, 2], [2, 1, 3]], 4);
+    assert_eq!(offset, vec![0, 1, 3, 5, 6]);
+    assert_eq!(faces, vec![0, 0, 1, 0, 1, 1]);
+}
+
 /// Compensated (Kahan–Babuška–Neumaier) summation.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct NeumaierSum {

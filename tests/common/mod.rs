@@ -224,3 +224,16 @@ pub fn check_kkt_minimal_norm(
         assert!(p.distance(*q) < 1e-12 * scale.max(1.0), "{name}");
     }
 }
+
+/// `data/meshes/` (fetched by `scripts/fetch-meshes.sh`), or `None` when it is missing and
+/// `ISOVOL_SKIP_REAL_MESHES` says that is fine; a missing folder fails the test otherwise.
+pub fn real_mesh_dir() -> Option<&'static std::path::Path> {
+    let dir = std::path::Path::new("data/meshes");
+    if !dir.exists() {
+        if std::env::var_os("ISOVOL_SKIP_REAL_MESHES").is_some() {
+            return None;
+        }
+        panic!("data/meshes is missing: run scripts/fetch-meshes.sh");
+    }
+    Some(dir)
+}
