@@ -115,7 +115,7 @@ fn bytes_per_vertex() {
         assert!(solution.report.relative_error <= 1e-12);
         drop(solution);
         // On several threads the first solve also builds the faces around each vertex (28) and
-        // a per-face scratch value (16), which the deformer then keeps.
+        // a per-face scratch value (16), which the deformer then keeps (and 4 while building).
         let two = rayon::ThreadPoolBuilder::new()
             .num_threads(2)
             .build()
@@ -124,7 +124,7 @@ fn bytes_per_vertex() {
             measure(|| two.install(|| deformer.solve(&lattice, &Correction::default()).unwrap()));
         drop(solution);
         assert!(
-            threaded_peak as f64 / n <= 26.0 + 45.0,
+            threaded_peak as f64 / n <= 26.0 + 49.0,
             "{}",
             threaded_peak as f64 / n
         );

@@ -344,30 +344,24 @@ impl Deformer {
         );
     }
 
-    /// The deformed world positions, in the mesh's own vertex order: the inside vertices'
-    /// world displacements in working order first (sequential reads), then one gather per
-    /// vertex.
+    /// The deformed world positions, in the mesh's own vertex order: the rest positions, each
+    /// inside vertex's world displacement added in working order (sequential reads of the
+    /// working coordinates, one write per vertex).
     fn world_positions(&self) -> Vec<DVec3> {
-        let inside = self.embedding.inside().len();
-        let mut moved = vec![DVec3::ZERO; inside];
-        par::for_each_chunk_mut(&mut moved, |start, chunk| {
-            for (i, m) in chunk.iter_mut().enumerate() {
-                let w = start + i;
+        let mut out = self.mesh.positions.clone();
+        let dst = DisjointWrites(out.as_mut_ptr());
+        par::map_chunks(self.embedding.inside().len(), |r| {
+            for w in r {
                 let d = DVec3::new(
                     self.x[0][w] - self.rest[0][w],
                     self.x[1][w] - self.rest[1][w],
                     self.x[2][w] - self.rest[2][w],
                 );
-                *m = self.rotation * d;
-            }
-        });
-        let mut out = vec![DVec3::ZERO; self.mesh.vertex_count()];
-        par::for_each_chunk_mut(&mut out, |start, chunk| {
-            for (i, out) in chunk.iter_mut().enumerate() {
-                let o = start + i;
-                let w = self.rank[o] as usize;
-                let p = self.mesh.positions[o];
-                *out = if w < inside { p + moved[w] } else { p };
+                let o = self.order[w] as usize;
+                debug_assert!(o < self.mesh.vertex_count());
+                // SAFETY: `order` is a permutation of the vertices, so each `o` is written by
+                // exactly one `w`, on one thread, and lies inside `out`.
+                unsafe { *dst.at(o) += self.rotation * d };
             }
         });
         out
@@ -891,6 +885,19 @@ fn volume_of(triangles: &[[u32; 3]], x: &[Vec<f64>; 3]) -> f64 {
         s.merge(partial);
     }
     s.value() / 6.0
+}
+
+/// A pointer shared by chunks that write disjoint elements (see [`Deformer::world_positions`]).
+struct DisjointWrites(*mut DVec3);
+
+// SAFETY: only used for writes to distinct elements from different threads.
+unsafe impl Sync for DisjointWrites {}
+
+impl DisjointWrites {
+    /// The element `i` (the caller keeps writes disjoint and in bounds).
+    fn at(&self, i: usize) -> *mut DVec3 {
+        self.0.wrapping_add(i)
+    }
 }
 
 /// The faces around each vertex, grouped by vertex in ascending face order, and a per-face
