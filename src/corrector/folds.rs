@@ -42,8 +42,9 @@ impl Deformer {
                     .take_while(|&&b| b == cell)
                     .count();
                 let vertices = &self.order[p..end];
-                part.cells += 1;
                 let first = lattice.ijk(cell as usize);
+                // The cell's verdict: its folded vertices, and those left for a Jacobian each.
+                let mut undecided = Vec::new();
                 if self.embedding.local_params(p).is_some() {
                     // Uniform cubic: the cell's Bézier form, subdivided where undecided.
                     let mut params: Vec<(DVec3, u32)> = (p..end)
@@ -54,7 +55,6 @@ impl Deformer {
                             )
                         })
                         .collect();
-                    let mut undecided = Vec::new();
                     classify_uniform_cubic_cell(
                         lattice,
                         first,
@@ -62,27 +62,19 @@ impl Deformer {
                         &mut part.folded,
                         &mut undecided,
                     );
-                    part.cells_decided += undecided.is_empty() as usize;
-                    part.vertices_evaluated += undecided.len();
-                    part.folded.extend(undecided.into_iter().filter(|&v| {
-                        lattice.folds_at_with(self.mesh.positions[v as usize], &mut scratch)
-                    }));
-                    p = end;
-                    continue;
-                }
-                match lattice.cell_folds(first) {
-                    CellFolds::None => part.cells_decided += 1,
-                    CellFolds::All => {
-                        part.cells_decided += 1;
-                        part.folded.extend_from_slice(vertices);
-                    }
-                    CellFolds::Unknown => {
-                        part.vertices_evaluated += vertices.len();
-                        part.folded.extend(vertices.iter().copied().filter(|&v| {
-                            lattice.folds_at_with(self.mesh.positions[v as usize], &mut scratch)
-                        }));
+                } else {
+                    match lattice.cell_folds(first) {
+                        CellFolds::None => {}
+                        CellFolds::All => part.folded.extend_from_slice(vertices),
+                        CellFolds::Unknown => undecided.extend_from_slice(vertices),
                     }
                 }
+                part.cells += 1;
+                part.cells_decided += undecided.is_empty() as usize;
+                part.vertices_evaluated += undecided.len();
+                part.folded.extend(undecided.into_iter().filter(|&v| {
+                    lattice.folds_at_with(self.mesh.positions[v as usize], &mut scratch)
+                }));
                 p = end;
             }
             part

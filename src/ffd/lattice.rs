@@ -284,10 +284,7 @@ impl Lattice {
         let mut scratch = JacobianScratch::new(self);
         points
             .iter()
-            .filter(|&&p| {
-                let det = self.jacobian_with(p, &mut scratch).determinant();
-                det.is_nan() || det <= 0.0
-            })
+            .filter(|&&p| self.folds_at_with(p, &mut scratch))
             .count()
     }
 
