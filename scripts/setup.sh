@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs what building and testing need, idempotently (skips what is already there):
-#   bash scripts/setup.sh web    # the demo page: node/npm, the wasm32 target, wasm-bindgen-cli
+#   bash scripts/setup.sh web    # the demo page: node/npm, the wasm32 target (stable and nightly,
+#                                #   with nightly's rust-src), wasm-bindgen-cli
 #   bash scripts/setup.sh all    # + rustfmt/clippy, lavapipe, Chromium + chromedriver,
 #                                #   Firefox ESR + geckodriver, cargo-fuzz
 # Used by scripts/serve.sh (web) and .ci/run (all).
@@ -39,6 +40,13 @@ if ((${#need_apt[@]})); then
 fi
 # wasm: the target, and the wasm-bindgen CLI / test runner matching the crates' pinned 0.2.130.
 rustup target list --installed | grep -q '^wasm32-unknown-unknown$' || rustup target add wasm32-unknown-unknown
+# The threaded wasm build (js/scripts/build.sh) rebuilds std with atomics: nightly Rust with its
+# rust-src and wasm32 target.
+cargo +nightly --version >/dev/null 2>&1 || rustup toolchain install nightly --profile minimal
+rustup component list --toolchain nightly --installed | grep -q '^rust-src' ||
+  rustup component add rust-src --toolchain nightly
+rustup target list --toolchain nightly --installed | grep -q '^wasm32-unknown-unknown$' ||
+  rustup target add wasm32-unknown-unknown --toolchain nightly
 if [[ "$(wasm-bindgen --version 2>/dev/null)" != "wasm-bindgen 0.2.130" ]]; then
   cargo install wasm-bindgen-cli --version 0.2.130
 fi

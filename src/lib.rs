@@ -76,6 +76,9 @@ pub use error::{DegenerateKind, Error, Result};
 pub use glam::{DMat3, DVec3};
 pub use mesh::TriMesh;
 pub use par::threads;
+#[cfg(all(feature = "parallel", target_arch = "wasm32"))]
+#[doc(hidden)]
+pub use par::{note_wasm_panic, set_wasm_workers};
 
 /// The README's and the reference's code blocks, compiled as doctests so they stay true.
 #[cfg(doctest)]

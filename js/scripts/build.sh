@@ -10,13 +10,35 @@ target=${CARGO_TARGET_DIR:-$root/target}
 
 [[ -d node_modules ]] || npm install --no-audit --no-fund --silent
 
+opt() { # in.wasm out.wasm: npm binaryen (the features are read from the module's own section)
+  node node_modules/binaryen/bin/wasm-opt -Oz --enable-bulk-memory --enable-nontrapping-float-to-int \
+    --enable-sign-ext --enable-mutable-globals "$@"
+}
+rm -rf dist && mkdir -p dist/wasm dist/wasm-threads
+
+# The single-threaded build (stable Rust; SIMD128 kernels): what Node and non-isolated pages run.
+echo "building the single-threaded wasm (cargo, wasm-release)"
 cargo build --manifest-path "$root/Cargo.toml" -p isovol-wasm --target wasm32-unknown-unknown \
   --profile wasm-release --quiet
-rm -rf dist && mkdir -p dist/wasm
 wasm-bindgen --target web --out-dir dist/wasm --out-name isovol \
   "$target/wasm32-unknown-unknown/wasm-release/isovol_wasm.wasm"
-node node_modules/binaryen/bin/wasm-opt -Oz --enable-bulk-memory --enable-nontrapping-float-to-int \
-  --enable-sign-ext --enable-mutable-globals dist/wasm/isovol_bg.wasm -o dist/wasm/isovol_bg.wasm
+opt dist/wasm/isovol_bg.wasm -o dist/wasm/isovol_bg.wasm
+
+# The threaded build (feature `threads`): std rebuilt with atomics on nightly, a shared memory
+# imported from JS (up to 4 GiB, what the single build may grow to; the TLS exports let each
+# worker set up its thread-local storage), rayon on Web Workers (wasm-bindgen-rayon, its
+# bundler-free worker script). Its own target directory, so the two builds do not evict each
+# other's artifacts.
+echo "building the threaded wasm (cargo +nightly -Z build-std, +atomics,+bulk-memory)"
+link="--shared-memory --import-memory --max-memory=4294967296 --export=__wasm_init_tls --export=__tls_size --export=__tls_align --export=__tls_base"
+RUSTFLAGS="-C target-feature=+atomics,+bulk-memory,+mutable-globals $(printf -- '-C link-arg=%s ' $link)" \
+  CARGO_TARGET_DIR="$target/wasm-threads" \
+  cargo +nightly build --manifest-path "$root/Cargo.toml" -p isovol-wasm --features threads \
+  --target wasm32-unknown-unknown --profile wasm-release -Z build-std=panic_abort,std --quiet
+wasm-bindgen --target web --out-dir dist/wasm-threads --out-name isovol \
+  "$target/wasm-threads/wasm32-unknown-unknown/wasm-release/isovol_wasm.wasm"
+opt --enable-threads dist/wasm-threads/isovol_bg.wasm -o dist/wasm-threads/isovol_bg.wasm
+
 # tsc resolves `./wasm/isovol.js` through rootDirs [src, dist] (the glue's .d.ts is generated).
 node node_modules/typescript/bin/tsc -p tsconfig.json
 
@@ -26,7 +48,13 @@ size() { # label, files...: raw and gzip -9 bytes of the files concatenated
 }
 size "isovol_bg.wasm" dist/wasm/isovol_bg.wasm
 size "JS glue (wasm/isovol.js)" dist/wasm/isovol.js
+size "threaded isovol_bg.wasm (wasm-threads/)" dist/wasm-threads/isovol_bg.wasm
+size "threaded JS glue + worker script" dist/wasm-threads/isovol.js dist/wasm-threads/snippets/*/src/*.js
 size "JS API (index.js + errors.js + device.js)" dist/index.js dist/errors.js dist/device.js
 size "three adapter (three.js)" dist/three.js
-echo "download (wasm + glue + API, each gzip -9): $(( $(gzip -9 -c dist/wasm/isovol_bg.wasm | wc -c) \
-  + $(gzip -9 -c dist/wasm/isovol.js | wc -c) + $(cat dist/index.js dist/errors.js dist/device.js | gzip -9 | wc -c) )) bytes"
+gz() { gzip -9 -c "$@" | wc -c; }
+api=$(cat dist/index.js dist/errors.js dist/device.js | gzip -9 | wc -c)
+echo "download, single-threaded (wasm + glue + API, each gzip -9): $(( $(gz dist/wasm/isovol_bg.wasm) \
+  + $(gz dist/wasm/isovol.js) + api )) bytes"
+echo "download, threaded (wasm + glue + worker script + API, each gzip -9): $(( $(gz dist/wasm-threads/isovol_bg.wasm) \
+  + $(gz dist/wasm-threads/isovol.js) + $(cat dist/wasm-threads/snippets/*/src/*.js | gzip -9 | wc -c) + api )) bytes"

@@ -1,7 +1,7 @@
 /**
  * Typed errors. Every error the package throws is an {@link IsovolError} with a stable
  * {@link IsovolErrorCode}; the codes from `io` to `internal` are the Rust crate's
- * (`isovol::Error::code()`), `disposed` and `busy` are the TypeScript layer's.
+ * (`isovol::Error::code()`), `disposed`, `busy` and `threads_unavailable` are the TypeScript layer's.
  *
  * @module
  */
@@ -26,6 +26,7 @@
  * | `internal` | a bug in isovol (a Rust panic: the wasm instance is unusable afterwards) |
  * | `disposed` | the `Deformer` was disposed |
  * | `busy` | a structural lattice change (`configure`, `load`) was attempted while an `update()` is in flight |
+ * | `threads_unavailable` | `init({ threads: n })` with `n ≥ 2` where the threaded build cannot run (not cross-origin isolated, no Web Workers, or its workers failed to start) |
  */
 export type IsovolErrorCode =
   | 'io'
@@ -42,7 +43,8 @@ export type IsovolErrorCode =
   | 'gpu_inaccurate'
   | 'internal'
   | 'disposed'
-  | 'busy';
+  | 'busy'
+  | 'threads_unavailable';
 
 /** The one error class of the package: `code` tells what went wrong, `message` names the cause. */
 export class IsovolError extends Error {

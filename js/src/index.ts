@@ -14,7 +14,7 @@
  * @module
  */
 
-import initWasm, { WasmDeformer, installPanicHook, lastPanic } from './wasm/isovol.js';
+import type * as Glue from './wasm/isovol.js';
 import { lendDevice } from './device.js';
 import { IsovolError, checkAborted, invalidArgument, toIsovolError } from './errors.js';
 
@@ -32,8 +32,22 @@ export type WasmSource = ArrayBuffer | ArrayBufferView | URL | string;
 
 /** Options of {@link init}. */
 export interface InitOptions {
-  /** The `.wasm` to load; default: `./wasm/isovol_bg.wasm` next to this module (fetched in browsers, read with `fs` in Node). */
+  /** The single-threaded build's `.wasm`; default: `./wasm/isovol_bg.wasm` next to this module (fetched in browsers, read with `fs` in Node). */
   wasm?: WasmSource;
+  /** The threaded build's `.wasm`; default: `./wasm-threads/isovol_bg.wasm` next to this module. */
+  wasmThreads?: WasmSource;
+  /**
+   * Threads for the CPU corrector (WebGPU frames are unaffected):
+   * - `'auto'` (default): the threaded build on `navigator.hardwareConcurrency` threads where
+   *   the page is cross-origin isolated (`crossOriginIsolated`, which `SharedArrayBuffer`
+   *   needs), the single-threaded build otherwise and in Node; {@link threadsReason} says why;
+   * - `1`: the single-threaded build;
+   * - `n ≥ 2`: the threaded build on `n` threads (the calling thread and `n − 1` Web Workers),
+   *   or the error `threads_unavailable` where it cannot run.
+   *
+   * Results are bit-identical for every thread count.
+   */
+  threads?: 'auto' | number;
 }
 
 /** The backend a deformer runs on. */
@@ -272,6 +286,22 @@ export interface Lattice {
 
 let ready: Promise<void> | undefined;
 
+/** The wasm-bindgen glue of either build (the threaded one adds `startThreads`). */
+type GlueModule = typeof Glue;
+type WasmDeformer = Glue.WasmDeformer;
+type ThreadedGlue = GlueModule & { startThreads(workers: number): Promise<void> };
+
+/** The instantiated build, once {@link init} has resolved. */
+let glue: GlueModule | undefined;
+let whyThreads = 'init() has not run yet';
+
+function wasm(): GlueModule {
+  if (glue === undefined) throw new IsovolError('internal', 'isovol was used before init() resolved');
+  return glue;
+}
+
+const lastPanic = (): string | undefined => glue?.lastPanic();
+
 function nodeLike(): boolean {
   const p = (globalThis as { process?: { versions?: { node?: string } } }).process;
   return typeof p?.versions?.node === 'string';
@@ -285,21 +315,98 @@ async function readFileNode(where: URL | string): Promise<Uint8Array> {
   return fs.readFile(where);
 }
 
-async function load(options: InitOptions): Promise<void> {
-  let source: unknown = options.wasm ?? new URL('./wasm/isovol_bg.wasm', import.meta.url);
+/** The threads {@link InitOptions.threads} asks for: a count, and whether it was explicit. */
+function threadRequest(threads: unknown): { count: number; explicit: boolean; reason: string } {
+  if (threads === undefined || threads === 'auto') {
+    const g = globalThis as { crossOriginIsolated?: boolean; navigator?: { hardwareConcurrency?: number } };
+    if (nodeLike()) return { count: 1, explicit: false, reason: 'Node runs the single-threaded build' };
+    if (g.crossOriginIsolated !== true) {
+      return {
+        count: 1,
+        explicit: false,
+        reason: 'the page is not cross-origin isolated (COOP/COEP headers), so SharedArrayBuffer is unavailable',
+      };
+    }
+    const cores = g.navigator?.hardwareConcurrency ?? 1;
+    if (!(cores >= 2)) return { count: 1, explicit: false, reason: `navigator.hardwareConcurrency is ${cores}` };
+    return { count: Math.min(Math.floor(cores), MAX_THREADS), explicit: false, reason: `${cores} cores` };
+  }
+  if (typeof threads !== 'number' || !Number.isInteger(threads) || threads < 1 || threads > MAX_THREADS) {
+    throw invalidArgument('options.threads', `must be 'auto' or an integer from 1 to ${MAX_THREADS}, got ${String(threads)}`);
+  }
+  return { count: threads, explicit: true, reason: `init({ threads: ${threads} })` };
+}
+
+/** The most threads {@link init} starts (each Web Worker holds a stack and an instance). */
+const MAX_THREADS = 64;
+
+/** Node reads file: URLs and plain paths itself (its fetch cannot). */
+async function resolveSource(source: unknown): Promise<unknown> {
   if (nodeLike() && (source instanceof URL || typeof source === 'string')) {
     const url = typeof source === 'string' ? safeUrl(source) : source;
-    // Node's fetch cannot read file: URLs; plain paths are files too.
-    if (url === undefined || url.protocol === 'file:') source = await readFileNode(url ?? (source as string));
+    if (url === undefined || url.protocol === 'file:') return readFileNode(url ?? (source as string));
   }
+  return source;
+}
+
+async function loadSingle(options: InitOptions): Promise<GlueModule> {
+  const source = await resolveSource(options.wasm ?? new URL('./wasm/isovol_bg.wasm', import.meta.url));
+  const module = await import('./wasm/isovol.js');
   try {
-    await initWasm({ module_or_path: source as never });
+    await module.default({ module_or_path: source as never });
   } catch (e) {
     throw new IsovolError('io', `could not load isovol's WebAssembly: ${(e as Error)?.message ?? e}`, {
       cause: e,
     });
   }
-  installPanicHook();
+  return module;
+}
+
+async function loadThreaded(options: InitOptions, threads: number): Promise<GlueModule> {
+  const g = globalThis as { crossOriginIsolated?: boolean; Worker?: unknown };
+  if (nodeLike() || typeof g.Worker !== 'function') throw new Error('Web Workers are unavailable here');
+  if (g.crossOriginIsolated !== true) {
+    throw new Error('the page is not cross-origin isolated (it needs the COOP/COEP headers), so SharedArrayBuffer is unavailable');
+  }
+  const source = options.wasmThreads ?? new URL('./wasm-threads/isovol_bg.wasm', import.meta.url);
+  // The same exports as the single-threaded glue (its types are not generated separately).
+  const module = (await import('./wasm-threads/isovol.js')) as unknown as ThreadedGlue;
+  await module.default({ module_or_path: source as never });
+  module.installPanicHook();
+  await module.startThreads(threads - 1);
+  return module;
+}
+
+async function load(options: InitOptions): Promise<void> {
+  const request = threadRequest(plainObject(options, 'options').threads);
+  if (request.count > 1) {
+    try {
+      glue = await loadThreaded(options, request.count);
+      whyThreads = `threaded build on ${request.count} threads (${request.reason})`;
+    } catch (e) {
+      if (request.explicit) {
+        throw new IsovolError('threads_unavailable', `${request.count} threads were asked for, but the threaded build cannot run here: ${(e as Error)?.message ?? e}`, { cause: e });
+      }
+      whyThreads = `single-threaded build: the threaded build failed to start (${(e as Error)?.message ?? e})`;
+    }
+  } else {
+    whyThreads = `single-threaded build: ${request.reason}`;
+  }
+  glue ??= await loadSingle(options);
+  glue.installPanicHook();
+}
+
+/**
+ * Threads the CPU corrector runs on: 1 for the single-threaded build, the calling thread plus
+ * the Web Workers for the threaded one ({@link InitOptions.threads}). 1 before {@link init}.
+ */
+export function threads(): number {
+  return glue?.cpuThreads() ?? 1;
+}
+
+/** Why {@link threads} is what it is (which build runs, and why). */
+export function threadsReason(): string {
+  return whyThreads;
 }
 
 function safeUrl(s: string): URL | undefined {
@@ -311,10 +418,13 @@ function safeUrl(s: string): URL | undefined {
 }
 
 /**
- * Loads and instantiates the WebAssembly module (once; later calls return the same promise) and
- * installs the panic hook. In browsers and bundlers the `.wasm` next to this module is fetched
- * (`new URL('./wasm/isovol_bg.wasm', import.meta.url)`), in Node it is read with `fs`; pass
- * `{ wasm }` (bytes or a URL) to load it from elsewhere. {@link Deformer.create} calls it for you.
+ * Loads and instantiates the WebAssembly module (once; later calls return the same promise,
+ * whatever their options) and installs the panic hook. Two builds ship: the single-threaded one
+ * (`wasm/`) and a threaded one (`wasm-threads/`, Web Workers sharing the module's memory),
+ * chosen by {@link InitOptions.threads}; only the chosen one is downloaded. In browsers and
+ * bundlers the `.wasm` next to this module is fetched (`new URL('./wasm/isovol_bg.wasm',
+ * import.meta.url)`), in Node it is read with `fs`; pass `{ wasm }` / `{ wasmThreads }` (bytes
+ * or a URL) to load them from elsewhere. {@link Deformer.create} calls it for you.
  */
 export function init(options: InitOptions = {}): Promise<void> {
   if (ready === undefined) {
@@ -442,10 +552,10 @@ export class Deformer {
     let restore = (): void => undefined;
     try {
       if (device !== undefined && rest.backend !== 'cpu') restore = lendDevice(device);
-      if (mesh instanceof Uint8Array) promise = WasmDeformer.fromBytes(mesh, name, json);
-      else if (mesh instanceof ArrayBuffer) promise = WasmDeformer.fromBytes(new Uint8Array(mesh), name, json);
+      if (mesh instanceof Uint8Array) promise = wasm().WasmDeformer.fromBytes(mesh, name, json);
+      else if (mesh instanceof ArrayBuffer) promise = wasm().WasmDeformer.fromBytes(new Uint8Array(mesh), name, json);
       else if (mesh instanceof DataView) {
-        promise = WasmDeformer.fromBytes(new Uint8Array(mesh.buffer, mesh.byteOffset, mesh.byteLength), name, json);
+        promise = wasm().WasmDeformer.fromBytes(new Uint8Array(mesh.buffer, mesh.byteOffset, mesh.byteLength), name, json);
       } else if (ArrayBuffer.isView(mesh)) {
         throw invalidArgument(
           'mesh',
@@ -454,7 +564,7 @@ export class Deformer {
       } else if (mesh !== null && typeof mesh === 'object' && 'positions' in mesh) {
         const positions = float64(mesh.positions, 'positions');
         const indices = mesh.indices === undefined ? new Uint32Array(0) : uint32(mesh.indices, 'indices');
-        promise = WasmDeformer.fromArrays(positions, indices, json);
+        promise = wasm().WasmDeformer.fromArrays(positions, indices, json);
       } else {
         throw invalidArgument('mesh', 'must be file bytes (Uint8Array | ArrayBuffer) or { positions, indices? }');
       }
@@ -482,6 +592,11 @@ export class Deformer {
     } catch (e) {
       throw toIsovolError(e, lastPanic);
     }
+  }
+
+  /** Threads the CPU corrector runs on (the same for every deformer; see {@link threads}). */
+  get threads(): number {
+    return this.#call(() => threads());
   }
 
   /** The backend in use: `webgpu` or `cpu` (switches to `cpu` if the WebGPU device is lost during an update). */

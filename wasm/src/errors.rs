@@ -3,14 +3,14 @@
 //! in JS), and the TypeScript layer turns that into an `IsovolError` with code `internal` and
 //! this message.
 
-use std::cell::RefCell;
+use std::sync::Mutex;
 
 use isovol::Error;
 use wasm_bindgen::prelude::*;
 
-thread_local! {
-    static LAST_PANIC: RefCell<Option<String>> = const { RefCell::new(None) };
-}
+/// The first panic's message, from whichever thread (the threaded build's workers share it).
+/// Only `try_lock`: the browser's main thread may not block.
+static LAST_PANIC: Mutex<Option<String>> = Mutex::new(None);
 
 /// A JS `Error` whose `code` property is the error's stable code and `message` names the cause.
 pub fn to_js(e: Error) -> JsValue {
@@ -34,12 +34,16 @@ pub fn install_panic_hook() {
     std::panic::set_hook(Box::new(|info| {
         let message = format!("isovol panicked (a bug, please report it): {info}");
         web_sys::console::error_1(&message.clone().into());
-        LAST_PANIC.with(|p| *p.borrow_mut() = Some(message));
+        if let Ok(mut last) = LAST_PANIC.try_lock() {
+            last.get_or_insert(message);
+        }
+        #[cfg(feature = "threads")]
+        isovol::note_wasm_panic();
     }));
 }
 
 /// The message of the last panic, if any.
 #[wasm_bindgen(js_name = lastPanic)]
 pub fn last_panic() -> Option<String> {
-    LAST_PANIC.with(|p| p.borrow().clone())
+    LAST_PANIC.try_lock().ok().and_then(|last| last.clone())
 }

@@ -21,6 +21,27 @@ use wasm_bindgen::prelude::*;
 
 use errors::{arg, to_js};
 pub use errors::{install_panic_hook, last_panic};
+/// Threaded build only: starts `workers` Web Workers sharing this module's memory
+/// (wasm-bindgen-rayon's pool) and hands the CPU corrector's chunks to them and to the calling
+/// thread. Call once, right after instantiation.
+#[cfg(feature = "threads")]
+#[wasm_bindgen(js_name = startThreads)]
+pub async fn start_threads(workers: u32) -> Result<(), JsValue> {
+    if workers == 0 {
+        return Err(to_js(arg("threads", "needs at least one worker")));
+    }
+    wasm_bindgen_futures::JsFuture::from(wasm_bindgen_rayon::init_thread_pool(workers as usize))
+        .await?;
+    isovol::set_wasm_workers(workers as usize);
+    Ok(())
+}
+
+/// Threads the CPU corrector runs on: the workers plus the calling thread in the threaded
+/// build once [`start_threads`] has resolved, otherwise 1.
+#[wasm_bindgen(js_name = cpuThreads)]
+pub fn cpu_threads() -> u32 {
+    isovol::threads() as u32
+}
 
 /// Whether this environment exposes WebGPU (`navigator.gpu`). An adapter may still be missing.
 #[wasm_bindgen(js_name = webgpuExposed)]

@@ -1,5 +1,7 @@
 // Serves www/build on http://127.0.0.1 (WebGPU needs a secure context; 127.0.0.1 is one).
 // Static files only, no directory listing, nothing outside build/. Port: $PORT or 8080.
+// The page is cross-origin isolated (COOP + COEP headers), so SharedArrayBuffer exists and the
+// package runs its threaded build; `{ isolated: false }` (ISOVOL_ISOLATED=0) serves without them.
 import { createServer } from 'node:http';
 import { readFile, stat } from 'node:fs/promises';
 import { extname, join, normalize, resolve } from 'node:path';
@@ -16,7 +18,12 @@ const types = {
   '.off': 'application/octet-stream',
 };
 
-export function serve(port = Number(process.env.PORT ?? 8080), host = '127.0.0.1') {
+const isolation = {
+  'cross-origin-opener-policy': 'same-origin',
+  'cross-origin-embedder-policy': 'require-corp',
+};
+
+export function serve(port = Number(process.env.PORT ?? 8080), host = '127.0.0.1', { isolated = process.env.ISOVOL_ISOLATED !== '0' } = {}) {
   const server = createServer(async (req, res) => {
     try {
       const path = decodeURIComponent(new URL(req.url ?? '/', 'http://x').pathname);
@@ -24,7 +31,11 @@ export function serve(port = Number(process.env.PORT ?? 8080), host = '127.0.0.1
       if (!file.startsWith(root)) throw new Error('outside');
       if ((await stat(file)).isDirectory()) file = join(file, 'index.html');
       const body = await readFile(file);
-      res.writeHead(200, { 'content-type': types[extname(file)] ?? 'application/octet-stream', 'cache-control': 'no-cache' });
+      res.writeHead(200, {
+        'content-type': types[extname(file)] ?? 'application/octet-stream',
+        'cache-control': 'no-cache',
+        ...(isolated ? isolation : {}),
+      });
       res.end(body);
     } catch {
       res.writeHead(404, { 'content-type': 'text/plain' });

@@ -22,7 +22,10 @@ async function main(): Promise<void> {
   window.addEventListener('keydown', onKey);
   wirePanel();
   try {
-    await Promise.all([init(), initViewer()]);
+    // `?threads=N` picks the CPU corrector's threads; by default the package takes every core
+    // where this page is cross-origin isolated (the demo server sends COOP/COEP), one otherwise.
+    const threads = params.has('threads') ? Number(params.get('threads')) : 'auto';
+    await Promise.all([init({ threads }), initViewer()]);
     app.viewer = await openViewer();
     resizeCanvas();
     const url = params.get('mesh') ?? 'assets/bunny.off';

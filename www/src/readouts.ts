@@ -22,7 +22,8 @@ export function showReadouts(): void {
   relEl.dataset['value'] = String(rel);
   relEl.className = preserving ? (rel <= 1e-5 ? 'good' : 'bad') : '';
   setText('preserve-state', preserving ? `on (${app.deformer.preserve})` : 'off');
-  setText('backend', `${app.deformer.backend === 'webgpu' ? 'WebGPU compute' : 'CPU (wasm, f64)'} · draws on ${app.viewer?.backend === 'webgpu' ? 'WebGPU' : 'WebGL2'}`);
+  const cpu = `CPU (wasm, f64, ${app.deformer.threads === 1 ? '1 thread' : `${app.deformer.threads} threads`})`;
+  setText('backend', `${app.deformer.backend === 'webgpu' ? 'WebGPU compute' : cpu} · draws on ${app.viewer?.backend === 'webgpu' ? 'WebGPU' : 'WebGL2'}`);
   setText('adapter', app.viewer?.adapter ?? '');
   const stages = `${r.backend === 'webgpu' ? 'GPU' : 'CPU'} stages (ms): ${r.stageMs?.map(([k, v]) => `${k} ${v.toFixed(2)}`).join(' · ') ?? '—'}`;
   setText('stage-ms', stages);
