@@ -1,6 +1,7 @@
 // The read-outs: volumes and relative error, backend and adapter, per-stage and per-frame
 // times, fps, drag residual, the fold warning. `#status[data-ready]` tells tests a frame is in.
 
+import { threadsReason } from 'isovol';
 import { $, setText, statusEl } from './dom.js';
 import { app } from './state.js';
 
@@ -24,6 +25,7 @@ export function showReadouts(): void {
   setText('preserve-state', preserving ? `on (${app.deformer.preserve})` : 'off');
   const cpu = `CPU (wasm, f64, ${app.deformer.threads === 1 ? '1 thread' : `${app.deformer.threads} threads`})`;
   setText('backend', `${app.deformer.backend === 'webgpu' ? 'WebGPU compute' : cpu} · draws on ${app.viewer?.backend === 'webgpu' ? 'WebGPU' : 'WebGL2'}`);
+  $('backend').title = threadsReason();
   setText('adapter', app.viewer?.adapter ?? '');
   const stages = `${r.backend === 'webgpu' ? 'GPU' : 'CPU'} stages (ms): ${r.stageMs?.map(([k, v]) => `${k} ${v.toFixed(2)}`).join(' · ') ?? '—'}`;
   setText('stage-ms', stages);

@@ -2,7 +2,7 @@
 // geometry in numbers, and a wait for the pending update. main.ts installs them only on a page
 // opened with `?test`.
 
-import type { Report } from 'isovol';
+import { threads, type Report } from 'isovol';
 import { stopBounce } from './bounce.js';
 import type { V3 } from './camera.js';
 import { noticeEl } from './dom.js';
@@ -15,6 +15,7 @@ const testHooks = {
   report: (): Report | null => app.deformer?.report ?? null,
   backend: (): string => app.deformer?.backend ?? '',
   renderer: (): string => app.viewer?.backend ?? '',
+  threads: (): number => threads(),
   nodeCount: (): number => app.deformer?.lattice.nodeCount ?? 0,
   /** CSS-pixel position of lattice node `n` relative to the page. */
   nodeOnPage: (n: number): [number, number] => {

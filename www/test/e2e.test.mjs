@@ -10,6 +10,7 @@ import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { Deformer, init } from 'isovol';
 import { launch, openDemo, startServer } from './browser.mjs';
+import { serve } from '../scripts/serve.mjs';
 import { decodePng } from './png.mjs';
 import { uvSphere } from '../build/app/samples.js';
 
@@ -165,7 +166,12 @@ for (const mode of modes) {
       const backends = await page.evaluate(() => [window.isovolDemo.backend(), window.isovolDemo.renderer()]);
       assert.deepEqual(backends, mode === 'webgpu' ? ['webgpu', 'webgpu'] : ['cpu', 'webgl2']);
       const text = await page.textContent('#backend');
-      assert.match(text, mode === 'webgpu' ? /WebGPU compute · draws on WebGPU/ : /CPU \(wasm, f64\) · draws on WebGL2/);
+      assert.match(text, mode === 'webgpu' ? /WebGPU compute · draws on WebGPU/ : /CPU \(wasm, f64, \d+ threads?\) · draws on WebGL2/);
+      // The demo server sends COOP/COEP, so the CPU corrector runs the threaded build on every core.
+      const [isolated, cores, threads] = await page.evaluate(() => [crossOriginIsolated, navigator.hardwareConcurrency, window.isovolDemo.threads()]);
+      assert.equal(isolated, true, 'the demo page is cross-origin isolated');
+      assert.equal(threads, Math.min(cores, 64), `threads ${threads} on ${cores} cores`);
+      if (mode === 'cpu') assert.match(text, new RegExp(`f64, ${threads} thread`));
       assert.match(await page.textContent('#counts'), /1,839 vertices · 3,674 faces/);
       const px = await canvasPixels(page, `${mode}-01-default-canvas`);
       assert.ok(px.drawn > 0.05, `only ${(px.drawn * 100).toFixed(1)} % of the canvas is drawn`);
@@ -626,5 +632,30 @@ for (const mode of modes) {
       assert.match(await page.textContent('#stage-ms'), mode === 'webgpu' ? /^GPU stages \(ms\): ffd/ : /^CPU stages \(ms\): ffd/);
       await shot('10-sphere-100k');
     });
+
+    if (mode === 'cpu') {
+      test('served without COOP/COEP the page runs one thread; the 100K frame there, beside the threaded one', async () => {
+        const plain = await serve(0, '127.0.0.1', { isolated: false });
+        const other = await openDemo(browser, `http://127.0.0.1:${plain.address().port}/`);
+        try {
+          const p = other.page;
+          assert.deepEqual(await p.evaluate(() => [crossOriginIsolated, window.isovolDemo.threads()]), [false, 1]);
+          assert.match(await p.textContent('#backend'), /CPU \(wasm, f64, 1 thread\)/);
+          assert.match(await p.getAttribute('#backend', 'title'), /not cross-origin isolated/);
+          await upload(p, 'sphere-100k.off', sphereOff(250, 400));
+          const frames = await p.evaluate((n) => window.isovolDemo.bounceTimes(n), 12);
+          const r = await report(p);
+          assert.ok(r.relativeError <= bound, JSON.stringify(r));
+          const one = median(frames.map((f) => f.update));
+          const many = timings.cpu.medians.update;
+          console.log(`# cpu: 100K vertices, median update ${one.toFixed(1)} ms on 1 thread, ${many.toFixed(1)} ms on ${await page.evaluate(() => window.isovolDemo.threads())} threads (${(one / many).toFixed(2)}×)`);
+          timings.cpu.oneThread = { updateMedianMs: one, frameMedianMs: median(frames.map((f) => f.total)), frames };
+          writeFileSync(`${artifacts}frame-times-cpu.json`, JSON.stringify(timings.cpu, null, 2));
+        } finally {
+          await other.page.close();
+          plain.close();
+        }
+      });
+    }
   });
 }
