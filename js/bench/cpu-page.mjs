@@ -1,6 +1,7 @@
 // The CPU corrector in the browser (see cpu.mjs): the bench job of `isovol bench` — a mesh
 // subdivided twice (1-to-4, midpoints shared), a fitted 10³ uniform cubic lattice, squash 0.7
-// and twist 60° about z, xyz correction — timed per `update()`. `?wasm=URL` picks the module.
+// and twist 60° about z, xyz correction — timed per `update()`. `?wasm=URL` picks the module,
+// `?threads=N` the threaded build on N threads (the page is then served cross-origin isolated).
 const params = new URL(location.href).searchParams;
 const post = (body) => fetch('/result', { method: 'POST', body: JSON.stringify(body) });
 
@@ -47,7 +48,10 @@ function subdivide({ positions, indices }) {
 
 try {
   const { init, Deformer } = await import('isovol');
-  await init(params.has('wasm') ? { wasm: new URL(params.get('wasm'), location.href) } : {});
+  await init({
+    ...(params.has('wasm') ? { wasm: new URL(params.get('wasm'), location.href) } : {}),
+    threads: Number(params.get('threads') ?? 1),
+  });
   let mesh = parseOff(await (await fetch(params.get('mesh'))).text());
   for (let s = 0; s < Number(params.get('subdivide') ?? 2); s++) mesh = subdivide(mesh);
   const d = await Deformer.create(mesh, { dims: 10, backend: 'cpu' });

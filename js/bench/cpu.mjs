@@ -2,8 +2,9 @@
 // the bench job (`isovol bench`'s: the armadillo subdivided twice, 416K vertices, 10³ lattice,
 // squash 0.7 + twist 60°, xyz correction) with
 //   - native, 1 thread (`isovol bench --threads 1`: AVX2/AVX-512 kernels where the CPU has them),
-//   - the npm package's wasm (SIMD128 kernels) and the same wasm built without SIMD128.
-// Usage: node bench/cpu.mjs [--mesh data/meshes/armadillo.off] [--subdivide 2] [--frames 7]
+//   - the npm package's wasm (SIMD128 kernels) and the same wasm built without SIMD128,
+//   - the package's threaded build on every core (`init({ threads })`, a cross-origin-isolated page).
+// Usage: node bench/cpu.mjs [--mesh data/meshes/armadillo.off] [--subdivide 2] [--frames 7] [--threads N]
 // Needs the release CLI (cargo build --release), js/dist (scripts/build.sh) and Chromium.
 import { createServer } from 'node:http';
 import { spawn, spawnSync, execFileSync } from 'node:child_process';
@@ -22,6 +23,7 @@ const arg = (name, fallback) => {
 const mesh = arg('mesh', 'data/meshes/armadillo.off');
 const subdivide = Number(arg('subdivide', '2'));
 const frames = Number(arg('frames', '7'));
+const threads = Number(arg('threads', String(Math.max(2, (await import('node:os')).availableParallelism()))));
 const chromium = process.env.ISOVOL_CHROMIUM ?? ['chromium', 'chromium-browser', 'google-chrome']
   .find((c) => spawnSync('sh', ['-c', `command -v ${c}`]).status === 0);
 if (!chromium) throw new Error('no Chromium found (set ISOVOL_CHROMIUM)');
@@ -52,7 +54,7 @@ async function nativeRun() {
 }
 
 /** One page load in Chromium; resolves with what the page posts. */
-async function inChromium(query) {
+async function inChromium(query, isolated = false) {
   let resolve;
   const posted = new Promise((r) => (resolve = r));
   const types = { '.html': 'text/html', '.mjs': 'text/javascript', '.js': 'text/javascript', '.wasm': 'application/wasm' };
@@ -71,7 +73,8 @@ async function inChromium(query) {
     } catch {
       return void res.writeHead(404).end();
     }
-    res.writeHead(200, { 'content-type': types[extname(file)] ?? 'application/octet-stream' }).end(data);
+    const isolation = { 'cross-origin-opener-policy': 'same-origin', 'cross-origin-embedder-policy': 'require-corp' };
+    res.writeHead(200, { 'content-type': types[extname(file)] ?? 'application/octet-stream', ...(isolated ? isolation : {}) }).end(data);
   });
   await new Promise((r) => server.listen(0, '127.0.0.1', r));
   const profile = await mkdtemp(join(tmpdir(), 'isovol-chromium-'));
@@ -92,21 +95,24 @@ async function inChromium(query) {
   }
 }
 
-const query = (wasm) => new URLSearchParams({ mesh: `/${mesh}`, subdivide, frames, ...(wasm ? { wasm } : {}) }).toString();
+const query = (wasm, n = 1) => new URLSearchParams({ mesh: `/${mesh}`, subdivide, frames, threads: n, ...(wasm ? { wasm } : {}) }).toString();
 // Interleaved, twice each: this kind of machine's speed drifts; each build's fastest run counts.
 const updateMedian = (r) => median(r.frames.map((f) => f.updateMs));
-const runs = { native: [], simd: [], plain: [] };
+const runs = { native: [], simd: [], plain: [], threaded: [] };
 for (let round = 0; round < 2; round++) {
   runs.native.push(await nativeRun());
   console.error('Chromium: SIMD128 build ...');
   runs.simd.push(await inChromium(query()));
   console.error('Chromium: build without SIMD128 ...');
   runs.plain.push(await inChromium(query('/bench/build/isovol_portable.wasm')));
+  console.error(`Chromium: threaded build, ${threads} threads ...`);
+  runs.threaded.push(await inChromium(query(undefined, threads), true));
 }
 runs.native.push(await nativeRun());
 const native = runs.native.reduce((a, b) => (b.total_ms < a.total_ms ? b : a));
 const simd = runs.simd.reduce((a, b) => (updateMedian(b) < updateMedian(a) ? b : a));
 const plain = runs.plain.reduce((a, b) => (updateMedian(b) < updateMedian(a) ? b : a));
+const threaded = runs.threaded.reduce((a, b) => (updateMedian(b) < updateMedian(a) ? b : a));
 
 const stage = (r, name) => median(r.frames.map((f) => (f.stageMs ?? []).find(([n]) => n === name)?.[1] ?? 0));
 const row = (label, r) => {
@@ -122,10 +128,11 @@ console.log('|---|---:|---:|---:|---:|---:|---:|');
 console.log(`| native (AVX2/AVX-512), \`isovol bench --threads 1\` | 1 | ${native.total_ms.toFixed(1)} | – | – | 1.00× | – |`);
 console.log(row('wasm, SIMD128 (the npm package)', simd));
 console.log(row('wasm, no SIMD128', plain));
+console.log(row('wasm, SIMD128, threaded build', threaded));
 console.log(`\nfold check: per cell ${stage(simd, 'folds').toFixed(1)} ms (SIMD128 build) against one Jacobian per vertex (\`jacobian()\`) ${simd.perVertexMs.toFixed(1)} ms; both find ${simd.frames[0].folds} / ${simd.jacobianFolds} folded vertices`);
-console.log(`native runs (total ms): ${runs.native.map((r) => r.total_ms.toFixed(1)).join(', ')}; wasm update() medians: SIMD128 ${runs.simd.map((r) => updateMedian(r).toFixed(1)).join(', ')}, no SIMD128 ${runs.plain.map((r) => updateMedian(r).toFixed(1)).join(', ')}`);
+console.log(`native runs (total ms): ${runs.native.map((r) => r.total_ms.toFixed(1)).join(', ')}; wasm update() medians: SIMD128 ${runs.simd.map((r) => updateMedian(r).toFixed(1)).join(', ')}, no SIMD128 ${runs.plain.map((r) => updateMedian(r).toFixed(1)).join(', ')}, threaded ${runs.threaded.map((r) => updateMedian(r).toFixed(1)).join(', ')}`);
 console.log(`\nnative stages: ffd ${native.ffd_ms.toFixed(1)}, gradient ${native.gradient_ms.toFixed(1)}, alpha ${native.alpha_ms.toFixed(1)}, update ${native.update_ms.toFixed(1)}, measure ${native.measure_ms.toFixed(1)} ms`);
-for (const [label, r] of [['SIMD128', simd], ['no SIMD128', plain]]) {
+for (const [label, r] of [['SIMD128', simd], ['no SIMD128', plain], [`threaded (${threaded.threads})`, threaded]]) {
   const names = (r.frames[0].stageMs ?? []).map(([n]) => n);
   console.log(`wasm ${label} stages: ${names.map((n) => `${n} ${stage(r, n).toFixed(1)}`).join(', ')} ms; folds ${r.frames[0].folds}, rel. error ${r.frames.at(-1).relativeError.toExponential(1)}`);
 }
