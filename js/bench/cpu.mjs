@@ -91,7 +91,7 @@ async function inChromium(query, isolated = false) {
     browser.kill();
     await exited;
     server.close();
-    await rm(profile, { recursive: true, force: true });
+    await rm(profile, { recursive: true, force: true, maxRetries: 10, retryDelay: 100 });
   }
 }
 

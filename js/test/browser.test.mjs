@@ -70,7 +70,7 @@ async function runPage(page, { isolated = false, flags = [] } = {}) {
       await exited;
     }
     server.close();
-    await rm(profile, { recursive: true, force: true });
+    await rm(profile, { recursive: true, force: true, maxRetries: 10, retryDelay: 100 });
   }
 }
 
