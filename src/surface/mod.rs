@@ -25,6 +25,7 @@ mod multipatch;
 mod multires;
 mod patch;
 mod scale;
+mod session;
 mod solve;
 mod tessellate;
 mod topology;
@@ -39,6 +40,7 @@ pub use multipatch::{MAX_PATCHES, MAX_SURFACE_POINTS, Surface};
 pub use multires::{LevelDetails, Multiresolution, PatchMultiresolution};
 pub use patch::{Edge, MAX_PATCH_POINTS, MAX_PATCH_SIDE, Patch};
 pub use scale::Scale;
+pub use session::{ControlNet, SurfaceEdit, SurfaceEditReport, SurfaceSession};
 pub use tessellate::{MAX_SAMPLES_PER_SPAN, Tessellation};
 pub use topology::{Seam, SideKind, Topology};
 

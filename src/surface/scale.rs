@@ -25,6 +25,37 @@ pub enum Scale {
 }
 
 impl Scale {
+    /// Two-scale with the coarse knots of every patch and direction: the fine knots with only
+    /// the listed interior knot values kept (matched within 1e-12; all copies of a kept value
+    /// stay).
+    pub fn keeping(surface: &Surface, values: &[f64]) -> Result<Scale> {
+        if let Some(v) = values.iter().find(|v| !v.is_finite()) {
+            return Err(Error::arg(
+                "scale.coarseKnots",
+                format!("{v} is not a finite knot value"),
+            ));
+        }
+        let knots = surface
+            .patches()
+            .iter()
+            .map(|p| {
+                [0, 1].map(|a| {
+                    let d = p.degree()[a];
+                    let k = p.knots(a);
+                    let mut out: Vec<f64> = k[..=d].to_vec();
+                    out.extend(
+                        k[d + 1..k.len() - d - 1]
+                            .iter()
+                            .filter(|t| values.iter().any(|v| (*t - v).abs() <= 1e-12)),
+                    );
+                    out.extend_from_slice(&k[k.len() - d - 1..]);
+                    out
+                })
+            })
+            .collect();
+        Ok(Scale::Knots(knots))
+    }
+
     /// Number of multiresolution levels `n` of `surface`: every patch direction must have
     /// uniform knots with `p·2^{n'}` spans, `n' ≥ n`; `n` is the smallest `n'`.
     pub fn levels(surface: &Surface) -> Result<usize> {

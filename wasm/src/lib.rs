@@ -5,6 +5,7 @@
 //! its CPU fallback) live in the session and are tested natively.
 
 mod errors;
+mod surface;
 mod wire;
 
 use std::cell::RefCell;

@@ -225,25 +225,7 @@ fn scale_arg(args: &EditArgs, surface: &Surface) -> Result<Scale> {
                     .ok_or_else(|| bad(format!("`{s}` is not a number")))
             })
             .collect::<Result<Vec<f64>>>()?;
-        let knots = surface
-            .patches()
-            .iter()
-            .map(|p| {
-                [0, 1].map(|a| {
-                    let d = p.degree()[a];
-                    let k = p.knots(a);
-                    let mut out: Vec<f64> = k[..=d].to_vec();
-                    out.extend(
-                        k[d + 1..k.len() - d - 1]
-                            .iter()
-                            .filter(|t| values.iter().any(|v| (*t - v).abs() <= 1e-12)),
-                    );
-                    out.extend_from_slice(&k[k.len() - d - 1..]);
-                    out
-                })
-            })
-            .collect();
-        return Ok(Scale::Knots(knots));
+        return Scale::keeping(surface, &values);
     }
     Err(bad(format!(
         "`{text}`: use every:K or keep:a,b,… (interior knot values to keep)"
