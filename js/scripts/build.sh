@@ -14,7 +14,7 @@ opt() { # in.wasm out.wasm: npm binaryen (the features are read from the module'
   node node_modules/binaryen/bin/wasm-opt -Oz --enable-bulk-memory --enable-nontrapping-float-to-int \
     --enable-sign-ext --enable-mutable-globals "$@"
 }
-rm -rf dist && mkdir -p dist/wasm dist/wasm-threads
+rm -rf dist && mkdir -p dist/wasm dist/wasm-threads dist/surface-wasm
 
 # The single-threaded build (stable Rust; SIMD128 kernels): what Node and non-isolated pages run.
 echo "building the single-threaded wasm (cargo, wasm-release)"
@@ -23,6 +23,14 @@ cargo build --manifest-path "$root/Cargo.toml" -p isovol-wasm --target wasm32-un
 wasm-bindgen --target web --out-dir dist/wasm --out-name isovol \
   "$target/wasm32-unknown-unknown/wasm-release/isovol_wasm.wasm"
 opt dist/wasm/isovol_bg.wasm -o dist/wasm/isovol_bg.wasm
+
+# The surface editor (feature `surface`, no WebGPU): its own module, loaded only by `Surface`.
+echo "building the surface editor's wasm (cargo, wasm-release)"
+cargo build --manifest-path "$root/Cargo.toml" -p isovol-wasm --no-default-features --features surface \
+  --target wasm32-unknown-unknown --profile wasm-release --quiet
+wasm-bindgen --target web --out-dir dist/surface-wasm --out-name isovol_surface \
+  "$target/wasm32-unknown-unknown/wasm-release/isovol_wasm.wasm"
+opt dist/surface-wasm/isovol_surface_bg.wasm -o dist/surface-wasm/isovol_surface_bg.wasm
 
 # The threaded build (feature `threads`): std rebuilt with atomics on nightly, a shared memory
 # imported from JS (up to 4 GiB, what the single build may grow to; the TLS exports let each
@@ -50,10 +58,11 @@ size "isovol_bg.wasm" dist/wasm/isovol_bg.wasm
 size "JS glue (wasm/isovol.js)" dist/wasm/isovol.js
 size "threaded isovol_bg.wasm (wasm-threads/)" dist/wasm-threads/isovol_bg.wasm
 size "threaded JS glue + worker script" dist/wasm-threads/isovol.js dist/wasm-threads/snippets/*/src/*.js
-size "JS API (index.js + errors.js + device.js)" dist/index.js dist/errors.js dist/device.js
+size "JS API (index.js + wasm.js + surface.js + errors.js + device.js)" dist/index.js dist/wasm.js dist/surface.js dist/errors.js dist/device.js
 size "three adapter (three.js)" dist/three.js
+size "surface editor (surface-wasm/: wasm + glue, fetched by Surface only)" dist/surface-wasm/isovol_surface_bg.wasm dist/surface-wasm/isovol_surface.js
 gz() { gzip -9 -c "$@" | wc -c; }
-api=$(cat dist/index.js dist/errors.js dist/device.js | gzip -9 | wc -c)
+api=$(cat dist/index.js dist/wasm.js dist/surface.js dist/errors.js dist/device.js | gzip -9 | wc -c)
 echo "download, single-threaded (wasm + glue + API, each gzip -9): $(( $(gz dist/wasm/isovol_bg.wasm) \
   + $(gz dist/wasm/isovol.js) + api )) bytes"
 echo "download, threaded (wasm + glue + worker script + API, each gzip -9): $(( $(gz dist/wasm-threads/isovol_bg.wasm) \

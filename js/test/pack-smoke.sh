@@ -21,7 +21,8 @@ if [[ -n $bad ]]; then
 fi
 for f in package.json README.md dist/index.js dist/index.d.ts dist/three.js dist/three.d.ts \
   dist/errors.js dist/device.js dist/wasm/isovol.js dist/wasm/isovol_bg.wasm \
-  dist/wasm-threads/isovol.js dist/wasm-threads/isovol_bg.wasm; do
+  dist/wasm-threads/isovol.js dist/wasm-threads/isovol_bg.wasm dist/surface.js dist/wasm.js \
+  dist/surface-wasm/isovol_surface.js dist/surface-wasm/isovol_surface_bg.wasm; do
   grep -qx "package/$f" <<<"$list" || { echo "FAIL: package/$f missing from the tarball"; exit 1; }
 done
 echo "tarball contents: ok ($(wc -l <<<"$list") files)"

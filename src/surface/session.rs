@@ -447,18 +447,18 @@ impl SurfaceSession {
             }
             Some(wire::Extent::Rings { rings }) => Extent::Rings(rings),
         };
+        // The library names the argument `patch`; the caller knows it by its path.
+        let named = |e: Error, field: &str| match e {
+            Error::InvalidArgument { message, .. } => Error::arg(field, message),
+            other => other,
+        };
         let patch = |p: wire::Patch, field: &str| -> Result<usize> {
             match p {
                 wire::Patch::Index(q) => {
-                    self.surface
-                        .patch(q)
-                        .map_err(|e| Error::arg(field, e.to_string()))?;
+                    self.surface.patch(q).map_err(|e| named(e, field))?;
                     Ok(q)
                 }
-                wire::Patch::Name(n) => self
-                    .surface
-                    .find_patch(&n)
-                    .map_err(|e| Error::arg(field, e.to_string())),
+                wire::Patch::Name(n) => self.surface.find_patch(&n).map_err(|e| named(e, field)),
             }
         };
         let target = match w.target {

@@ -2,6 +2,13 @@
 // skipLibCheck off, so dist/*.d.ts are checked too). Lines marked @ts-expect-error must fail.
 import {
   init,
+  threads,
+  threadsReason,
+  Surface,
+  type SurfaceScale,
+  type SurfaceEditReport,
+  type SurfaceTessellation,
+  type SurfaceControlNet,
   gpuSupported,
   Deformer,
   IsovolError,
@@ -117,4 +124,21 @@ export async function three(geometry: BufferGeometry): Promise<void> {
   await createDeformer(geometry, { name: 'x.obj' });
   void map;
   void same;
+}
+
+export async function surfaces(): Promise<number> {
+  const s: Surface = await Surface.example('sphere', { n: 20 });
+  const scale: SurfaceScale = { coarseKnots: 'every:2' };
+  const r: SurfaceEditReport = s.edit({ target: { patch: 'top', u: 0.5, v: 0.5 }, displacement: [0, 0, 0.1], scale, extent: { rings: 2 } });
+  s.edit({ target: { controlPoint: { patch: 0, i: 3, j: 4 } }, displacement: { x: 0, y: 0, z: 0.1 }, scale: { level: 1 } });
+  const t: SurfaceTessellation = s.tessellate(4);
+  const uv: Float64Array = t.triangles.uv;
+  const net: SurfaceControlNet = s.controlNet({ level: 0 });
+  const n: number = threads() + (threadsReason().length > 0 ? 0 : 1);
+  // @ts-expect-error: an unknown scale
+  s.edit({ target: { patch: 0, u: 0, v: 0 }, displacement: [0, 0, 1], scale: 'coarse' });
+  const bytes: Uint8Array = s.export('obj', 8);
+  const text: string = s.surfaceJSON();
+  s.dispose();
+  return r.relativeError + uv.length + net.points.length + n + bytes.length + text.length;
 }
