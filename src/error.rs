@@ -58,6 +58,24 @@ pub enum DegenerateKind {
     /// the point and the volume gradient are colinear vectors, so the position and volume
     /// constraints cannot both be met (e.g. a single free control point).
     ColinearConstraints,
+    /// Surface editing with pins: no free control point's basis function is non-zero at pin
+    /// `pin`, yet the displaced control point moves it, so it cannot be held (widen the extent
+    /// or move the pin away from the displaced control point).
+    UnheldPin {
+        /// Index of the pin in the order they were given.
+        pin: usize,
+    },
+    /// Surface editing with pins: over the free control points the basis values at pin `pin`
+    /// depend (to rounding) on the rows before it, so the constraints cannot all be met or
+    /// are redundant: a pin at the displaced point, a repeated pin, or more pins than the free
+    /// control points can hold.
+    DependentPin {
+        /// Index of the pin in the order they were given.
+        pin: usize,
+        /// What it depends on: `the displaced point`, `pin J`, or `the volume constraint and
+        /// the displaced point and the other pins`.
+        on: String,
+    },
 }
 
 impl std::fmt::Display for DegenerateKind {
@@ -91,6 +109,16 @@ impl std::fmt::Display for DegenerateKind {
                 "the basis values at the point and the volume gradient are colinear over the \
                  free control points (alpha = 0, cause 3: they cannot meet both constraints; \
                  widen the extent)"
+            ),
+            DegenerateKind::UnheldPin { pin } => write!(
+                f,
+                "pin {pin} cannot be held: no free control point's basis function is non-zero \
+                 there, but the displaced control point moves it (widen the extent)"
+            ),
+            DegenerateKind::DependentPin { pin, on } => write!(
+                f,
+                "pin {pin} depends on {on} over the free control points (a pin at the displaced \
+                 point, a repeated pin, or more pins than the free points can hold)"
             ),
             DegenerateKind::MissedConstraint {
                 constraint,

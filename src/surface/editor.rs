@@ -25,7 +25,7 @@ use serde::Serialize;
 
 use super::extent::grow;
 use super::multipatch::check_uv;
-use super::solve::{Constraint, Sums, Tolerances, solve};
+use super::solve::{Constraint, PinRow, Sums, Tolerances, solve, solve_pinned};
 use super::volume::{KernelScratch, ThetaCache, gather, trilinear_volume, volume_gradient};
 use super::{Extent, Multiresolution, Scale, Surface};
 use crate::spline::knot_vector::{knots_close, mirrored};
@@ -53,6 +53,21 @@ pub enum EditTarget {
         index: u32,
     },
 }
+
+/// A point `S_patch(u, v)` of the surface.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SurfacePoint {
+    /// Patch index.
+    pub patch: usize,
+    /// Parameter in `[0, 1]`.
+    pub u: f64,
+    /// Parameter in `[0, 1]`.
+    pub v: f64,
+}
+
+/// The most pins one edit may hold ([`Editor::prepare_pinned`]): each adds a row to the small
+/// dense system of every pass.
+pub const MAX_PINS: usize = 64;
 
 /// Per patch: the coarse basis and how it maps to the fine one.
 #[derive(Debug, Clone)]
@@ -121,6 +136,9 @@ pub struct PreparedTarget {
     slot: Vec<u32>,
     phi: Vec<f64>,
     fixed: Option<u32>,
+    pins: Vec<SurfacePoint>,
+    /// Coarse basis values of each pin over `F` (and at the fixed point).
+    pin_rows: Vec<PinRow>,
     gradient: Vec<(usize, [Range<usize>; 2])>,
     apply: Vec<usize>,
     center: DVec3,
@@ -147,6 +165,11 @@ impl PreparedTarget {
     /// (empty for a control-point target).
     pub fn phi(&self) -> &[f64] {
         &self.phi
+    }
+
+    /// The pins: surface points every edit of this target keeps where they are.
+    pub fn pins(&self) -> &[SurfacePoint] {
+        &self.pins
     }
 }
 
@@ -441,14 +464,55 @@ impl Editor {
         out
     }
 
-    /// Prepares `target` with `extent` (paper steps iii–iv) on the current `surface`.
+    /// Prepares `target` with `extent` (paper steps iii–iv) on the current `surface`: the
+    /// same as [`Editor::prepare_pinned`] without pins.
     pub fn prepare(
         &self,
         surface: &Surface,
         target: EditTarget,
         extent: &Extent,
     ) -> Result<PreparedTarget> {
+        self.prepare_pinned(surface, target, extent, &[])
+    }
+
+    /// Prepares `target` with `extent` and `pins`: surface points that every edit of this
+    /// target keeps exactly where they are (at most [`MAX_PINS`]). Each pass then solves the
+    /// least-norm problem over `F` with one more linear row per pin (its coarse basis values)
+    /// by a small Gram system; the volume stays exact. Without pins the passes use the paper's
+    /// closed forms.
+    pub fn prepare_pinned(
+        &self,
+        surface: &Surface,
+        target: EditTarget,
+        extent: &Extent,
+        pins: &[SurfacePoint],
+    ) -> Result<PreparedTarget> {
         self.check_surface(surface)?;
+        if pins.len() > MAX_PINS {
+            return Err(Error::arg(
+                "pins",
+                format!("{} pins; at most {MAX_PINS} are allowed", pins.len()),
+            ));
+        }
+        for (i, pin) in pins.iter().enumerate() {
+            let field = format!("pins[{i}]");
+            if pin.patch >= surface.patches().len() {
+                return Err(Error::arg(
+                    &field,
+                    format!(
+                        "patch {} does not exist (the surface has {} patches)",
+                        pin.patch,
+                        surface.patches().len()
+                    ),
+                ));
+            }
+            if !(0.0..=1.0).contains(&pin.u) || !(0.0..=1.0).contains(&pin.v) {
+                return Err(Error::arg(
+                    &field,
+                    format!("parameters ({}, {}) are not in [0, 1]", pin.u, pin.v),
+                ));
+            }
+        }
         let (center, size) = surface.center_and_size();
         let (seeds, phi_entries, fixed) = match target {
             EditTarget::SurfacePoint { patch, u, v } => {
@@ -507,6 +571,21 @@ impl Editor {
                 }
             }
         }
+        let pin_rows = pins
+            .iter()
+            .map(|pin| {
+                let mut row = PinRow::default();
+                for (g, w) in self.coarse_basis(pin.patch, pin.u, pin.v) {
+                    match slot[g as usize] {
+                        0 if fixed == Some(g) => row.fixed += w,
+                        0 => {}
+                        k => row.entries.push((k - 1, w)),
+                    }
+                }
+                row.entries.sort_unstable_by_key(|e| e.0);
+                row
+            })
+            .collect();
         let mut gradient = Vec::new();
         let mut apply = Vec::new();
         for (q, p) in self.patches.iter().enumerate() {
@@ -537,6 +616,8 @@ impl Editor {
             slot,
             phi,
             fixed,
+            pins: pins.to_vec(),
+            pin_rows,
             gradient,
             apply,
             center,
@@ -609,15 +690,28 @@ impl Editor {
                 Some(_) => Constraint::ControlPoint { theta_fixed },
                 None => Constraint::Point,
             };
-            let sums: Sums = solve(
-                &theta,
-                &prepared.phi,
-                constraint,
-                t,
-                preserve_volume,
-                prepared.tolerances,
-                &mut delta,
-            )
+            let sums: Sums = if prepared.pin_rows.is_empty() {
+                solve(
+                    &theta,
+                    &prepared.phi,
+                    constraint,
+                    t,
+                    preserve_volume,
+                    prepared.tolerances,
+                    &mut delta,
+                )
+            } else {
+                solve_pinned(
+                    &theta,
+                    &prepared.phi,
+                    constraint,
+                    t,
+                    preserve_volume,
+                    prepared.tolerances,
+                    &prepared.pin_rows,
+                    &mut delta,
+                )
+            }
             .map_err(|kind| Error::Degenerate { axis: ax, kind })?;
             let t2 = now_ms();
             self.apply(surface, prepared, axis, &delta, t);
@@ -841,6 +935,11 @@ pub struct EditOptions {
     /// # Default value
     /// `true`.
     pub preserve_volume: bool,
+    /// Surface points held where they are ([`Editor::prepare_pinned`]).
+    ///
+    /// # Default value
+    /// None.
+    pub pins: Vec<SurfacePoint>,
 }
 
 impl Default for EditOptions {
@@ -849,6 +948,7 @@ impl Default for EditOptions {
             scale: Scale::Fine,
             extent: Extent::All,
             preserve_volume: true,
+            pins: Vec::new(),
         }
     }
 }
@@ -902,6 +1002,9 @@ pub struct EditReport {
     /// `|position_after − target_position|` (or, without positions, of the applied coarse
     /// displacement minus the requested one).
     pub reach_error: f64,
+    /// The largest distance between a pin's position before and after the edit, evaluated on
+    /// the surface (0 without pins).
+    pub pin_error: f64,
     /// `|F|`.
     pub free_points: usize,
     /// Fine control points that moved.
@@ -932,7 +1035,7 @@ pub fn measured_edit(
     let t0 = now_ms();
     let mut editor = Editor::new(surface, &options.scale)?;
     let t1 = now_ms();
-    let prepared = editor.prepare(surface, target, &options.extent)?;
+    let prepared = editor.prepare_pinned(surface, target, &options.extent, &options.pins)?;
     let t2 = now_ms();
     let m0 = now_ms();
     let thetas = editor.thetas.clone();
@@ -970,6 +1073,14 @@ pub fn measured_edit(
         }
     };
     let position_before = position(surface, mr_before.as_ref());
+    let pins_at = |s: &Surface| -> Result<Vec<DVec3>> {
+        options
+            .pins
+            .iter()
+            .map(|p| s.eval(p.patch, p.u, p.v))
+            .collect()
+    };
+    let pins_before = pins_at(surface)?;
     let before = surface.points().to_vec();
     let m1 = now_ms();
     let outcome = editor.edit(surface, &prepared, displacement, options.preserve_volume)?;
@@ -980,6 +1091,11 @@ pub fn measured_edit(
         None => None,
     };
     let position_after = position(surface, mr_after.as_ref());
+    let pin_error = pins_before
+        .iter()
+        .zip(pins_at(surface)?)
+        .map(|(a, b)| a.distance(b))
+        .fold(0.0, f64::max);
     let target_position = position_before.map(|p| p + displacement);
     let reach_error = match (position_after, target_position) {
         (Some(a), Some(b)) => a.distance(b),
@@ -1010,6 +1126,7 @@ pub fn measured_edit(
         position_after,
         target_position,
         reach_error,
+        pin_error,
         free_points: prepared.free.len(),
         moved_points,
         max_detail_change,

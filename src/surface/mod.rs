@@ -31,8 +31,8 @@ mod topology;
 mod volume;
 
 pub use editor::{
-    AxisPass, EditOptions, EditOutcome, EditReport, EditTarget, EditTimes, Editor, PreparedTarget,
-    measured_edit,
+    AxisPass, EditOptions, EditOutcome, EditReport, EditTarget, EditTimes, Editor, MAX_PINS,
+    PreparedTarget, SurfacePoint, measured_edit,
 };
 pub use extent::Extent;
 pub use multipatch::{MAX_PATCHES, MAX_SURFACE_POINTS, Surface};

@@ -106,6 +106,250 @@ pub(crate) fn solve(
     }
 }
 
+/// The coarse basis values of one pin over the free set: `(k, φ̃_pin(free[k]))` sorted by `k`,
+/// and the value of the displaced control point's basis function (0 for a surface point).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub(crate) struct PinRow {
+    pub entries: Vec<(u32, f64)>,
+    pub fixed: f64,
+}
+
+/// A pin's Gram pivot `sin²(angle to the span of the rows before it)` at or below this is a
+/// dependent row. Looser than rounding so that a nearly dependent system, whose solution would
+/// be dominated by rounding (large multipliers), is refused rather than returned.
+const PIN_SIN2: f64 = 1e-10;
+
+/// One constraint row of the pinned system, normalised to unit length over `F`.
+enum Row<'a> {
+    Dense(&'a [f64], f64),
+    Sparse(&'a [(u32, f64)], f64),
+}
+
+impl Row<'_> {
+    fn dot(&self, other: &Row) -> f64 {
+        match (self, other) {
+            (Row::Dense(a, sa), Row::Dense(b, sb)) => {
+                a.iter().zip(*b).map(|(x, y)| x * y).sum::<f64>() * sa * sb
+            }
+            (Row::Dense(a, sa), Row::Sparse(b, sb)) | (Row::Sparse(b, sb), Row::Dense(a, sa)) => {
+                b.iter().map(|&(k, w)| a[k as usize] * w).sum::<f64>() * sa * sb
+            }
+            (Row::Sparse(a, sa), Row::Sparse(b, sb)) => {
+                let (mut i, mut j, mut s) = (0, 0, 0.0);
+                while i < a.len() && j < b.len() {
+                    match a[i].0.cmp(&b[j].0) {
+                        std::cmp::Ordering::Less => i += 1,
+                        std::cmp::Ordering::Greater => j += 1,
+                        std::cmp::Ordering::Equal => {
+                            s += a[i].1 * b[j].1;
+                            i += 1;
+                            j += 1;
+                        }
+                    }
+                }
+                s * sa * sb
+            }
+        }
+    }
+
+    /// `delta += c · row`.
+    fn add_to(&self, c: f64, delta: &mut [f64]) {
+        match self {
+            Row::Dense(a, s) => {
+                for (d, &x) in delta.iter_mut().zip(*a) {
+                    *d += c * s * x;
+                }
+            }
+            Row::Sparse(a, s) => {
+                for &(k, w) in *a {
+                    delta[k as usize] += c * s * w;
+                }
+            }
+        }
+    }
+}
+
+/// What a row of the pinned system stands for, to name a failure.
+#[derive(Clone, Copy, PartialEq)]
+enum RowKind {
+    Volume,
+    Point,
+    Pin(usize),
+}
+
+/// The minimal-norm pass with pins: minimise `Σ δ²` over `F` subject to the volume row
+/// (with `preserve`), the position row (surface-point targets) and one row per pin (`pin · δ =
+/// −pin.fixed · t`), by the Gram system `(A Aᵀ) λ = b` of the unit-normalised rows, `δ = Aᵀ λ`.
+/// Cholesky in the order volume, point, pins names the first dependent row; one step of
+/// iterative refinement brings the residuals to rounding. A pin with no free basis function
+/// is dropped when the displaced control point does not move it (it stays where it is).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn solve_pinned(
+    theta: &[f64],
+    phi: &[f64],
+    constraint: Constraint,
+    t: f64,
+    preserve: bool,
+    tol: Tolerances,
+    pins: &[PinRow],
+    delta: &mut [f64],
+) -> Result<Sums, DegenerateKind> {
+    let mut s = Sums::default();
+    let mut rows: Vec<(Row, f64, RowKind)> = Vec::with_capacity(pins.len() + 2);
+    if preserve {
+        s.theta2 = theta.iter().map(|x| x * x).sum();
+        let norm = s.theta2.sqrt();
+        if norm <= tol.theta {
+            return Err(DegenerateKind::NoVolumeSupport);
+        }
+        let b = match constraint {
+            Constraint::ControlPoint { theta_fixed } => -theta_fixed * t,
+            Constraint::Point => 0.0,
+        };
+        rows.push((Row::Dense(theta, 1.0 / norm), b / norm, RowKind::Volume));
+    }
+    if constraint == Constraint::Point {
+        s.phi2 = phi.iter().map(|x| x * x).sum();
+        let norm = s.phi2.sqrt();
+        if norm <= tol.phi {
+            return Err(DegenerateKind::NoPointSupport);
+        }
+        if preserve {
+            s.phi_theta = phi.iter().zip(theta).map(|(a, b)| a * b).sum();
+            s.alpha = s.phi2 * s.theta2 - s.phi_theta * s.phi_theta;
+        }
+        rows.push((Row::Dense(phi, 1.0 / norm), t / norm, RowKind::Point));
+    }
+    for (k, pin) in pins.iter().enumerate() {
+        let norm = pin.entries.iter().map(|e| e.1 * e.1).sum::<f64>().sqrt();
+        let b = -pin.fixed * t;
+        if norm <= tol.phi {
+            if pin.fixed.abs() <= tol.phi {
+                continue;
+            }
+            return Err(DegenerateKind::UnheldPin { pin: k });
+        }
+        rows.push((
+            Row::Sparse(&pin.entries, 1.0 / norm),
+            b / norm,
+            RowKind::Pin(k),
+        ));
+    }
+    delta.iter_mut().for_each(|d| *d = 0.0);
+    let n = rows.len();
+    if n == 0 {
+        return Ok(s);
+    }
+    let mut g = vec![0.0; n * n];
+    for i in 0..n {
+        for j in 0..=i {
+            let x = if i == j {
+                1.0
+            } else {
+                rows[i].0.dot(&rows[j].0)
+            };
+            if !x.is_finite() {
+                return Err(DegenerateKind::NonFinite {
+                    what: "gram system",
+                });
+            }
+            g[i * n + j] = x;
+            g[j * n + i] = x;
+        }
+    }
+    // Cholesky G = L Lᵀ; the unit diagonal makes each pivot the row's sin² to the span of
+    // the rows before it.
+    let mut l = vec![0.0; n * n];
+    for i in 0..n {
+        for j in 0..=i {
+            let mut x = g[i * n + j];
+            for p in 0..j {
+                x -= l[i * n + p] * l[j * n + p];
+            }
+            if i == j {
+                let limit = match rows[i].2 {
+                    RowKind::Pin(_) => PIN_SIN2,
+                    _ => tol.sin2,
+                };
+                if x <= limit {
+                    return Err(dependence(&rows, &g, i));
+                }
+                l[i * n + i] = x.sqrt();
+            } else {
+                l[i * n + j] = x / l[j * n + j];
+            }
+        }
+    }
+    let solve_l = |rhs: &[f64]| {
+        let mut y = rhs.to_vec();
+        for i in 0..n {
+            for p in 0..i {
+                y[i] -= l[i * n + p] * y[p];
+            }
+            y[i] /= l[i * n + i];
+        }
+        for i in (0..n).rev() {
+            for p in i + 1..n {
+                y[i] -= l[p * n + i] * y[p];
+            }
+            y[i] /= l[i * n + i];
+        }
+        y
+    };
+    let b: Vec<f64> = rows.iter().map(|r| r.1).collect();
+    let mut lambda = solve_l(&b);
+    // One step of iterative refinement on the residual of A Aᵀ λ = b.
+    let r: Vec<f64> = (0..n)
+        .map(|i| b[i] - (0..n).map(|j| g[i * n + j] * lambda[j]).sum::<f64>())
+        .collect();
+    for (x, c) in lambda.iter_mut().zip(solve_l(&r)) {
+        *x += c;
+    }
+    for ((row, _, _), &c) in rows.iter().zip(&lambda) {
+        row.add_to(c, delta);
+    }
+    if !delta.iter().all(|d| d.is_finite()) {
+        return Err(DegenerateKind::NonFinite { what: "offsets" });
+    }
+    // Multipliers in the closed forms' convention, 2δ + λθ + μφ + … = 0.
+    for ((row, _, kind), &c) in rows.iter().zip(&lambda) {
+        let scale = match row {
+            Row::Dense(_, sc) | Row::Sparse(_, sc) => *sc,
+        };
+        match kind {
+            RowKind::Volume => s.lambda = -2.0 * c * scale,
+            RowKind::Point => s.mu = -2.0 * c * scale,
+            RowKind::Pin(_) => {}
+        }
+    }
+    Ok(s)
+}
+
+/// Names the dependency found at Cholesky row `i`.
+fn dependence(rows: &[(Row, f64, RowKind)], g: &[f64], i: usize) -> DegenerateKind {
+    let n = rows.len();
+    let RowKind::Pin(pin) = rows[i].2 else {
+        // Only the point row can depend on the (single) volume row before it.
+        return DegenerateKind::ColinearConstraints;
+    };
+    // A single earlier row it (nearly) repeats: cos² ≥ 1 − PIN_SIN2.
+    for j in 0..i {
+        let c = g[i * n + j];
+        if 1.0 - c * c <= PIN_SIN2 {
+            let on = match rows[j].2 {
+                RowKind::Point => "the displaced point".to_string(),
+                RowKind::Pin(k) => format!("pin {k}"),
+                RowKind::Volume => "the volume constraint".to_string(),
+            };
+            return DegenerateKind::DependentPin { pin, on };
+        }
+    }
+    DegenerateKind::DependentPin {
+        pin,
+        on: "the volume constraint, the displaced point and the pins before it".to_string(),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
