@@ -399,3 +399,88 @@ fn invalid_pins_are_refused_by_name() {
     assert!(message.contains(&MAX_PINS.to_string()), "{message}");
     prep(&[pin(0, 0.0, 1.0), pin(5, 1.0, 0.0)]).unwrap();
 }
+
+fn tmp(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("isovol-pins-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+#[test]
+fn the_cli_holds_pins_given_by_patch_index_or_name() {
+    let bin = || std::process::Command::new(env!("CARGO_BIN_EXE_isovol"));
+    let input = tmp("cube.surface.json");
+    isovol::surface::json::write_surface(&cube(15, 3).unwrap(), &input).unwrap();
+    let output = tmp("pinned.surface.json");
+    let out = bin()
+        .args(["surface", "edit"])
+        .arg(&input)
+        .args([
+            "--patch",
+            "top",
+            "--uv",
+            "0.7,0.8",
+            "--displace",
+            "0.1,0,0.3",
+        ])
+        .args([
+            "--pin",
+            "top,0.3,0.35",
+            "--pin",
+            "2,0.5,0.6",
+            "--level",
+            "1",
+        ])
+        .arg("-o")
+        .arg(&output)
+        .args(["--report", "json"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(v["pin_error"].as_f64().unwrap() <= 1e-9);
+    assert_eq!(v["pins"].as_array().unwrap().len(), 2);
+    assert_eq!(v["pins"][0]["patch"], 0);
+    let s = isovol::surface::json::read_surface(&output).unwrap();
+    let s0 = cube(15, 3).unwrap();
+    assert!(
+        s.eval(2, 0.5, 0.6)
+            .unwrap()
+            .distance(s0.eval(2, 0.5, 0.6).unwrap())
+            <= 1e-9
+    );
+    assert!(((quadrature_volume(&s) - 1.0) / 1.0).abs() <= 1e-12);
+    // Errors name the option.
+    for (pin, needle) in [
+        ("nowhere,0.5,0.5", "no patch `nowhere`"),
+        ("top,0.5", "two comma-separated numbers"),
+        ("top", "PATCH,U,V"),
+        ("top,2,0.5", "pins[0]"),
+        ("top,0.7,0.8", "pin 0 depends on the displaced point"),
+    ] {
+        let out = bin()
+            .args(["surface", "edit"])
+            .arg(&input)
+            .args([
+                "--patch",
+                "top",
+                "--uv",
+                "0.7,0.8",
+                "--displace",
+                "0.1,0,0.3",
+            ])
+            .args(["--pin", pin, "-o"])
+            .arg(tmp("bad.surface.json"))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            !out.status.success() && err.contains(needle),
+            "{pin}: {err}"
+        );
+    }
+}

@@ -1005,6 +1005,8 @@ pub struct EditReport {
     /// The largest distance between a pin's position before and after the edit, evaluated on
     /// the surface (0 without pins).
     pub pin_error: f64,
+    /// The pins held.
+    pub pins: Vec<SurfacePoint>,
     /// `|F|`.
     pub free_points: usize,
     /// Fine control points that moved.
@@ -1127,6 +1129,7 @@ pub fn measured_edit(
         target_position,
         reach_error,
         pin_error,
+        pins: options.pins.clone(),
         free_points: prepared.free.len(),
         moved_points,
         max_detail_change,

@@ -8,7 +8,8 @@ use isovol::mesh::io::write_mesh;
 use isovol::surface::examples::{VaseOptions, cube, sphere_cube, vase};
 use isovol::surface::json::{read_surface, write_surface};
 use isovol::surface::{
-    EditOptions, EditReport, EditTarget, Editor, Extent, Scale, Surface, measured_edit,
+    EditOptions, EditReport, EditTarget, Editor, Extent, MAX_PINS, Scale, Surface, SurfacePoint,
+    measured_edit,
 };
 use isovol::{DVec3, Error, Result};
 use serde::Serialize;
@@ -97,6 +98,10 @@ pub struct EditArgs {
     /// Free control points: `all`, or R rings of neighbours around the point (crossing seams).
     #[arg(long, default_value = "all")]
     pub extent: String,
+    /// Hold a surface point where it is: PATCH,U,V with PATCH an index or a name (repeatable,
+    /// at most 64).
+    #[arg(long = "pin", value_name = "PATCH,U,V")]
+    pub pins: Vec<String>,
     /// Keep the enclosed volume (default).
     #[arg(long, overrides_with = "no_preserve")]
     pub preserve: bool,
@@ -316,6 +321,34 @@ fn target_arg(args: &EditArgs, surface: &Surface, scale: &Scale) -> Result<EditT
     Ok(EditTarget::SurfacePoint { patch, u, v })
 }
 
+/// `--pin PATCH,U,V`, the patch by index or name.
+fn pin_args(args: &EditArgs, surface: &Surface) -> Result<Vec<SurfacePoint>> {
+    if args.pins.len() > MAX_PINS {
+        return Err(Error::InvalidArgument {
+            name: "--pin".into(),
+            message: format!("{} pins; at most {MAX_PINS} are allowed", args.pins.len()),
+        });
+    }
+    args.pins
+        .iter()
+        .map(|text| {
+            let bad = |m: String| Error::InvalidArgument {
+                name: "--pin".into(),
+                message: m,
+            };
+            let (patch, uv) = text
+                .split_once(',')
+                .ok_or_else(|| bad(format!("`{text}` is not PATCH,U,V")))?;
+            let patch = surface.find_patch(patch.trim()).map_err(|e| match e {
+                Error::InvalidArgument { message, .. } => bad(format!("`{text}`: {message}")),
+                e => e,
+            })?;
+            let [u, v] = pair(uv, "--pin")?;
+            Ok(SurfacePoint { patch, u, v })
+        })
+        .collect()
+}
+
 fn edit_command(args: EditArgs) -> Result<()> {
     let mut surface = read_surface(&args.input)?;
     let scale = scale_arg(&args, &surface)?;
@@ -325,6 +358,7 @@ fn edit_command(args: EditArgs) -> Result<()> {
     options.scale = scale.clone();
     options.extent = extent_arg(&args.extent)?;
     options.preserve_volume = !args.no_preserve;
+    options.pins = pin_args(&args, &surface)?;
     let report = measured_edit(&mut surface, target, displacement, &options)?;
     write_surface(&surface, &args.output)?;
     let faces = match &args.mesh {
@@ -384,6 +418,13 @@ fn print_report(r: &EditReport, scale: &Scale, extent: &str) {
         println!(
             "point       coarse displacement error {:.3e}",
             r.reach_error
+        );
+    }
+    if !r.pins.is_empty() {
+        println!(
+            "pins        {} held, largest move {:.3e}",
+            r.pins.len(),
+            r.pin_error
         );
     }
     if let Some(d) = r.max_detail_change {
