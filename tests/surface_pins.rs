@@ -484,3 +484,95 @@ fn the_cli_holds_pins_given_by_patch_index_or_name() {
         );
     }
 }
+
+// ---------------------------------------------------------------- .surface.json limits
+
+fn json_error(text: &str) -> Error {
+    isovol::surface::json::from_json(text).unwrap_err()
+}
+
+fn patch_json(degree: [usize; 2], knots: [&str; 2], indices: &str) -> String {
+    format!(
+        r#"{{"degree": [{}, {}], "size": [2, 2], "knots": [[{}], [{}]], "indices": [{indices}]}}"#,
+        degree[0], degree[1], knots[0], knots[1]
+    )
+}
+
+#[test]
+fn surface_json_limits_are_typed_errors_naming_the_field_and_the_limit() {
+    use isovol::spline::MAX_KNOT_DEGREE;
+    use isovol::surface::json::MAX_SURFACE_JSON_BYTES;
+    use isovol::surface::{MAX_PATCH_POINTS, MAX_PATCH_SIDE, MAX_PATCHES};
+    let named = |e: Error, field: &str, limit: usize| match e {
+        Error::InvalidArgument { name, message } => {
+            assert_eq!(name, field, "{message}");
+            assert!(message.contains(&limit.to_string()), "{message}");
+        }
+        other => panic!("expected {field}: {other:?}"),
+    };
+    // Degree: 1..=MAX_KNOT_DEGREE.
+    let d = MAX_KNOT_DEGREE + 1;
+    let clamped = |n: usize| {
+        let mut k = vec!["0"; d + 1];
+        k.extend(vec!["1"; n + d + 1 - (d + 1)]);
+        k.join(", ")
+    };
+    let text = format!(
+        r#"{{"patches": [{}], "points": [[0, 0, 0]]}}"#,
+        patch_json([1, d], ["0, 0, 1, 1", &clamped(2)], "0, 0, 0, 0")
+    );
+    named(json_error(&text), "patches[0].degree[1]", MAX_KNOT_DEGREE);
+    // Control points per side.
+    let side = MAX_PATCH_SIDE + 1;
+    let mut k: Vec<String> = vec!["0".into(); 2];
+    k.extend((1..side - 1).map(|i| format!("{}", i as f64 / (side - 1) as f64)));
+    k.extend(vec!["1".into(); 2]);
+    let text = format!(
+        r#"{{"patches": [{{"degree": [1, 1], "size": [{side}, 2], "knots": [[{}], [0, 0, 1, 1]], "indices": []}}], "points": [[0, 0, 0]]}}"#,
+        k.join(",")
+    );
+    named(json_error(&text), "patches[0].knots[0]", MAX_PATCH_SIDE);
+    // Control points per patch: 4097 × 4097 > 2^24.
+    let side = 4097;
+    assert!(side * side > MAX_PATCH_POINTS && side <= MAX_PATCH_SIDE);
+    let mut k: Vec<String> = vec!["0".into(); 2];
+    k.extend((1..side - 1).map(|i| format!("{}", i as f64 / (side - 1) as f64)));
+    k.extend(vec!["1".into(); 2]);
+    let k = k.join(",");
+    let text = format!(
+        r#"{{"patches": [{{"degree": [1, 1], "size": [{side}, {side}], "knots": [[{k}], [{k}]], "indices": []}}], "points": [[0, 0, 0]]}}"#
+    );
+    named(json_error(&text), "patches[0].indices", MAX_PATCH_POINTS);
+    // Patches.
+    let one = patch_json([1, 1], ["0, 0, 1, 1", "0, 0, 1, 1"], "0, 0, 0, 0");
+    let text = format!(
+        r#"{{"patches": [{}], "points": [[0, 0, 0]]}}"#,
+        vec![one.as_str(); MAX_PATCHES + 1].join(",")
+    );
+    named(json_error(&text), "patches", MAX_PATCHES);
+    // Text size, in from_json and (from the file's size, before reading) in read_surface.
+    let big = " ".repeat(MAX_SURFACE_JSON_BYTES + 1);
+    match json_error(&big) {
+        Error::Parse { message, .. } => {
+            assert!(
+                message.contains(&MAX_SURFACE_JSON_BYTES.to_string()),
+                "{message}"
+            )
+        }
+        other => panic!("{other:?}"),
+    }
+    drop(big);
+    let path = tmp("huge.surface.json");
+    let f = std::fs::File::create(&path).unwrap();
+    f.set_len(MAX_SURFACE_JSON_BYTES as u64 + 1).unwrap();
+    match isovol::surface::json::read_surface(&path).unwrap_err() {
+        Error::Parse { message, .. } => {
+            assert!(
+                message.contains(&MAX_SURFACE_JSON_BYTES.to_string()),
+                "{message}"
+            )
+        }
+        other => panic!("{other:?}"),
+    }
+    std::fs::remove_file(&path).unwrap();
+}

@@ -1,5 +1,5 @@
 //! Checks shared by the fuzz targets (`fuzz_targets/*.rs`, one per reader plus `detect`,
-//! `lattice_json` and `deform`). Each target must never panic, hang or run out of memory; what
+//! `lattice_json`, `surface_json` and `deform`). Each target must never panic, hang or run out of memory; what
 //! a reader returns must pass every check a caller relies on.
 
 use arbitrary::{Arbitrary, Unstructured};
@@ -125,6 +125,46 @@ pub fn lattice_json(data: &[u8]) {
         let _ = lattice.jacobian(p);
     }
     let _ = lattice.fold_count(&[frame.point_at(DVec3::splat(0.25))]);
+}
+
+/// `isovol::surface::json::from_json`: no panic; an accepted surface round-trips bit-exactly
+/// and tessellates (when small) without a panic.
+pub fn surface_json(data: &[u8]) {
+    let Ok(text) = std::str::from_utf8(data) else {
+        return;
+    };
+    let surface = match isovol::surface::json::from_json(text) {
+        Ok(s) => s,
+        Err(Error::Internal(m)) => panic!("surface reader: internal error: {m}"),
+        Err(_) => return,
+    };
+    assert!(surface.points().iter().all(|p| p.is_finite()));
+    let back = isovol::surface::json::from_json(&isovol::surface::json::to_json(&surface))
+        .expect("to_json output must parse");
+    assert_eq!(back, surface, "surface JSON round trip is not bit-exact");
+    // One coarse tessellation, when its size stays small.
+    let cells: usize = surface
+        .patches()
+        .iter()
+        .map(|p| {
+            let spans = |a: usize| {
+                let mut k = p.knots(a).to_vec();
+                k.dedup();
+                k.len().saturating_sub(1)
+            };
+            spans(0).saturating_mul(spans(1))
+        })
+        .fold(0usize, usize::saturating_add);
+    if cells <= 20_000 {
+        match surface.tessellate(1) {
+            Ok(mesh) => mesh
+                .check()
+                .expect("a tessellation fails TriMesh::check"),
+            Err(Error::Internal(m)) => panic!("tessellate: internal error: {m}"),
+            Err(_) => {}
+        }
+    }
+    let _ = surface.eval(0, 0.5, 0.5);
 }
 
 /// Where the deformed mesh comes from.
