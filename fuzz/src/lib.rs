@@ -3,12 +3,12 @@
 //! a reader returns must pass every check a caller relies on.
 
 use arbitrary::{Arbitrary, Unstructured};
+use isovol::corrector::{Correction, Deformer, NodeWeights, PointConstraint, SurfacePoint};
 use isovol::ffd::{Frame, Lattice, LatticeOptions, json, presets};
 use isovol::mesh::io::{MeshFormat, read_mesh_bytes, write_mesh_bytes};
 use isovol::mesh::primitives::{cuboid, icosphere, torus};
 use isovol::mesh::{TriMesh, shell_volumes, validate};
 use isovol::spline::{BasisKind, KnotKind};
-use isovol::corrector::{Correction, Deformer, NodeWeights, PointConstraint, SurfacePoint};
 use isovol::{Axis, DVec3, Error};
 
 /// Reads `data` as `format`; on success checks the mesh and round-trips it through the writer.
@@ -157,9 +157,7 @@ pub fn surface_json(data: &[u8]) {
         .fold(0usize, usize::saturating_add);
     if cells <= 20_000 {
         match surface.tessellate(1) {
-            Ok(mesh) => mesh
-                .check()
-                .expect("a tessellation fails TriMesh::check"),
+            Ok(mesh) => mesh.check().expect("a tessellation fails TriMesh::check"),
             Err(Error::Internal(m)) => panic!("tessellate: internal error: {m}"),
             Err(_) => {}
         }
