@@ -98,6 +98,12 @@ export interface SurfaceEditOptions {
   extent?: 'all' | { rings: number };
   /** Keep the enclosed volume (default `true`). */
   preserve?: boolean;
+  /**
+   * Surface points held exactly where they are while the target moves (at most 64): each
+   * axis pass solves the least-norm move under the volume, target and pin constraints (a
+   * small Gram system), so the volume stays exact too.
+   */
+  pins?: ReadonlyArray<{ patch: number | string; u: number; v: number }>;
 }
 
 /** What an edit did, measured from its result. */
@@ -114,6 +120,8 @@ export interface SurfaceEditReport {
   reached: [number, number, number] | null;
   /** `|reached − target|`. */
   reachError: number;
+  /** The largest distance a pin moved (evaluated on the surface before and after; 0 without pins). */
+  pinError: number;
   /** Level edits: the largest change of a detail coefficient (they should not change); `null` otherwise. */
   maxDetailChange: number | null;
   /** Free coarse control points. */
@@ -260,7 +268,7 @@ export class Surface {
    */
   edit(options: SurfaceEditOptions): SurfaceEditReport {
     if (options === null || typeof options !== 'object') throw invalidArgument('options', 'must be an object');
-    const { target, displacement, scale, extent, preserve, ...unknown } = options;
+    const { target, displacement, scale, extent, preserve, pins, ...unknown } = options;
     const extra = Object.keys(unknown);
     if (extra.length > 0) throw invalidArgument(`options.${extra[0]}`, 'is not an option of edit()');
     const request = {
@@ -269,6 +277,7 @@ export class Surface {
       scale: scale ?? 'fine',
       extent: extent ?? 'all',
       preserve: preserve ?? true,
+      pins: pins ?? [],
     };
     return this.#call((r) => JSON.parse(r.edit(JSON.stringify(request))) as SurfaceEditReport);
   }

@@ -82,6 +82,29 @@ test("the cube edit reproduces the CLI's numbers", { skip: existsSync(cli) ? fal
   }
 });
 
+test('pins hold while another point is dragged, at every scale; the volume stays', async () => {
+  for (const scale of ['fine', { level: 1 }, { coarseKnots: 'every:2' }]) {
+    const s = await Surface.example('sphere', { n: 15 });
+    const before = meshVolume(s.tessellate(16));
+    const pins = [{ patch: 0, u: 0.2, v: 0.5 }, { patch: 0, u: 0.5, v: 0.8 }, { patch: 2, u: 0.5, v: 0.5 }];
+    const held = pins.map((p) => s.eval(p.patch, p.u, p.v));
+    const goal = s.eval(0, 0.5, 0.5).map((x, k) => x + [0, 0.04, 0.1][k]);
+    const r = s.edit({ target: { patch: 0, u: 0.5, v: 0.5 }, displacement: [0, 0.04, 0.1], scale, pins });
+    const label = JSON.stringify(scale);
+    for (const [k, p] of pins.entries()) assert.ok(dist(s.eval(p.patch, p.u, p.v), held[k]) <= 1e-9, `${label}: pin ${k} moved`);
+    assert.ok(dist(s.eval(0, 0.5, 0.5), goal) <= 1e-9, `${label}: the target is reached`);
+    assert.ok(r.pinError <= 1e-9 && r.relativeError <= 1e-12, `${label}: ${JSON.stringify(r)}`);
+    assert.ok(Math.abs(meshVolume(s.tessellate(16)) / before - 1) <= 1e-5, `${label}: tessellated volume kept`);
+    s.dispose();
+  }
+  const s = await Surface.example('cube');
+  assert.throws(() => s.edit({ target: { patch: 'top', u: 0.5, v: 0.5 }, displacement: [0, 0, 0.1], pins: [{ patch: 'top', u: 0.5, v: 0.5 }] }),
+    (e) => code('degenerate')(e) && /pin 0/.test(e.message), 'a pin on the dragged point cannot hold');
+  assert.throws(() => s.edit({ target: { patch: 'top', u: 0.5, v: 0.5 }, displacement: [0, 0, 0.1], pins: [{ patch: 'side', u: 0.5, v: 0.5 }] }),
+    (e) => code('invalid_argument')(e) && /edit\.pins\[0\]\.patch/.test(e.message));
+  s.dispose();
+});
+
 test('a level edit keeps every detail coefficient; rings move fewer points than all', async () => {
   const s = await Surface.example('cube');
   const level = s.edit({ target: { patch: 'top', u: 0.3, v: 0.4 }, displacement: [0, 0, 0.3], scale: { level: 1 } });

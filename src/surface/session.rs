@@ -13,7 +13,7 @@ use glam::DVec3;
 use serde::Serialize;
 
 use super::volume::{ThetaCache, trilinear_volume};
-use super::{EditTarget, Editor, Extent, Multiresolution, Scale, Surface};
+use super::{EditTarget, Editor, Extent, MAX_PINS, Multiresolution, Scale, Surface, SurfacePoint};
 use crate::spline::Theta;
 use crate::time::now_ms;
 use crate::{Error, Result};
@@ -44,6 +44,11 @@ pub struct SurfaceEdit {
     /// # Default value
     /// `true`.
     pub preserve_volume: bool,
+    /// Surface points held where they are (at most [`MAX_PINS`]).
+    ///
+    /// # Default value
+    /// None.
+    pub pins: Vec<SurfacePoint>,
 }
 
 impl SurfaceEdit {
@@ -55,6 +60,7 @@ impl SurfaceEdit {
             scale: Scale::Fine,
             extent: Extent::All,
             preserve_volume: true,
+            pins: Vec::new(),
         }
     }
 }
@@ -77,6 +83,9 @@ pub struct SurfaceEditReport {
     pub reached: Option<[f64; 3]>,
     /// `|reached − target|` (for a two-scale control point: of the applied displacement).
     pub reach_error: f64,
+    /// The largest distance a pin moved, evaluated on the surface before and after (0 without
+    /// pins).
+    pub pin_error: f64,
     /// Level edits: the largest change of any detail coefficient finer than the level (they
     /// should not change); `None` for other scales.
     pub max_detail_change: Option<f64>,
@@ -168,7 +177,8 @@ impl SurfaceSession {
         let (slot, setup_ms) = self.editor(&edit.scale)?;
         let editor = &mut self.editors[slot].1;
         let t0 = now_ms();
-        let prepared = editor.prepare(&self.surface, edit.target, &edit.extent)?;
+        let prepared =
+            editor.prepare_pinned(&self.surface, edit.target, &edit.extent, &edit.pins)?;
         let prepare_ms = now_ms() - t0;
         // Where a control-point target lives: the fine point, or (levels) a polyhedron vertex.
         let fine_numbering = matches!(edit.scale, Scale::Fine);
@@ -198,6 +208,13 @@ impl SurfaceSession {
             None => None,
         };
         let before = position(&self.surface, mr_before.as_ref());
+        let pinned = |s: &Surface| -> Result<Vec<DVec3>> {
+            edit.pins
+                .iter()
+                .map(|p| s.eval(p.patch, p.u, p.v))
+                .collect()
+        };
+        let pins_before = pinned(&self.surface)?;
         let mut surface = self.surface.clone();
         let outcome = editor.edit(
             &mut surface,
@@ -212,6 +229,11 @@ impl SurfaceSession {
             None => None,
         };
         let reached = position(&surface, mr_after.as_ref());
+        let pin_error = pinned(&surface)?
+            .iter()
+            .zip(&pins_before)
+            .map(|(a, b)| a.distance(*b))
+            .fold(0.0, f64::max);
         let target = before.map(|p| p + edit.displacement);
         let reach_error = match (reached, target) {
             (Some(a), Some(b)) => a.distance(b),
@@ -252,6 +274,7 @@ impl SurfaceSession {
             target: target.map(|p| p.to_array()),
             reached: reached.map(|p| p.to_array()),
             reach_error,
+            pin_error,
             max_detail_change,
             free_points: prepared.free().len(),
             moved_points,
@@ -343,7 +366,8 @@ fn ordered(a: u32, b: u32) -> [u32; 2] {
 ///   "scale": "fine",                  // or { "level": 1 }, { "coarseKnots": "every:2" },
 ///                                     // or { "coarseKnots": [0.25, 0.5] } (interior knots kept)
 ///   "extent": "all",                  // or { "rings": 2 }
-///   "preserve": true }
+///   "preserve": true,
+///   "pins": [{ "patch": "top", "u": 0.2, "v": 0.3 }] }     // held where they are
 /// ```
 mod wire {
     use serde::Deserialize;
@@ -359,6 +383,16 @@ mod wire {
         pub extent: Option<Extent>,
         #[serde(default)]
         pub preserve: Option<bool>,
+        #[serde(default)]
+        pub pins: Vec<Pin>,
+    }
+
+    #[derive(Deserialize)]
+    #[serde(deny_unknown_fields)]
+    pub struct Pin {
+        pub patch: Patch,
+        pub u: f64,
+        pub v: f64,
     }
 
     #[derive(Deserialize)]
@@ -461,6 +495,20 @@ impl SurfaceSession {
                 wire::Patch::Name(n) => self.surface.find_patch(&n).map_err(|e| named(e, field)),
             }
         };
+        if w.pins.len() > MAX_PINS {
+            return Err(Error::arg(
+                "edit.pins",
+                format!("{} pins; the limit is {MAX_PINS}", w.pins.len()),
+            ));
+        }
+        let mut pins = Vec::with_capacity(w.pins.len());
+        for (k, pin) in w.pins.into_iter().enumerate() {
+            pins.push(SurfacePoint {
+                patch: patch(pin.patch, &format!("edit.pins[{k}].patch"))?,
+                u: pin.u,
+                v: pin.v,
+            });
+        }
         let target = match w.target {
             wire::Target::Point { patch: p, u, v } => EditTarget::SurfacePoint {
                 patch: patch(p, "edit.target.patch")?,
@@ -492,6 +540,7 @@ impl SurfaceSession {
             scale,
             extent,
             preserve_volume: w.preserve.unwrap_or(true),
+            pins,
         })
     }
 
