@@ -10,21 +10,12 @@ import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { Surface, IsovolError } from 'isovol';
+import { dist, volumeOf } from './helpers.mjs';
 
 const cli = fileURLToPath(new URL('../../target/release/isovol', import.meta.url));
 
 /** Signed volume of a tessellation (f32 positions, so ~1e-7 relative). */
-function meshVolume({ positions: p, indices: ix }) {
-  let v = 0;
-  for (let t = 0; t < ix.length; t += 3) {
-    const a = 3 * ix[t], b = 3 * ix[t + 1], c = 3 * ix[t + 2];
-    v += p[a] * (p[b + 1] * p[c + 2] - p[b + 2] * p[c + 1]) - p[a + 1] * (p[b] * p[c + 2] - p[b + 2] * p[c])
-      + p[a + 2] * (p[b] * p[c + 1] - p[b + 1] * p[c]);
-  }
-  return v / 6;
-}
-
-const dist = (a, b) => Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
+const meshVolume = ({ positions, indices }) => volumeOf(positions, indices);
 const code = (c) => (e) => e instanceof IsovolError && e.code === c;
 
 test("the paper's cube: 6 bicubic 15×15 patches, volume 1, levels 0..2", async () => {
