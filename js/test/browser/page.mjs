@@ -309,6 +309,26 @@ try {
     threeDiff <= 1e-5 && moved > 0.01, `diff ${threeDiff}, moved ${moved}`);
   onGpu.dispose();
   renderer.dispose();
+
+  // B-spline surfaces: the surface editor's own module, fetched next to dist/ on first use;
+  // edit times of the paper's cube and of the sphere at n = 66 (printed with the checks).
+  const { Surface } = await import('isovol');
+  for (const [name, options, target, bound] of [
+    ['cube', {}, { patch: 'top', u: 0.7, v: 0.8 }, 'cube'],
+    ['sphere', { n: 66 }, { patch: 0, u: 0.5, v: 0.5 }, 'sphere n = 66'],
+  ]) {
+    const s = await Surface.example(name, options);
+    const edits = [];
+    for (let k = 0; k < 7; k++) edits.push(s.edit({ target, displacement: [0, 0, k % 2 ? -0.02 : 0.02] }));
+    const ms = (r, skip) => r.stageMs.filter(([n]) => !skip.includes(n)).reduce((a, [, v]) => a + v, 0);
+    const median = (a) => [...a].sort((x, y) => x - y)[Math.floor(a.length / 2)];
+    const edit = median(edits.map((r) => ms(r, ['setup', 'measure'])));
+    const measure = median(edits.map((r) => r.stageMs.find(([n]) => n === 'measure')[1]));
+    check(`Surface in the browser (${bound}): every edit keeps the volume (≤ 1e-12) and reaches its target (≤ 1e-9)`,
+      edits.every((r) => r.relativeError <= 1e-12 && r.reachError <= 1e-9),
+      `median edit ${edit.toFixed(2)} ms + measurement ${measure.toFixed(2)} ms, ${s.pointCount} control points`);
+    s.dispose();
+  }
 } catch (e) {
   check('no exception', false, `${e?.name} ${e?.code ?? ''}: ${e?.message}\n${e?.stack}`);
 }
