@@ -58,29 +58,45 @@ fn fold_check_finds_exactly_the_vertices_a_per_vertex_check_finds() {
 
 #[test]
 fn the_bound_decides_every_cell_at_rest_and_of_a_moderate_edit_before_and_after_correction() {
+    use isovol::ffd::LatticeOptions;
+    use isovol::spline::{BasisKind, KnotKind};
     let mesh = isovol::mesh::primitives::icosphere(40, 1.0, isovol::DVec3::ZERO);
     let (lo, hi) = mesh.bounds().unwrap();
-    let mut lattice = Lattice::fit(lo, hi, &Default::default()).unwrap();
-    let d = Deformer::new(&mesh, &lattice).unwrap();
-    let rest = d.fold_check(&lattice).unwrap();
-    assert!(
-        rest.folded.is_empty() && rest.vertices_evaluated == 0,
-        "{rest:?}"
-    );
-    presets::squash(&mut lattice, Axis::W, 0.7);
-    presets::twist(&mut lattice, Axis::W, 60.0);
-    let edited = d.fold_check(&lattice).unwrap();
-    assert!(edited.folded.is_empty());
-    assert_eq!(edited.vertices_evaluated, 0, "{edited:?}");
-    assert_eq!(brute_force(&lattice, &mesh), edited.folded);
-    // The corrected lattice's control net is far rougher (offsets follow the surface), but its
-    // cells' Bézier forms still decide.
-    let mut d = d;
-    let corrected = d.solve(&lattice, &Correction::default()).unwrap().lattice;
-    let check = d.fold_check(&corrected).unwrap();
-    assert!(
-        check.folded.is_empty() && check.vertices_evaluated == 0,
-        "{check:?}"
-    );
-    assert_eq!(brute_force(&corrected, &mesh), check.folded);
+    // Every cubic lattice: the uniform B-spline (Bézier form from the paper's matrix), clamped
+    // knots (Bézier form by blossoming, other matrices at the boundary cells) and Bernstein.
+    let mut clamped = LatticeOptions::default();
+    clamped.basis = BasisKind::BSpline(KnotKind::Clamped);
+    clamped.dims = [6, 5, 7];
+    let mut bernstein = LatticeOptions::default();
+    bernstein.basis = BasisKind::Bernstein;
+    bernstein.dims = [4, 4, 4];
+    for (name, options) in [
+        ("uniform", LatticeOptions::default()),
+        ("clamped", clamped),
+        ("Bernstein", bernstein),
+    ] {
+        let mut lattice = Lattice::fit(lo, hi, &options).unwrap();
+        let d = Deformer::new(&mesh, &lattice).unwrap();
+        let rest = d.fold_check(&lattice).unwrap();
+        assert!(
+            rest.folded.is_empty() && rest.vertices_evaluated == 0,
+            "{name}: {rest:?}"
+        );
+        presets::squash(&mut lattice, Axis::W, 0.7);
+        presets::twist(&mut lattice, Axis::W, 60.0);
+        let edited = d.fold_check(&lattice).unwrap();
+        assert!(edited.folded.is_empty());
+        assert_eq!(edited.vertices_evaluated, 0, "{name}: {edited:?}");
+        assert_eq!(brute_force(&lattice, &mesh), edited.folded);
+        // The corrected lattice's control net is far rougher (offsets follow the surface), but
+        // its cells' Bézier forms still decide.
+        let mut d = d;
+        let corrected = d.solve(&lattice, &Correction::default()).unwrap().lattice;
+        let check = d.fold_check(&corrected).unwrap();
+        assert!(
+            check.folded.is_empty() && check.vertices_evaluated == 0,
+            "{name}: {check:?}"
+        );
+        assert_eq!(brute_force(&corrected, &mesh), check.folded);
+    }
 }

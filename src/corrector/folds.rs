@@ -7,7 +7,7 @@ use crate::Result;
 use glam::DVec3;
 
 use crate::ffd::lattice::JacobianScratch;
-use crate::ffd::{CellFolds, Lattice, classify_uniform_cubic_cell};
+use crate::ffd::{CellFolds, Lattice, classify_cubic_cell};
 use crate::par;
 
 /// The outcome of [`Deformer::fold_check`].
@@ -45,17 +45,19 @@ impl Deformer {
                 let first = lattice.ijk(cell as usize);
                 // The cell's verdict: its folded vertices, and those left for a Jacobian each.
                 let mut undecided = Vec::new();
-                if self.embedding.local_params(p).is_some() {
-                    // Uniform cubic: the cell's Bézier form, subdivided where undecided.
+                if lattice.is_cubic() {
+                    // Cubic on every axis: the cell's Bézier form, subdivided where undecided.
+                    // The uniform cubic embedding stores the parameters; others recompute them.
                     let mut params: Vec<(DVec3, u32)> = (p..end)
                         .map(|w| {
-                            (
-                                self.embedding.local_params(w).unwrap_or_default(),
-                                self.order[w],
-                            )
+                            let v = self.order[w];
+                            let t = self.embedding.local_params(w).unwrap_or_else(|| {
+                                lattice.cell_params(first, self.mesh.positions[v as usize])
+                            });
+                            (t, v)
                         })
                         .collect();
-                    classify_uniform_cubic_cell(
+                    classify_cubic_cell(
                         lattice,
                         first,
                         &mut params,

@@ -16,9 +16,10 @@
 //! bound folds everywhere; the others are checked point by point.
 //!
 //! The B-spline net of a corrected lattice is rough (the correction's offsets follow the
-//! surface node by node), so for the uniform cubic B-spline the bound is taken on each cell's
-//! **Bézier form** instead (`b_0 = (p_0 + 4p_1 + p_2)/6`, … per axis: averages that smooth the
-//! net), whose derivative net `b_{i+1} − b_i` has the same hull property; a block it cannot
+//! surface node by node), so for cubic lattices the bound is taken on each cell's **Bézier
+//! form** instead (uniform knots: `b_0 = (p_0 + 4p_1 + p_2)/6`, … per axis, averages that smooth
+//! the net; other knots: the span's blossom values; Bernstein: the control points themselves),
+//! whose derivative net `b_{i+1} − b_i` has the same hull property; a block it cannot
 //! decide is halved along each axis by de Casteljau, three levels deep at most and only where
 //! points lie, before its points are checked one by one. The bench job's cells (416K vertices,
 //! twist and squash, before and after correction) are all decided this way: a check costs a
@@ -139,13 +140,43 @@ const MAX_DEPTH: u32 = 3;
 /// A uniform cubic cell as a tricubic Bézier block (node `i + 4j + 16k`), frame-local.
 type Bezier = [DVec3; 64];
 
-/// Sorts the points of one uniform cubic cell (`first`: its first node; each point's local
-/// span parameters in `[0, 1]³` and an id) into folded and undecided ones. The cell's B-spline
+/// Per axis of one cubic cell: row `k` gives Bézier point `b_k = Σ_i m[k][i] p_i` of the cell's
+/// span from its four control points.
+type ToBezier = [[f64; 4]; 4];
+
+/// The Bézier points of the span `[t_j, t_{j+1}]` (`j = first + 3`) of a cubic B-spline on
+/// `knots`, as combinations of its four control points: the blossom values
+/// `f(t_j^{3−k}, t_{j+1}^k)`, each by the de Boor triangle with the arguments as its three
+/// levels' parameters (exact up to rounding for any knots, multiple ones included).
+fn bspline_to_bezier(knots: &[f64], first: usize) -> ToBezier {
+    let j = first + 3;
+    let (a, b) = (knots[j], knots[j + 1]);
+    std::array::from_fn(|k| {
+        // 3 − k arguments t_j and k arguments t_{j+1} (the blossom is symmetric).
+        let args: [f64; 3] = std::array::from_fn(|r| if r < k { b } else { a });
+        // d[i] holds the coefficients (over the four control points) of de Boor point i.
+        let mut d: [[f64; 4]; 4] =
+            std::array::from_fn(|i| std::array::from_fn(|c| if c == i { 1.0 } else { 0.0 }));
+        for (r, &x) in (1..=3).zip(&args) {
+            for i in (r..4).rev() {
+                let lo = knots[first + i];
+                let hi = knots[first + i + 4 - r];
+                let alpha = (x - lo) / (hi - lo);
+                d[i] = std::array::from_fn(|c| (1.0 - alpha) * d[i - 1][c] + alpha * d[i][c]);
+            }
+        }
+        d[3]
+    })
+}
+
+/// Sorts the points of one cell of a lattice that is cubic on every axis (B-spline with any
+/// knots, or Bernstein of degree 3; `first`: the cell's first node; each point's parameters
+/// within the cell's span in `[0, 1]³` and an id) into folded and undecided ones. The cell's
 /// control points are converted to its Bézier form, whose derivative nets bound the Jacobian
 /// much more tightly than the B-spline net; a block the bound cannot decide is split at its
-/// middle by de Casteljau (down to three levels, only where points lie), and the points
-/// of blocks still undecided are left for a per-point check.
-pub fn classify_uniform_cubic_cell(
+/// middle by de Casteljau (down to three levels, only where points lie), and the points of
+/// blocks still undecided are left for a per-point check.
+pub fn classify_cubic_cell(
     lattice: &Lattice,
     first: [usize; 3],
     points: &mut [(DVec3, u32)],
@@ -162,19 +193,55 @@ pub fn classify_uniform_cubic_cell(
             }
         }
     }
-    // B-spline → Bézier per axis: b0 = (p0 + 4p1 + p2)/6, b1 = (2p1 + p2)/3,
-    // b2 = (p1 + 2p2)/3, b3 = (p1 + 4p2 + p3)/6.
-    for axis in 0..3 {
-        each_line(&mut b, axis, |p| {
-            [
-                (p[0] + 4.0 * p[1] + p[2]) / 6.0,
-                (2.0 * p[1] + p[2]) / 3.0,
-                (p[1] + 2.0 * p[2]) / 3.0,
-                (p[1] + 4.0 * p[2] + p[3]) / 6.0,
-            ]
-        });
+    for (axis, &first_node) in first.iter().enumerate() {
+        let basis = lattice.basis(axis);
+        if basis.kind() == BasisKind::Bernstein {
+            continue; // Bernstein control points are the Bézier points.
+        }
+        if basis.is_uniform_cubic() {
+            // b0 = (p0 + 4p1 + p2)/6, b1 = (2p1 + p2)/3, b2 = (p1 + 2p2)/3, b3 = (p1 + 4p2 + p3)/6.
+            each_line(&mut b, axis, |p| {
+                [
+                    (p[0] + 4.0 * p[1] + p[2]) / 6.0,
+                    (2.0 * p[1] + p[2]) / 3.0,
+                    (p[1] + 2.0 * p[2]) / 3.0,
+                    (p[1] + 4.0 * p[2] + p[3]) / 6.0,
+                ]
+            });
+        } else {
+            let m = bspline_to_bezier(basis.knots(), first_node);
+            each_line(&mut b, axis, |p| {
+                m.map(|row| row[0] * p[0] + row[1] * p[1] + row[2] * p[2] + row[3] * p[3])
+            });
+        }
     }
     classify_block(&b, DVec3::ZERO, 1.0, 0, points, folded, undecided);
+}
+
+impl Lattice {
+    /// Whether every axis is cubic (a B-spline of degree 3 with any knots, or Bernstein of
+    /// degree 3), so that [`classify_cubic_cell`] applies.
+    pub fn is_cubic(&self) -> bool {
+        (0..3).all(|a| self.basis(a).degree() == 3)
+    }
+
+    /// For [`classify_cubic_cell`]: rest-space point `p`'s parameters within the span of the
+    /// cell whose first node is `first`, each clamped to `[0, 1]`.
+    pub fn cell_params(&self, first: [usize; 3], p: DVec3) -> DVec3 {
+        let t = self.frame().param(p);
+        DVec3::from_array(std::array::from_fn(|a| {
+            let basis = self.basis(a);
+            let local = match basis.kind() {
+                BasisKind::Bernstein => t[a],
+                BasisKind::BSpline(_) => {
+                    let k = basis.knots();
+                    let j = first[a] + 3;
+                    (t[a] - k[j]) / (k[j + 1] - k[j])
+                }
+            };
+            local.clamp(0.0, 1.0)
+        }))
+    }
 }
 
 /// Applies `f` to every line of four control points along `axis`.
@@ -283,4 +350,52 @@ fn bezier_verdict(b: &Bezier) -> CellFolds {
         radius[axis] = diffs().map(|q| q.distance(m)).fold(0.0, f64::max);
     }
     verdict(centre, radius)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spline::{AxisBasis, BasisKind, KnotKind};
+
+    #[test]
+    fn blossoming_gives_the_uniform_matrix_on_uniform_knots_and_reproduces_the_spline() {
+        let knots: Vec<f64> = (0..12).map(|i| i as f64 * 0.25 - 0.5).collect();
+        let m = bspline_to_bezier(&knots, 2);
+        let uniform = [
+            [1.0 / 6.0, 4.0 / 6.0, 1.0 / 6.0, 0.0],
+            [0.0, 2.0 / 3.0, 1.0 / 3.0, 0.0],
+            [0.0, 1.0 / 3.0, 2.0 / 3.0, 0.0],
+            [0.0, 1.0 / 6.0, 4.0 / 6.0, 1.0 / 6.0],
+        ];
+        for (row, want) in m.iter().zip(&uniform) {
+            for (a, b) in row.iter().zip(want) {
+                assert!((a - b).abs() <= 1e-15, "{m:?}");
+            }
+        }
+        // Clamped knots, every span: the Bézier form evaluates to the B-spline.
+        let basis = AxisBasis::new(BasisKind::BSpline(KnotKind::Clamped), 3, 7, "test").unwrap();
+        let k = basis.knots().to_vec();
+        let p = [0.3, -1.2, 2.0, 0.7, 1.1, -0.4, 0.9];
+        for first in 0..=3 {
+            let m = bspline_to_bezier(&k, first);
+            let (a, b) = (k[first + 3], k[first + 4]);
+            for s in [0.0, 0.3, 0.5, 0.9, 1.0] {
+                let t = a + s * (b - a);
+                let bez: f64 = (0..4)
+                    .map(|i| {
+                        let c: f64 = (0..4).map(|c| m[i][c] * p[first + c]).sum();
+                        let binom = [1.0, 3.0, 3.0, 1.0][i];
+                        c * binom * s.powi(i as i32) * (1.0 - s).powi(3 - i as i32)
+                    })
+                    .sum();
+                let mut w = [0.0; 4];
+                let i0 = basis.eval(t, &mut w);
+                let spline: f64 = (0..4).map(|c| w[c] * p[i0 + c]).sum();
+                assert!(
+                    (bez - spline).abs() <= 1e-13,
+                    "span {first}, s {s}: {bez} vs {spline}"
+                );
+            }
+        }
+    }
 }

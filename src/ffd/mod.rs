@@ -9,6 +9,6 @@ pub(crate) mod lattice;
 pub mod presets;
 
 pub use embedding::Embedding;
-pub use folds::{CellFolds, classify_uniform_cubic_cell};
+pub use folds::{CellFolds, classify_cubic_cell};
 pub use frame::Frame;
 pub use lattice::{Lattice, LatticeOptions};
