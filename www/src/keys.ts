@@ -1,16 +1,26 @@
 // Keyboard shortcuts: Ctrl+Z / Ctrl+Shift+Z / Ctrl+Y undo and redo, X / Y / Z lock an axis
 // (again to unlock), Esc clears, Ctrl+A selects all, F frames. Typing in a field is left alone.
+// In the surface mode only undo / redo (of the surface's own history) and F apply.
 
 import { setText } from './dom.js';
 import { syncNumeric } from './form.js';
 import { restore } from './snapshots.js';
 import { app } from './state.js';
+import { frameSurface, surf, surfaceUndo } from './surfaceMode.js';
 import { frameAll } from './view.js';
 
 export function onKey(e: KeyboardEvent): void {
   const target = e.target as HTMLElement | null;
   if (target !== null && (target.tagName === 'INPUT' || target.tagName === 'SELECT') && (target as HTMLInputElement).type !== 'checkbox' && (target as HTMLInputElement).type !== 'range') return;
   const k = e.key.toLowerCase();
+  if (surf.active) {
+    // The surface mode has its own history; the lattice's keys do not apply to it.
+    if ((e.ctrlKey || e.metaKey) && (k === 'z' || k === 'y')) {
+      e.preventDefault();
+      void surfaceUndo(e.shiftKey || k === 'y');
+    } else if (k === 'f') frameSurface();
+    return;
+  }
   if ((e.ctrlKey || e.metaKey) && k === 'z') {
     e.preventDefault();
     void restore(e.shiftKey ? app.history.redo() : app.history.undo());

@@ -1,4 +1,5 @@
 // The isovol demo page: upload a mesh, deform it with a lattice gizmo, keep its volume.
+// A second mode edits closed B-spline surfaces directly (surfaceMode.ts).
 // Volume math: the `isovol` npm package (WebGPU compute or the f64 CPU corrector in wasm).
 // Drawing: `isovol-viewer` (wgpu on WebGPU, or on WebGL2 where WebGPU is missing).
 // The page's state is one object (state.ts); this module wires the parts and starts the page.
@@ -10,6 +11,7 @@ import { onKey } from './keys.js';
 import { fetchBytes, loadMesh } from './load.js';
 import { wirePanel } from './panel.js';
 import { app } from './state.js';
+import { wireSurfacePanel } from './surfacePanel.js';
 import { installTestHooks } from './testHooks.js';
 import { frame } from './update.js';
 import { openViewer, resizeCanvas } from './view.js';
@@ -21,6 +23,7 @@ async function main(): Promise<void> {
   window.addEventListener('resize', resizeCanvas);
   window.addEventListener('keydown', onKey);
   wirePanel();
+  wireSurfacePanel();
   try {
     // `?threads=N` picks the CPU corrector's threads; by default the package takes every core
     // where this page is cross-origin isolated (the demo server sends COOP/COEP), one otherwise.

@@ -9,6 +9,8 @@ import { node } from './overlay.js';
 import { hitSurface, nearestRestVertex, pickNode, pickWidgetAxis, selectionCenter } from './picking.js';
 import { commit, reapplyPins } from './snapshots.js';
 import { app } from './state.js';
+import { surf } from './surfaceMode.js';
+import { surfacePointerDown, surfacePointerMove, surfacePointerUp } from './surfacePointer.js';
 
 /** The event's position in CSS pixels from the canvas's top left. */
 function local(e: PointerEvent | WheelEvent | MouseEvent): [number, number] {
@@ -17,6 +19,12 @@ function local(e: PointerEvent | WheelEvent | MouseEvent): [number, number] {
 }
 
 function onPointerDown(e: PointerEvent): void {
+  if (surf.active) {
+    app.canvas.setPointerCapture(e.pointerId);
+    const [x, y] = local(e);
+    surfacePointerDown(e, x, y);
+    return;
+  }
   if (app.deformer === null) return;
   app.canvas.setPointerCapture(e.pointerId);
   const [x, y] = local(e);
@@ -93,6 +101,7 @@ function unit(a: number): V3 {
 
 function onPointerMove(e: PointerEvent): void {
   const [x, y] = local(e);
+  if (surf.active && (surfacePointerMove(x, y) || app.gesture === null)) return;
   if (app.gesture === null) {
     const h = surfaceMode() ? -1 : pickNode(x, y);
     if (h !== app.hovered) {
@@ -156,6 +165,7 @@ function onPointerMove(e: PointerEvent): void {
 }
 
 function onPointerUp(e: PointerEvent): void {
+  if (surf.active && surfacePointerUp()) return;
   const g = app.gesture;
   app.gesture = null;
   if (g === null || app.deformer === null) return;

@@ -7,10 +7,12 @@ import { surfaceMode, syncNumeric } from './form.js';
 import { COLORS, Lines, Points, handleSize, latticeEdges, moveWidget, node } from './overlay.js';
 import { selectionCenter, widgetLength } from './picking.js';
 import { app } from './state.js';
+import { drawSurfaceOverlay, showSurfaceMesh, surf } from './surfaceMode.js';
 import { openViewer } from './view.js';
 
 /** The overlay's line segments and points, as the viewer takes them. */
 function drawOverlay(): void {
+  if (surf.active) return drawSurfaceOverlay();
   if (app.viewer === null || app.deformer === null) return;
   const lines = new Lines();
   const points = new Points();
@@ -55,7 +57,8 @@ export async function draw(viewer: WasmViewer): Promise<void> {
     notice(/continues on the CPU/.test(text) ? `${text} The renderer lost the same device and reopens.` : 'The renderer lost its GPU device; reopening it.', 'warn');
     app.viewer = null;
     app.viewer = await openViewer();
-    if (app.deformer !== null) app.viewer.setMesh(app.shown, app.deformer.normals(), app.indices);
+    if (surf.active) showSurfaceMesh(true);
+    else if (app.deformer !== null) app.viewer.setMesh(app.shown, app.deformer.normals(), app.indices);
     app.redraw = true;
   }
   app.timing.render = performance.now() - t0;

@@ -9,6 +9,7 @@ import { noticeEl } from './dom.js';
 import { node } from './overlay.js';
 import { selectionCenter, widgetLength } from './picking.js';
 import { app } from './state.js';
+import { type SurfacePoint, controlNetPointCount, evalSurface, pickSurface, surf } from './surfaceMode.js';
 
 const testHooks = {
   whenIdle: (): Promise<void> => app.whenIdle(),
@@ -83,6 +84,37 @@ const testHooks = {
     await app.whenIdle();
     return out;
   },
+
+  // The surface mode.
+  surfaceMode: (): boolean => surf.active,
+  /** Resolves when the surface's opens and undo steps in flight are done and a frame is drawn. */
+  surfaceIdle: async (): Promise<void> => {
+    await surf.pending;
+    while (app.redraw) await new Promise((r) => setTimeout(r, 5));
+  },
+  surfaceLoads: (): number => surf.loads,
+  /** The exact enclosed volume now (`Surface.volume`). */
+  surfaceVolume: (): number => surf.surface?.volume ?? NaN,
+  surfaceReference: (): number => surf.reference,
+  surfaceReport: () => surf.lastReport,
+  surfaceJSON: (): string => surf.surface?.surfaceJSON() ?? '',
+  surfaceEval: (p: SurfacePoint): [number, number, number] => evalSurface(p),
+  /** CSS-pixel position of the surface point `p` relative to the page. */
+  surfacePointOnPage: (p: SurfacePoint): [number, number] => {
+    const r = app.canvas.getBoundingClientRect();
+    const q = app.camera.project(evalSurface(p));
+    return [q[0] + r.left, q[1] + r.top];
+  },
+  /** The surface point under page position (x, y), as a pointer-down there would grab it. */
+  surfacePick: (x: number, y: number): SurfacePoint | null => {
+    const r = app.canvas.getBoundingClientRect();
+    return pickSurface(app.camera.ray(x - r.left, y - r.top))?.at ?? null;
+  },
+  /** The point of the drag in progress or the last one. */
+  surfaceDragged: (): SurfacePoint | null => surf.dragged,
+  surfacePins: (): SurfacePoint[] => surf.pins.map((p) => ({ ...p })),
+  /** Drawn points of the chosen scale's control net. */
+  surfaceNetPoints: (): number => controlNetPointCount(),
 };
 
 export function installTestHooks(): void {
