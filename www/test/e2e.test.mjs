@@ -594,6 +594,173 @@ for (const mode of modes) {
       });
     }
 
+    // ---- the surface mode: a closed B-spline surface edited directly ------------------------
+    // Its edits are exact (f64 in wasm) in both modes: the bounds are the package's own.
+    const sIdle = () => page.evaluate(() => window.isovolDemo.surfaceIdle());
+    const sEval = (p) => page.evaluate((q) => window.isovolDemo.surfaceEval(q), p);
+    const sVolume = () => page.evaluate(() => window.isovolDemo.surfaceVolume());
+    const sReport = () => page.evaluate(() => window.isovolDemo.surfaceReport());
+    const sJson = () => page.evaluate(() => window.isovolDemo.surfaceJSON());
+    const sPick = (x, y) => page.evaluate(([a, b]) => window.isovolDemo.surfacePick(a, b), [x, y]);
+    const netPoints = () => page.evaluate(() => window.isovolDemo.surfaceNetPoints());
+    const dist = (a, b) => Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
+    const centre = async () => {
+      const box = await page.locator('canvas').boundingBox();
+      return [box.x + box.width / 2, box.y + box.height / 2];
+    };
+
+    /** Drags the surface with the mouse from page point (x, y) by (dx, dy) px; returns the grabbed point. */
+    async function surfaceDrag([x, y], dx, dy, steps = 8) {
+      const at = await sPick(x, y);
+      assert.ok(at !== null, `no surface under (${x}, ${y})`);
+      await page.mouse.move(x, y);
+      await page.mouse.down();
+      for (let i = 1; i <= steps; i++) await page.mouse.move(x + (dx * i) / steps, y + (dy * i) / steps);
+      await page.mouse.up();
+      await sIdle();
+      assert.deepEqual(await page.evaluate(() => window.isovolDemo.surfaceDragged()), at, 'the drag grabbed the picked point');
+      return at;
+    }
+
+    test('surface mode: the cube opens; a mouse drag follows the cursor and keeps the volume; undo restores it exactly', async () => {
+      await page.click('#mode-surface');
+      await page.waitForFunction(() => window.isovolDemo.surfaceLoads() > 0);
+      await sIdle();
+      assert.equal(await page.evaluate(() => window.isovolDemo.surfaceMode()), true);
+      assert.match(await page.textContent('#surface-counts'), /6 patches · 1,178 control points/);
+      const v0 = await sVolume();
+      assert.ok(Math.abs(v0 - 1) <= 1e-15, `the cube's volume ${v0}`);
+      const json0 = await sJson();
+      const [cx, cy] = await centre();
+      const at = await sPick(cx, cy);
+      const p0 = await sEval(at);
+      await shot('surface-00-cube');
+      await surfaceDrag([cx, cy], 40, -30);
+      const r = await sReport();
+      const p1 = await sEval(at);
+      assert.ok(dist(p1, r.target) <= 1e-9, `the dragged point is at the report's target (${dist(p1, r.target)})`);
+      assert.ok(dist(p1, p0) > 0.05, `the point moved only ${dist(p1, p0)}`);
+      const v1 = await sVolume();
+      assert.ok(Math.abs(v1 / v0 - 1) <= 1e-12, `volume ${v0} → ${v1}`);
+      assert.ok(r.relativeError <= 1e-12 && r.reachError <= 1e-9, JSON.stringify(r));
+      // It follows the cursor: the point is drawn where the mouse let go.
+      const [px, py] = await page.evaluate((q) => window.isovolDemo.surfacePointOnPage(q), at);
+      assert.ok(Math.hypot(px - (cx + 40), py - (cy - 30)) < 0.5, `the point is at (${px}, ${py}), the cursor at (${cx + 40}, ${cy - 30})`);
+      assert.ok(Number(await page.getAttribute('#surf-err', 'data-value')) <= 1e-12);
+      await shot('surface-01-drag');
+      await page.keyboard.press('Control+z');
+      await sIdle();
+      assert.equal(await sJson(), json0, 'undo restores the surface exactly');
+      assert.equal(await sVolume(), v0);
+      await page.keyboard.press('Control+Shift+z');
+      await sIdle();
+      assert.ok(dist(await sEval(at), r.target) <= 1e-9, 'redo brings the drag back');
+      await page.click('#surface-undo');
+      await sIdle();
+      assert.equal(await sJson(), json0);
+    });
+
+    test('surface mode: a shift-clicked pin stays put while another point is dragged', async () => {
+      const [cx, cy] = await centre();
+      const pinAt = [cx - 45, cy + 35];
+      const pick = await sPick(...pinAt);
+      assert.ok(pick !== null, 'the pin point is on the surface');
+      await page.keyboard.down('Shift');
+      await page.mouse.click(...pinAt);
+      await page.keyboard.up('Shift');
+      await sIdle();
+      const pins = await page.evaluate(() => window.isovolDemo.surfacePins());
+      assert.deepEqual(pins, [pick], 'shift-click pins the point under the cursor');
+      const before = await sEval(pins[0]);
+      const v0 = await sVolume();
+      const at = await surfaceDrag([cx + 35, cy - 20], 30, -40);
+      const r = await sReport();
+      const after = await sEval(pins[0]);
+      assert.ok(dist(after, before) <= 1e-9, `the pin moved ${dist(after, before)}`);
+      assert.ok(r.pinError <= 1e-9, JSON.stringify(r));
+      assert.ok(dist(await sEval(at), r.target) <= 1e-9, 'the dragged point still reaches its target');
+      assert.ok(Math.abs((await sVolume()) / v0 - 1) <= 1e-12);
+      assert.match(await page.textContent('#surf-pins'), /^1/);
+      await shot('surface-02-pin');
+      await page.click('#surface-clear-pins');
+      assert.equal((await page.evaluate(() => window.isovolDemo.surfacePins())).length, 0);
+    });
+
+    test('surface mode: the scale picks the control net drawn; fewer rings move fewer points', async () => {
+      const fine = await netPoints();
+      assert.equal(fine, 1178, 'the fine net is the control points');
+      await page.selectOption('#surface-scale', 'level:0');
+      await sIdle();
+      const coarse = await netPoints();
+      assert.ok(coarse > 0 && coarse < fine, `level 0 draws ${coarse} points, fine ${fine}`);
+      await shot('surface-03-level0');
+      const [cx, cy] = await centre();
+      // A coarse edit keeps the volume and the finer details.
+      const v0 = await sVolume();
+      await surfaceDrag([cx + 10, cy + 10], 30, -20);
+      const lv = await sReport();
+      assert.ok(lv.relativeError <= 1e-12 && lv.reachError <= 1e-9, JSON.stringify(lv));
+      assert.ok(Math.abs((await sVolume()) / v0 - 1) <= 1e-12);
+      assert.ok(lv.maxDetailChange !== null && lv.maxDetailChange <= 1e-9, `details changed by ${lv.maxDetailChange}`);
+      await page.click('#surface-undo');
+      await sIdle();
+      await page.selectOption('#surface-scale', 'fine');
+      const moved = {};
+      for (const extent of ['1', 'all']) {
+        await page.selectOption('#surface-extent', extent);
+        await surfaceDrag([cx + 20, cy + 10], 25, -25);
+        const r = await sReport();
+        assert.ok(r.relativeError <= 1e-12 && r.reachError <= 1e-9, JSON.stringify(r));
+        moved[extent] = r.movedPoints;
+        await page.click('#surface-undo');
+        await sIdle();
+      }
+      assert.ok(moved['1'] > 0 && moved['1'] < moved.all, `1 ring moved ${moved['1']} points, all ${moved.all}`);
+    });
+
+    test('surface mode: export .surface.json and open it again (file input, then dropped): the same surface; .obj export', async () => {
+      const [cx, cy] = await centre();
+      await surfaceDrag([cx, cy + 20], -30, -30);
+      const v = await sVolume();
+      const json = await sJson();
+      const file = await download(page, '#surface-export-json');
+      assert.equal(file.name, 'cube.surface.json');
+      let loads = await page.evaluate(() => window.isovolDemo.surfaceLoads());
+      await page.setInputFiles('#surface-file', { name: file.name, mimeType: 'application/json', buffer: file.buffer });
+      await page.waitForFunction((n) => window.isovolDemo.surfaceLoads() > n, loads);
+      await sIdle();
+      // The same control points; the volume's sum may round differently by an ulp or two.
+      const reopened = await sVolume();
+      assert.ok(Math.abs(reopened / v - 1) <= 1e-15, `the re-opened surface's volume ${reopened}, exported at ${v}`);
+      assert.equal(await sJson(), json);
+      assert.equal(await page.textContent('#surf-vol-ref'), reopened.toPrecision(12), 'its reference is its volume when opened');
+      const obj = (await download(page, '#surface-export-obj')).buffer.toString();
+      assert.match(obj, /^v /m);
+      assert.match(obj, /^f /m);
+      await shot('surface-04-reopened');
+
+      // Back to the mesh, as it was; a dropped .surface.json opens in the surface mode.
+      await page.click('#mode-mesh');
+      await idle(page);
+      assert.equal(await page.evaluate(() => window.isovolDemo.surfaceMode()), false);
+      assert.ok((await report(page)).relativeError <= bound);
+      assert.match(await page.textContent('#counts'), /vertices/);
+      loads = await page.evaluate(() => window.isovolDemo.surfaceLoads());
+      await page.evaluate((text) => {
+        const dt = new DataTransfer();
+        dt.items.add(new File([text], 'dropped.surface.json', { type: 'application/json' }));
+        document.getElementById('viewport').dispatchEvent(new DragEvent('drop', { dataTransfer: dt, bubbles: true, cancelable: true }));
+      }, file.buffer.toString());
+      await page.waitForFunction((n) => window.isovolDemo.surfaceLoads() > n, loads);
+      await sIdle();
+      assert.equal(await page.evaluate(() => window.isovolDemo.surfaceMode()), true);
+      assert.equal(await sVolume(), reopened);
+      assert.match(await page.textContent('#surface-name'), /^dropped$/);
+      await page.click('#mode-mesh');
+      await idle(page);
+      await shot('surface-05-back-to-mesh');
+    });
+
     test('frame times: the bunny and a 100K-vertex sphere (measured, printed, saved)', async () => {
       await upload(page, 'bunny.off', bunny);
       const small = await page.evaluate((n) => window.isovolDemo.bounceTimes(n), 12);
