@@ -11,6 +11,7 @@ import { selectionCenter } from './picking.js';
 import { onPresetChange, onPresetInput, onPresetKind } from './presets.js';
 import { commit, restore } from './snapshots.js';
 import { app } from './state.js';
+import { setSurfaceMode } from './surfaceMode.js';
 import { openSurfaceFile } from './surfacePanel.js';
 
 export function wirePanel(): void {
@@ -34,9 +35,12 @@ export function wirePanel(): void {
     viewport.classList.remove('dropping');
     const f = e.dataTransfer?.files[0];
     if (f === undefined) return;
-    if (f.name.endsWith('.surface.json')) void openSurfaceFile(f);
-    else if (f.name.endsWith('.lattice.json')) void loadLatticeFile(f);
-    else void loadFile(f);
+    if (f.name.endsWith('.surface.json')) {
+      void openSurfaceFile(f);
+      return;
+    }
+    // A mesh or lattice file is for the mesh mode: the page goes back to it first.
+    void setSurfaceMode(false).then(() => (f.name.endsWith('.lattice.json') ? loadLatticeFile(f) : loadFile(f)));
   });
   for (const id of ['preserve', 'axis-x', 'axis-y', 'axis-z']) input(id).addEventListener('change', () => {
     applyPreserve();

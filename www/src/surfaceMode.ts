@@ -4,6 +4,7 @@
 // pointer gestures are in surfacePointer.ts, the panel's wiring in surfacePanel.ts.
 
 import { Surface, type SurfaceEditReport, type SurfaceScale, type SurfaceTessellation } from 'isovol';
+import { stopBounce } from './bounce.js';
 import { type Ray, type V3, add, len, raycastMesh, scale, sub } from './camera.js';
 import { $, describeError, input, notice, select, setText } from './dom.js';
 import { History } from './history.js';
@@ -69,27 +70,39 @@ function extentFromForm(): 'all' | { rings: number } {
 
 /** Switches the page to the surface (opening the cube the first time) or back to the mesh. */
 export async function setSurfaceMode(on: boolean): Promise<void> {
-  // A mesh update in flight would draw over the surface: let it land first.
+  if (on === surf.active) return;
+  if (!on) {
+    showModeUi(false);
+    if (app.deformer !== null) {
+      app.viewer?.setMesh(app.shown, app.deformer.normals(), app.indices);
+      frameAll();
+      app.dirty = true; // one update brings back the fold flags and read-outs
+    }
+    app.redraw = true;
+    return;
+  }
+  if (surf.surface === null) return openSurface(() => Surface.example('cube'), 'cube');
+  await enter();
+  showSurfaceMesh(true);
+  frameSurface();
+}
+
+/** Hands the viewer to the surface: the bounce stops and a mesh update in flight lands first (it would draw over the surface). */
+async function enter(): Promise<void> {
+  if (surf.active) return;
+  stopBounce();
   await app.whenIdle();
+  showModeUi(true);
+  app.viewer?.setFlags(new Uint8Array(0));
+}
+
+function showModeUi(on: boolean): void {
   surf.active = on;
   document.body.classList.toggle('surface', on);
   $('mode-mesh').classList.toggle('on', !on);
   $('mode-surface').classList.toggle('on', on);
   app.gesture = null;
   app.dragMarker = null;
-  if (on) {
-    app.viewer?.setFlags(new Uint8Array(0));
-    if (surf.surface === null) await openSurface(() => Surface.example('cube'), 'cube');
-    else {
-      showSurfaceMesh(true);
-      frameSurface();
-    }
-  } else if (app.deformer !== null) {
-    app.viewer?.setMesh(app.shown, app.deformer.normals(), app.indices);
-    frameAll();
-    app.dirty = true; // one update brings back the fold flags and read-outs
-  }
-  app.redraw = true;
 }
 
 /** Opens what `make` gives (in the surface mode); a failure keeps the current surface. */
@@ -97,6 +110,7 @@ export function openSurface(make: () => Promise<Surface>, name: string): Promise
   return queue(async () => {
     try {
       const next = await make();
+      await enter();
       surf.surface?.dispose();
       surf.surface = next;
       surf.name = name.replace(/\.surface\.json$|\.json$/, '') || 'surface';
@@ -106,14 +120,8 @@ export function openSurface(make: () => Promise<Surface>, name: string): Promise
       surf.dragged = null;
       fillScales(next.levels);
       surf.history.reset(step());
+      updateSurfaceHistoryButtons();
       notice('');
-      if (!surf.active) {
-        surf.active = true;
-        document.body.classList.add('surface');
-        $('mode-mesh').classList.remove('on');
-        $('mode-surface').classList.add('on');
-        app.viewer?.setFlags(new Uint8Array(0));
-      }
       showSurfaceMesh(true);
       frameSurface();
     } catch (e) {

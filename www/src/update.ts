@@ -6,6 +6,7 @@ import { describeError, notice, noticeEl } from './dom.js';
 import { showReadouts } from './readouts.js';
 import { draw } from './render.js';
 import { app } from './state.js';
+import { surf } from './surfaceMode.js';
 import type { Deformer, GpuOutputs } from 'isovol';
 
 /**
@@ -109,7 +110,8 @@ async function frameBody(now: number): Promise<void> {
   if (!app.updating) bounceFrame(now);
   // The gesture or bounce that kept frames on the GPU is over: one read-back frame.
   if (app.residentShown && app.gesture === null && !app.bouncing && !app.keepOnGpu) app.dirty = true;
-  if (app.dirty && !app.updating && app.deformer !== null) {
+  // The surface mode owns the viewer's mesh: mesh updates wait until the page is back on the mesh.
+  if (app.dirty && !app.updating && app.deformer !== null && !surf.active) {
     app.dirty = false;
     app.updating = true;
     try {
