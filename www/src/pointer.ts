@@ -1,5 +1,6 @@
 // Pointer gestures on the canvas: orbit / pan / zoom, select, box-select, drag handles (free
-// in the view plane, along a locked axis or a widget arrow), drag and pin the surface.
+// in the view plane, along a locked axis or a widget arrow), drag and pin the surface. In the
+// B-spline surface mode the surface gestures are surfacePointer.ts's; the camera ones stay here.
 
 import { stopBounce } from './bounce.js';
 import { type V3, add, rayLine, rayPlane, scale, sub } from './camera.js';

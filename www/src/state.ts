@@ -1,5 +1,6 @@
 // The page's one state object: everything the page remembers between events lives on `app`,
-// so each module reads and writes the same fields instead of keeping its own variables.
+// so each module reads and writes the same fields instead of keeping its own variables. The
+// B-spline surface mode keeps its session beside it (`surf`, surfaceMode.ts).
 
 import type { Deformer, Report } from 'isovol';
 import type { WasmViewer } from 'isovol-viewer';
