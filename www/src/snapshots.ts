@@ -27,8 +27,16 @@ export function commit(): void {
   updateHistoryButtons();
 }
 
+/** Restores run one after another, so that quick undos land in the order they were asked. */
+let restoring: Promise<void> = Promise.resolve();
+
 /** Brings back snapshot `s` (an undo or redo; null: nothing to go back to). */
-export async function restore(s: Snapshot | null): Promise<void> {
+export function restore(s: Snapshot | null): Promise<void> {
+  restoring = restoring.then(() => restoreNow(s)).catch(() => undefined);
+  return restoring;
+}
+
+async function restoreNow(s: Snapshot | null): Promise<void> {
   if (s === null || app.deformer === null) return;
   stopBounce();
   await app.quiesce();

@@ -441,7 +441,7 @@ for (const mode of modes) {
       await page.fill('#dim-v', '5');
       await page.fill('#dim-w', '5');
       await page.selectOption('#basis', 'bspline3');
-      await page.selectOption('#knots', 'uniform');
+      await page.selectOption('#knots', 'clamped');
       await page.click('#apply-lattice');
       await idle(page);
     });
@@ -552,23 +552,39 @@ for (const mode of modes) {
 
     test('folding lattice: the Jacobian warning appears and names the vertices', async () => {
       await upload(page, 'bunny.off', bunny);
-      const n = await isolatedNode(page);
-      await dragNode(page, n, 0, 0);
-      // Numeric entry: throw the selected node far through the lattice.
-      const x = Number(await page.inputValue('#num-x'));
+      // Numeric entry: throw a node far through the lattice, past the far side on every axis.
+      // Not every node folds the mesh so (a clamped lattice's inner nodes spread the move over
+      // several cells), so try the handles nearest the view's centre until one does.
       const pts = await lattice(page);
-      const span = Math.max(...pts.filter((_, i) => i % 3 === 0)) - Math.min(...pts.filter((_, i) => i % 3 === 0));
-      await page.fill('#num-x', String(x + 1.5 * span));
-      await page.press('#num-x', 'Enter');
-      await idle(page);
-      const folds = await page.evaluate(() => window.isovolDemo.folds());
-      assert.ok(folds > 0, 'a node thrown 1.5 lattice widths folds the map');
+      const tried = [];
+      let folds = 0;
+      while (folds === 0 && tried.length < 8) {
+        const n = await isolatedNode(page, tried);
+        assert.ok(n >= 0, `no isolated handle left after ${tried.join(', ')}`);
+        tried.push(n);
+        await dragNode(page, n, 0, 0);
+        for (const [a, axis] of ['x', 'y', 'z'].entries()) {
+          const v = Number(await page.inputValue(`#num-${axis}`));
+          const vs = pts.filter((_, i) => i % 3 === a);
+          const [lo, hi] = [Math.min(...vs), Math.max(...vs)];
+          await page.fill(`#num-${axis}`, String(v + (v > (lo + hi) / 2 ? -1.5 : 1.5) * (hi - lo)));
+          await page.press(`#num-${axis}`, 'Enter');
+        }
+        await idle(page);
+        folds = await page.evaluate(() => window.isovolDemo.folds());
+        if (folds === 0) {
+          await page.click('h1');
+          for (let k = 0; k < 3; k++) await page.keyboard.press('Control+z');
+          await idle(page);
+        }
+      }
+      assert.ok(folds > 0, `a node thrown 1.5 lattice widths folds the map (handles tried: ${tried.join(', ')})`);
       assert.equal(folds, await page.evaluate(() => window.isovolDemo.jacobianFolds()), 'the per-cell check finds what a Jacobian per vertex finds');
       assert.match(await page.textContent('#fold'), /Jacobian is ≤ 0 at [\d,]+ vertices/);
       assert.ok((await report(page)).relativeError <= bound);
       await shot('08-fold');
       await page.click('h1'); // leave the number field: its own undo is the browser's
-      await page.keyboard.press('Control+z');
+      for (let k = 0; k < 3; k++) await page.keyboard.press('Control+z'); // one step per axis entered
       await idle(page);
       assert.equal(await page.evaluate(() => window.isovolDemo.folds()), 0);
     });
