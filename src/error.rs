@@ -357,6 +357,21 @@ impl Error {
         }
     }
 
+    /// Deserialises JSON `text` as a `root` argument; an error names the field it is in
+    /// (`root.path.to.field`, or `root` itself).
+    pub(crate) fn json_arg<T: serde::de::DeserializeOwned>(text: &str, root: &str) -> Result<T> {
+        let mut de = serde_json::Deserializer::from_str(text);
+        serde_path_to_error::deserialize(&mut de).map_err(|e| {
+            let path = e.path().to_string();
+            let name = if matches!(path.as_str(), "" | "." | "?") {
+                root.to_string()
+            } else {
+                format!("{root}.{path}")
+            };
+            Error::arg(name, e.into_inner().to_string())
+        })
+    }
+
     /// A parse error whose message is one short line: crates' messages can span lines and
     /// quote a whole (possibly huge) offending line or token.
     pub(crate) fn parse(format: &'static str, message: impl Into<String>) -> Self {

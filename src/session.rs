@@ -147,16 +147,7 @@ impl SessionOptions {
         if text.trim().is_empty() {
             return Ok(SessionOptions::default());
         }
-        let mut de = serde_json::Deserializer::from_str(text);
-        serde_path_to_error::deserialize(&mut de).map_err(|e| {
-            let path = e.path().to_string();
-            let name = if matches!(path.as_str(), "" | "." | "?") {
-                "options".to_string()
-            } else {
-                format!("options.{path}")
-            };
-            Error::arg(name, e.into_inner().to_string())
-        })
+        Error::json_arg(text, "options")
     }
 
     /// The lattice options these set (defaults where unset).

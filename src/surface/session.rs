@@ -12,6 +12,7 @@ use std::sync::Arc;
 use glam::DVec3;
 use serde::Serialize;
 
+use super::editor::EditProbe;
 use super::volume::{ThetaCache, trilinear_volume};
 use super::{EditTarget, Editor, Extent, MAX_PINS, Multiresolution, Scale, Surface, SurfacePoint};
 use crate::spline::Theta;
@@ -170,51 +171,13 @@ impl SurfaceSession {
 
     /// Runs one edit and measures it. On an error the surface is unchanged.
     pub fn edit(&mut self, edit: &SurfaceEdit) -> Result<SurfaceEditReport> {
-        let level = match edit.scale {
-            Scale::Level(e) => Some(e),
-            _ => None,
-        };
         let (slot, setup_ms) = self.editor(&edit.scale)?;
         let editor = &mut self.editors[slot].1;
         let t0 = now_ms();
         let prepared =
             editor.prepare_pinned(&self.surface, edit.target, &edit.extent, &edit.pins)?;
         let prepare_ms = now_ms() - t0;
-        // Where a control-point target lives: the fine point, or (levels) a polyhedron vertex.
-        let fine_numbering = matches!(edit.scale, Scale::Fine);
-        let vertex = match edit.target {
-            EditTarget::ControlPoint { index } if level.is_some() => {
-                (0..self.surface.patches().len()).find_map(|q| {
-                    let k = editor.coarse_indices(q).iter().position(|&g| g == index)?;
-                    Some((q, k))
-                })
-            }
-            _ => None,
-        };
-        let position = |s: &Surface, mr: Option<&Multiresolution>| -> Option<DVec3> {
-            match edit.target {
-                EditTarget::SurfacePoint { patch, u, v } => s.eval(patch, u, v).ok(),
-                EditTarget::ControlPoint { index } if fine_numbering => {
-                    s.points().get(index as usize).copied()
-                }
-                EditTarget::ControlPoint { .. } => {
-                    let (q, k) = vertex?;
-                    Some(mr?.patch(q).coarse()[k])
-                }
-            }
-        };
-        let mr_before = match level {
-            Some(e) => Some(Multiresolution::decompose(&self.surface, e)?),
-            None => None,
-        };
-        let before = position(&self.surface, mr_before.as_ref());
-        let pinned = |s: &Surface| -> Result<Vec<DVec3>> {
-            edit.pins
-                .iter()
-                .map(|p| s.eval(p.patch, p.u, p.v))
-                .collect()
-        };
-        let pins_before = pinned(&self.surface)?;
+        let probe = EditProbe::new(editor, &self.surface, edit.target, &edit.pins)?;
         let mut surface = self.surface.clone();
         let outcome = editor.edit(
             &mut surface,
@@ -224,36 +187,13 @@ impl SurfaceSession {
         )?;
         let m0 = now_ms();
         let volume_after = trilinear_volume(&surface, &self.thetas, self.center);
-        let mr_after = match level {
-            Some(e) => Some(Multiresolution::decompose(&surface, e)?),
-            None => None,
-        };
-        let reached = position(&surface, mr_after.as_ref());
-        let pin_error = pinned(&surface)?
-            .iter()
-            .zip(&pins_before)
-            .map(|(a, b)| a.distance(*b))
-            .fold(0.0, f64::max);
-        let target = before.map(|p| p + edit.displacement);
-        let reach_error = match (reached, target) {
-            (Some(a), Some(b)) => a.distance(b),
-            _ => outcome
-                .coarse_displacement
-                .iter()
-                .find(|(g, _)| Some(*g) == prepared.fixed())
-                .map_or(f64::INFINITY, |(_, d)| d.distance(edit.displacement)),
-        };
-        let max_detail_change = match (&mr_before, &mr_after) {
-            (Some(a), Some(b)) => Some(a.max_detail_difference(b)),
-            _ => None,
-        };
-        let moved_points = self
-            .surface
-            .points()
-            .iter()
-            .zip(surface.points())
-            .filter(|(a, b)| a != b)
-            .count();
+        let m = probe.measure(
+            &surface,
+            self.surface.points(),
+            &outcome,
+            prepared.fixed(),
+            edit.displacement,
+        )?;
         if !volume_after.is_finite() || surface.points().iter().any(|p| !p.is_finite()) {
             return Err(Error::arg(
                 "displacement",
@@ -271,13 +211,13 @@ impl SurfaceSession {
             volume_before,
             volume_after,
             relative_error: ((volume_after - volume_before) / volume_before).abs(),
-            target: target.map(|p| p.to_array()),
-            reached: reached.map(|p| p.to_array()),
-            reach_error,
-            pin_error,
-            max_detail_change,
+            target: m.target_position.map(|p| p.to_array()),
+            reached: m.position_after.map(|p| p.to_array()),
+            reach_error: m.reach_error,
+            pin_error: m.pin_error,
+            max_detail_change: m.max_detail_change,
             free_points: prepared.free().len(),
-            moved_points,
+            moved_points: m.moved_points,
             stage_ms: vec![
                 ("setup", setup_ms),
                 ("prepare", prepare_ms),
@@ -456,16 +396,7 @@ impl SurfaceSession {
     /// coarse knots and control-point nodes are resolved here; errors name the field
     /// (`edit.target.patch`, `edit.scale`, …).
     pub fn edit_from_json(&mut self, text: &str) -> Result<SurfaceEdit> {
-        let mut de = serde_json::Deserializer::from_str(text);
-        let w: wire::Edit = serde_path_to_error::deserialize(&mut de).map_err(|e| {
-            let path = e.path().to_string();
-            let name = if matches!(path.as_str(), "" | "." | "?") {
-                "edit".to_string()
-            } else {
-                format!("edit.{path}")
-            };
-            Error::arg(name, e.into_inner().to_string())
-        })?;
+        let w: wire::Edit = Error::json_arg(text, "edit")?;
         let scale = match w.scale {
             None => Scale::Fine,
             Some(s) => self.scale_from_wire(s)?,
