@@ -591,6 +591,9 @@ for (const mode of modes) {
 
     if (mode === 'webgpu') {
       test('losing the WebGPU compute device mid-session: notice, CPU takes over, same lattice', async () => {
+        // A fresh deformer on WebGPU: an earlier test's extreme lattice may have had a frame
+        // refused by its f32 check, after which a deformer stays on the CPU (by design).
+        await upload(page, 'bunny.off', bunny);
         const n = await isolatedNode(page);
         const count = await page.evaluate(() => window.__devices.length);
         assert.ok(count >= 1, `devices seen: ${count}`);
