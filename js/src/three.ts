@@ -8,8 +8,11 @@
  * await g.update();   // writes position/normal in place (needsUpdate = true)
  * ```
  *
- * Only types come from `three` (an optional peer dependency): this module has no runtime
- * import of it, so it works with whatever copy of three the geometry came from.
+ * The lattice gizmo — {@link LatticeHelper} (the cage, drawn) and {@link LatticeControls}
+ * (its pointer gestures, in the shape of `TransformControls`) — comes from here too.
+ *
+ * `three` is an optional peer dependency of the package: this module imports it (the helper
+ * is an `Object3D`), the core `isovol` module never does.
  *
  * @module
  */
@@ -17,6 +20,16 @@
 import type { BufferAttribute, BufferGeometry, InterleavedBufferAttribute } from 'three';
 import { Deformer, type DeformerOptions, type GpuOutputs, type Lattice } from './index.js';
 import { IsovolError, invalidArgument } from './errors.js';
+
+export { LatticeHelper, type LatticeHelperOptions } from './latticeHelper.js';
+export {
+  LatticeControls,
+  type LatticeAxis,
+  type LatticeControlsEventMap,
+  type LatticeControlsMode,
+  type LatticeControlsOptions,
+  type LatticeEditKind,
+} from './latticeControls.js';
 
 /** Options of {@link createDeformer}: the deformer's options, plus how to write normals. */
 export interface GeometryDeformerOptions extends Omit<DeformerOptions, 'name'> {
@@ -50,13 +63,16 @@ export class IsovolGeometry {
   readonly deformer: Deformer;
   /** For each vertex of the geometry, the index of its welded vertex in the deformer. */
   readonly vertexMap: Uint32Array;
+  /** The welded rest positions (x, y, z per deformer vertex, f64): where drags are measured from. */
+  readonly restPositions: Float64Array;
   readonly #normals: 'deformer' | 'compute' | 'none';
   #gpu: GatherPass | undefined;
 
-  private constructor(geometry: BufferGeometry, deformer: Deformer, map: Uint32Array, normals: 'deformer' | 'compute' | 'none') {
+  private constructor(geometry: BufferGeometry, deformer: Deformer, map: Uint32Array, rest: Float64Array, normals: 'deformer' | 'compute' | 'none') {
     this.geometry = geometry;
     this.deformer = deformer;
     this.vertexMap = map;
+    this.restPositions = rest;
     this.#normals = normals;
   }
 
@@ -78,7 +94,7 @@ export class IsovolGeometry {
     const { positions, map } = weld(position, weldTolerance);
     const indices = triangles(geometry, position.count, map);
     const deformer = await Deformer.create({ positions, indices }, rest);
-    return new IsovolGeometry(geometry, deformer, map, normals);
+    return new IsovolGeometry(geometry, deformer, map, positions, normals);
   }
 
   /** The deformer's lattice. */

@@ -1,0 +1,689 @@
+/**
+ * `LatticeControls`: the lattice gizmo's gestures on a three.js canvas, in the shape of
+ * `TransformControls`: construct it with the deformed geometry, the camera and the DOM element,
+ * listen to its events, `dispose()` it.
+ *
+ * ```js
+ * const target = await createDeformer(mesh.geometry, { dims: 5 });
+ * const controls = new LatticeControls(target, camera, renderer.domElement);
+ * mesh.add(controls.helper);
+ * controls.addEventListener('change', render);
+ * controls.addEventListener('dragging-changed', (e) => { orbit.enabled = !e.value; });
+ * controls.addEventListener('edit-end', (e) => undoStack.push(e.before));
+ * ```
+ *
+ * Gestures (pointer events: mouse, pen and touch; the primary button):
+ * - **nodes** mode (default): click a node to select it, Shift-click to add or remove it, drag a
+ *   selected node to move the selection in the view plane — or along one lattice axis while
+ *   {@link LatticeControls.axis} is set (keys X, Y, Z toggle it). Ctrl/⌘- or Shift-drag from
+ *   empty space selects by box (Shift adds), as does any drag from empty space while
+ *   {@link LatticeControls.boxSelect} is set (for touch). A click on empty space clears the
+ *   selection. Other drags are left to the camera controls.
+ * - **surface** mode: drag a point of the mesh and the volume-preserving correction puts that
+ *   surface point exactly under the pointer (`Deformer.drag`, the paper's point constraint);
+ *   Shift-click pins a surface point where it is. When a drag ends, the corrected lattice that
+ *   met it becomes the lattice (so the next edit starts from what is shown) and the pins stay.
+ * - Escape cancels a drag in progress (the lattice goes back to where it started).
+ *
+ * Each change of the lattice asks for one `update()` of the geometry; while one is in flight
+ * the next waits and only the newest lattice is computed (at most one in flight, one queued).
+ * Coordinates: the lattice lives in the geometry's coordinates; the helper's world matrix maps
+ * them to the scene, so add {@link LatticeControls.helper} as a child of the mesh.
+ *
+ * @module
+ */
+
+import { EventDispatcher, Matrix4, Plane, Ray, Raycaster, Vector2, Vector3 } from 'three';
+import type { Camera, OrthographicCamera, PerspectiveCamera } from 'three';
+import { IsovolError, invalidArgument } from './errors.js';
+import { LatticeHelper, type LatticeHelperOptions } from './latticeHelper.js';
+import type { IsovolGeometry } from './three.js';
+
+/** What a pointer drag does: move lattice nodes, or drag the mesh's surface. */
+export type LatticeControlsMode = 'nodes' | 'surface';
+
+/** A lattice axis a drag is locked to (`null`: free in the view plane). */
+export type LatticeAxis = 'x' | 'y' | 'z' | null;
+
+/** Options of {@link LatticeControls} (every one has a default). */
+export interface LatticeControlsOptions {
+  /** The helper to draw into and to take the geometry's world matrix from (default: a new `LatticeHelper(target, helperOptions)`). */
+  helper?: LatticeHelper;
+  /** Options of the helper made when `helper` is not given. */
+  helperOptions?: LatticeHelperOptions;
+  /** A three.js `WebGPURenderer` to pass to `target.update({ renderer })` (GPU-resident frames; default: read back). */
+  renderer?: unknown;
+  /** Keys X, Y, Z (axis lock) and Escape (cancel), listened to on the element's document (default `true`). */
+  keyboard?: boolean;
+  /** How far from a node's centre a pointer still picks it, in CSS pixels (default: node radius + 4). */
+  pickRadius?: number;
+}
+
+/** What an edit was, in an `edit-end` event. */
+export type LatticeEditKind = 'nodes' | 'surface' | 'pin';
+
+/** The events of {@link LatticeControls}. */
+export interface LatticeControlsEventMap {
+  /** The geometry or the helper changed (a frame was applied, the selection or hover changed): render. */
+  change: object;
+  /** A drag (of nodes, the surface, or a selection box) started (`true`) or ended (`false`). */
+  'dragging-changed': { value: boolean };
+  /** The selection changed; `selection` holds the selected node indices, ascending. */
+  select: { selection: Uint32Array };
+  /**
+   * An edit finished: the lattice's points (x, y, z per node) before and after it — enough for
+   * an undo stack (`target.lattice.setPoints(e.before); controls.update()`). For `pin`, before
+   * and after are equal (the pin is added to the deformer).
+   */
+  'edit-end': { kind: LatticeEditKind; before: Float64Array; after: Float64Array };
+  /** An update failed (the lattice is kept; `error` is an `IsovolError`). Without a listener it goes to `console.error`. */
+  error: { error: unknown };
+}
+
+type Gesture =
+  | { kind: 'nodes'; pointer: number; origin: Float64Array; start: Float64Array; center: Vector3; plane: Plane; hit0: Vector3 | null; axis: Vector3 | null; t0: number; moved: boolean }
+  | { kind: 'surface'; pointer: number; start: Float64Array; index: number; hit: Vector3; plane: Plane; moved: boolean }
+  | { kind: 'box'; pointer: number; x0: number; y0: number; add: boolean; box: HTMLElement | null }
+  | { kind: 'click'; pointer: number; x0: number; y0: number };
+
+const AXES: Record<'x' | 'y' | 'z', Vector3> = { x: new Vector3(1, 0, 0), y: new Vector3(0, 1, 0), z: new Vector3(0, 0, 1) };
+
+/** The lattice gizmo's pointer gestures (see the module docs). */
+export class LatticeControls extends EventDispatcher<LatticeControlsEventMap> {
+  /** The deformed geometry. */
+  readonly target: IsovolGeometry;
+  /** The camera the element shows (perspective or orthographic). */
+  camera: PerspectiveCamera | OrthographicCamera;
+  /** The element listened to (usually `renderer.domElement`). */
+  readonly domElement: HTMLElement;
+  /** The cage drawn for these controls (add it as a child of the mesh). */
+  readonly helper: LatticeHelper;
+  /** When `false`, pointer and key events are ignored (a drag in progress ends). */
+  enabled = true;
+  /** What a drag does (default `nodes`). */
+  mode: LatticeControlsMode = 'nodes';
+  /** The lattice axis node and surface drags are locked to (default `null`: the view plane). */
+  axis: LatticeAxis = null;
+  /** When `true`, a drag from empty space selects by box (then it resets to `false`). */
+  boxSelect = false;
+  readonly #renderer: unknown;
+  readonly #pickRadius: number | undefined;
+  readonly #ownsHelper: boolean;
+  readonly #listeners: Array<[EventTarget, string, EventListener, AddEventListenerOptions | boolean]> = [];
+  #gesture: Gesture | null = null;
+  /** The last pointer position of a gesture (client pixels), to re-anchor a drag on an axis key. */
+  #pointer = { x: 0, y: 0 };
+  #pins: Array<[number, number, number]> = [];
+  #queued = false;
+  #running: Promise<void> | null = null;
+  #disposed = false;
+
+  constructor(target: IsovolGeometry, camera: Camera, domElement: HTMLElement, options: LatticeControlsOptions = {}) {
+    super();
+    if (target === null || typeof target !== 'object' || !('deformer' in target) || !('restPositions' in target)) {
+      throw invalidArgument('target', 'must be an IsovolGeometry (from createDeformer in isovol/three)');
+    }
+    if (target.deformer.disposed) throw new IsovolError('disposed', 'the deformer was disposed');
+    this.camera = checkCamera(camera);
+    if (
+      domElement === null ||
+      typeof domElement !== 'object' ||
+      (domElement as { nodeType?: unknown }).nodeType !== 1 ||
+      typeof domElement.addEventListener !== 'function' ||
+      typeof domElement.getBoundingClientRect !== 'function'
+    ) {
+      throw invalidArgument('domElement', 'must be a DOM element (e.g. renderer.domElement)');
+    }
+    const o = options ?? {};
+    if (typeof o !== 'object') throw invalidArgument('options', 'must be an object');
+    if (o.pickRadius !== undefined && (typeof o.pickRadius !== 'number' || !(o.pickRadius > 0))) {
+      throw invalidArgument('options.pickRadius', `must be a positive number of pixels, got ${String(o.pickRadius)}`);
+    }
+    if (o.helper !== undefined && !(o.helper instanceof LatticeHelper)) throw invalidArgument('options.helper', 'must be a LatticeHelper');
+    if (o.helper !== undefined && o.helper.target !== target) throw invalidArgument('options.helper', 'draws another target');
+    this.target = target;
+    this.domElement = domElement;
+    this.#ownsHelper = o.helper === undefined;
+    this.helper = o.helper ?? new LatticeHelper(target, o.helperOptions);
+    this.#renderer = o.renderer;
+    this.#pickRadius = o.pickRadius;
+    this.#listen(domElement, 'pointerdown', (e) => this.#onPointerDown(e as PointerEvent), { capture: true });
+    this.#listen(domElement, 'pointermove', (e) => this.#onPointerMove(e as PointerEvent));
+    this.#listen(domElement, 'pointerup', (e) => this.#onPointerUp(e as PointerEvent));
+    this.#listen(domElement, 'pointercancel', (e) => this.#onPointerUp(e as PointerEvent));
+    this.#listen(domElement, 'pointerleave', () => this.#hover(-1));
+    if (o.keyboard !== false) {
+      const doc = domElement.ownerDocument as Document | null | undefined;
+      if (doc !== null && doc !== undefined && typeof doc.addEventListener === 'function') {
+        this.#listen(doc, 'keydown', (e) => this.#onKeyDown(e as KeyboardEvent));
+      }
+    }
+    // Touch drags on nodes must reach us, not scroll the page.
+    if (domElement.style !== undefined && domElement.style.touchAction === '') domElement.style.touchAction = 'none';
+  }
+
+  /** Whether a drag (nodes, surface or box) is in progress. */
+  get dragging(): boolean {
+    const g = this.#gesture;
+    return g !== null && g.kind !== 'click';
+  }
+
+  /** The selected node indices, ascending (the lattice's own selection). */
+  get selection(): Uint32Array {
+    this.#check();
+    return this.target.lattice.selection;
+  }
+
+  /** Selects `nodes` (replacing the selection), redraws the helper, and sends `select` and `change`. */
+  select(nodes: Uint32Array | ArrayLike<number> | Iterable<number>): void {
+    this.#check();
+    this.target.lattice.select(nodes);
+    this.target.lattice.select(ascending(this.target.lattice.selection));
+    this.#selectionChanged();
+  }
+
+  /** The pinned surface points (rest coordinates, as given to `Deformer.pin`). */
+  get pins(): ReadonlyArray<readonly [number, number, number]> {
+    return this.#pins;
+  }
+
+  /** Removes every pin (and drag) and updates. */
+  clearPins(): Promise<void> {
+    this.#check();
+    this.#pins = [];
+    this.target.deformer.clearDrags();
+    return this.update();
+  }
+
+  /**
+   * Asks for an update of the geometry from the current lattice (after changing it yourself,
+   * e.g. an undo): at most one runs at a time, and calls while one runs are merged into one
+   * more. Resolves when the geometry shows the lattice as it was at the call (errors go to the
+   * `error` event).
+   */
+  update(): Promise<void> {
+    this.#check();
+    this.#queued = true;
+    if (this.#running === null) this.#running = this.#drain();
+    return this.#running;
+  }
+
+  /** The lattice node drawn under the client point (`clientX`, `clientY`), nearest to the eye, or -1. */
+  pickNode(clientX: number, clientY: number): number {
+    this.#check();
+    const { x, y } = this.#local(clientX, clientY);
+    const pts = this.target.lattice.points();
+    const r = this.#pickRadius ?? this.helper.nodeSize / 2 + 4;
+    const m = this.#matrix();
+    const p = new Vector3();
+    let best = -1;
+    let depth = Infinity;
+    for (let n = 0; n < pts.length / 3; n++) {
+      const s = this.#toScreen(p.set(pts[3 * n] as number, pts[3 * n + 1] as number, pts[3 * n + 2] as number).applyMatrix4(m));
+      if (s === null) continue;
+      if (Math.hypot(s.x - x, s.y - y) <= r && s.z < depth) {
+        best = n;
+        depth = s.z;
+      }
+    }
+    return best;
+  }
+
+  /** Where node `n` is drawn, in client (CSS pixel) coordinates; `null` behind the camera. */
+  nodeClientPosition(n: number): { x: number; y: number } | null {
+    this.#check();
+    const pts = this.target.lattice.points();
+    if (!Number.isInteger(n) || n < 0 || 3 * n >= pts.length) throw invalidArgument('n', `${n} is not a node index (lattice has ${pts.length / 3})`);
+    const s = this.#toScreen(new Vector3(pts[3 * n], pts[3 * n + 1], pts[3 * n + 2]).applyMatrix4(this.#matrix()));
+    if (s === null) return null;
+    const rect = this.domElement.getBoundingClientRect();
+    return { x: rect.left + s.x, y: rect.top + s.y };
+  }
+
+  /**
+   * The mesh's surface under the client point: the hit in the geometry's coordinates (`point`),
+   * the rest-surface point it shows (`source`), and the triangle; `null` for none. Uses the last
+   * read-back positions.
+   */
+  pickSurface(clientX: number, clientY: number): { point: [number, number, number]; source: [number, number, number]; face: number } | null {
+    this.#check();
+    const ray = this.#ray(clientX, clientY).applyMatrix4(new Matrix4().copy(this.#matrix()).invert());
+    const hit = raycast(ray, this.target.deformer.positions(), this.target.deformer.indices());
+    if (hit === null) return null;
+    const rest = this.target.restPositions;
+    const idx = this.target.deformer.indices();
+    const w = [1 - hit.u - hit.v, hit.u, hit.v];
+    const source: [number, number, number] = [0, 0, 0];
+    for (let k = 0; k < 3; k++) {
+      const i = 3 * (idx[3 * hit.face + k] as number);
+      for (let a = 0; a < 3; a++) source[a] = (source[a] as number) + (w[k] as number) * (rest[i + a] as number);
+    }
+    const p = ray.at(hit.t, new Vector3());
+    return { point: [p.x, p.y, p.z], source, face: hit.face };
+  }
+
+  /** Removes every listener it added, ends a drag, and disposes the helper it made. Idempotent; later calls throw `disposed`. */
+  dispose(): void {
+    if (this.#disposed) return;
+    this.#endGesture(false);
+    this.#disposed = true;
+    for (const [t, type, f, opts] of this.#listeners) t.removeEventListener(type, f, opts);
+    this.#listeners.length = 0;
+    if (this.#ownsHelper) this.helper.dispose();
+  }
+
+  // ---- events ---------------------------------------------------------------------------
+
+  #listen(t: EventTarget, type: string, f: EventListener, opts: AddEventListenerOptions | boolean = false): void {
+    t.addEventListener(type, f, opts);
+    this.#listeners.push([t, type, f, opts]);
+  }
+
+  #live(): boolean {
+    return !this.#disposed && this.enabled && !this.target.deformer.disposed;
+  }
+
+  #onPointerDown(e: PointerEvent): void {
+    if (!this.#live() || (this.#gesture !== null && this.#gesture.kind !== 'click') || e.button !== 0) return;
+    this.#pointer = { x: e.clientX, y: e.clientY };
+    const shift = e.shiftKey;
+    const box = e.ctrlKey || e.metaKey || shift || this.boxSelect;
+    if (this.mode === 'surface') {
+      const hit = this.pickSurface(e.clientX, e.clientY);
+      if (hit === null) return;
+      if (shift) {
+        this.target.deformer.pin(hit.source);
+        this.#pins.push(hit.source);
+        const points = this.target.lattice.points();
+        void this.update();
+        this.dispatchEvent({ type: 'edit-end', kind: 'pin', before: points, after: points.slice() });
+        return;
+      }
+      const m = this.#matrix();
+      const hitWorld = new Vector3(...hit.point).applyMatrix4(m);
+      const index = this.target.deformer.drag(hit.source, hit.point);
+      this.#start(e, { kind: 'surface', pointer: e.pointerId, start: this.target.lattice.points(), index, hit: hitWorld, plane: this.#viewPlane(hitWorld), moved: false });
+      return;
+    }
+    const n = this.pickNode(e.clientX, e.clientY);
+    if (n < 0) {
+      const { x, y } = this.#local(e.clientX, e.clientY);
+      if (box) {
+        this.boxSelect = false;
+        this.#start(e, { kind: 'box', pointer: e.pointerId, x0: x, y0: y, add: shift, box: null });
+      } else {
+        this.#gesture = { kind: 'click', pointer: e.pointerId, x0: x, y0: y };
+      }
+      return;
+    }
+    const lattice = this.target.lattice;
+    const selected = new Set(lattice.selection);
+    if (shift) {
+      if (selected.has(n)) selected.delete(n);
+      else selected.add(n);
+      lattice.select(ascending(selected));
+      this.#selectionChanged();
+      if (!selected.has(n)) return;
+    } else if (!selected.has(n)) {
+      lattice.select([n]);
+      this.#selectionChanged();
+    }
+    const anchor = this.#anchor(e.clientX, e.clientY);
+    this.#start(e, { kind: 'nodes', pointer: e.pointerId, origin: anchor.start, ...anchor, moved: false });
+  }
+
+  /** Where a node drag measures from: the lattice now, the selection's centre, the pointer's hit on its plane or axis. */
+  #anchor(clientX: number, clientY: number): { start: Float64Array; center: Vector3; plane: Plane; hit0: Vector3 | null; axis: Vector3 | null; t0: number } {
+    const start = this.target.lattice.points();
+    const sel = this.target.lattice.selection;
+    const center = new Vector3();
+    for (const i of sel) center.add(new Vector3(start[3 * i], start[3 * i + 1], start[3 * i + 2]));
+    center.divideScalar(Math.max(sel.length, 1)).applyMatrix4(this.#matrix());
+    const plane = this.#viewPlane(center);
+    const ray = this.#ray(clientX, clientY);
+    const axis = this.#axisWorld();
+    return { start, center, plane, hit0: ray.intersectPlane(plane, new Vector3()), axis, t0: axis === null ? 0 : lineParameter(ray, center, axis) };
+  }
+
+  #onPointerMove(e: PointerEvent): void {
+    if (this.#disposed || this.target.deformer.disposed) return;
+    const g = this.#gesture;
+    if (g === null) {
+      if (this.enabled && this.mode === 'nodes' && e.buttons === 0) this.#hover(this.pickNode(e.clientX, e.clientY));
+      return;
+    }
+    if (e.pointerId !== g.pointer) return;
+    this.#pointer = { x: e.clientX, y: e.clientY };
+    if (!this.enabled) {
+      this.#endGesture(true);
+      return;
+    }
+    const ray = this.#ray(e.clientX, e.clientY);
+    switch (g.kind) {
+      case 'click':
+        break;
+      case 'box': {
+        const { x, y } = this.#local(e.clientX, e.clientY);
+        g.box ??= this.#boxElement();
+        if (g.box !== null) {
+          const rect = this.domElement.getBoundingClientRect();
+          Object.assign(g.box.style, {
+            display: 'block',
+            left: `${rect.left + Math.min(g.x0, x)}px`,
+            top: `${rect.top + Math.min(g.y0, y)}px`,
+            width: `${Math.abs(x - g.x0)}px`,
+            height: `${Math.abs(y - g.y0)}px`,
+          });
+        }
+        break;
+      }
+      case 'nodes': {
+        let delta: Vector3 | null = null;
+        if (g.axis !== null) {
+          const t = lineParameter(ray, g.center, g.axis);
+          if (Number.isFinite(t)) delta = g.axis.clone().multiplyScalar(t - g.t0);
+        } else if (g.hit0 !== null) {
+          const p = ray.intersectPlane(g.plane, new Vector3());
+          if (p !== null) delta = p.sub(g.hit0);
+        }
+        if (delta === null) break;
+        // The world-space move, in the geometry's coordinates.
+        const inv = new Matrix4().copy(this.#matrix()).invert();
+        const a = g.center.clone().applyMatrix4(inv);
+        const d = g.center.clone().add(delta).applyMatrix4(inv).sub(a);
+        const pts = g.start.slice();
+        for (const n of this.target.lattice.selection) {
+          pts[3 * n] = (pts[3 * n] as number) + d.x;
+          pts[3 * n + 1] = (pts[3 * n + 1] as number) + d.y;
+          pts[3 * n + 2] = (pts[3 * n + 2] as number) + d.z;
+        }
+        this.target.lattice.setPoints(pts);
+        g.moved = true;
+        void this.update();
+        break;
+      }
+      case 'surface': {
+        const axis = this.#axisWorld();
+        let p: Vector3 | null;
+        if (axis !== null) {
+          const t = lineParameter(ray, g.hit, axis);
+          p = Number.isFinite(t) ? g.hit.clone().addScaledVector(axis, t) : null;
+        } else {
+          p = ray.intersectPlane(g.plane, new Vector3());
+        }
+        if (p === null) break;
+        p.applyMatrix4(new Matrix4().copy(this.#matrix()).invert());
+        this.target.deformer.setDragTarget(g.index, [p.x, p.y, p.z]);
+        g.moved = true;
+        void this.update();
+        break;
+      }
+    }
+  }
+
+  #onPointerUp(e: PointerEvent): void {
+    const g = this.#gesture;
+    if (g === null || e.pointerId !== g.pointer) return;
+    if (this.#disposed || this.target.deformer.disposed) {
+      this.#gesture = null;
+      return;
+    }
+    if (g.kind === 'click') {
+      this.#gesture = null;
+      const { x, y } = this.#local(e.clientX, e.clientY);
+      // A click (not a camera drag) on empty space clears the selection.
+      if (Math.hypot(x - g.x0, y - g.y0) < 4 && this.target.lattice.selection.length > 0) this.select([]);
+      return;
+    }
+    if (g.kind === 'box') {
+      const { x, y } = this.#local(e.clientX, e.clientY);
+      const [l, r, t, b] = [Math.min(g.x0, x), Math.max(g.x0, x), Math.min(g.y0, y), Math.max(g.y0, y)];
+      const chosen = new Set(g.add ? this.target.lattice.selection : []);
+      const pts = this.target.lattice.points();
+      const m = this.#matrix();
+      const p = new Vector3();
+      for (let n = 0; n < pts.length / 3; n++) {
+        const s = this.#toScreen(p.set(pts[3 * n] as number, pts[3 * n + 1] as number, pts[3 * n + 2] as number).applyMatrix4(m));
+        if (s !== null && s.x >= l && s.x <= r && s.y >= t && s.y <= b) chosen.add(n);
+      }
+      this.target.lattice.select(ascending(chosen));
+      this.#endGesture(false);
+      this.#selectionChanged();
+      return;
+    }
+    this.#endGesture(false);
+  }
+
+  #onKeyDown(e: KeyboardEvent): void {
+    if (!this.#live()) return;
+    const el = e.target as { tagName?: string; isContentEditable?: boolean } | null;
+    if (el !== null && (el.tagName === 'INPUT' || el.tagName === 'TEXTAREA' || el.tagName === 'SELECT' || el.isContentEditable === true)) return;
+    if (e.ctrlKey || e.metaKey || e.altKey) return;
+    const k = e.key.toLowerCase();
+    if (k === 'x' || k === 'y' || k === 'z') {
+      this.axis = this.axis === k ? null : k;
+      const g = this.#gesture;
+      // A node drag re-anchors on the new constraint (from where the nodes are now).
+      if (g !== null && g.kind === 'nodes') Object.assign(g, this.#anchor(this.#pointer.x, this.#pointer.y));
+      this.dispatchEvent({ type: 'change' });
+    } else if (k === 'escape' && this.dragging) {
+      this.#endGesture(true);
+    }
+  }
+
+  // ---- gestures ---------------------------------------------------------------------------
+
+  #start(e: PointerEvent, g: Gesture): void {
+    this.#gesture = g;
+    try {
+      this.domElement.setPointerCapture?.(e.pointerId);
+    } catch {
+      // A synthetic or already released pointer: the drag works without capture.
+    }
+    this.dispatchEvent({ type: 'dragging-changed', value: true });
+  }
+
+  /** Ends the gesture: `cancel` puts the lattice back (and drops a surface drag). */
+  #endGesture(cancel: boolean): void {
+    const g = this.#gesture;
+    if (g === null) return;
+    this.#gesture = null;
+    if (g.kind === 'click') return;
+    try {
+      this.domElement.releasePointerCapture?.(g.pointer);
+    } catch {
+      // Not captured.
+    }
+    const live = !this.#disposed && !this.target.deformer.disposed;
+    if (g.kind === 'box') {
+      g.box?.remove();
+    } else if (live && g.kind === 'nodes') {
+      if (cancel && g.moved) {
+        this.target.lattice.setPoints(g.origin);
+        void this.update();
+      } else if (g.moved) {
+        this.dispatchEvent({ type: 'edit-end', kind: 'nodes', before: g.origin, after: this.target.lattice.points() });
+      }
+    } else if (live && g.kind === 'surface') {
+      void this.#finishSurfaceDrag(g.start, g.moved && !cancel);
+    }
+    this.dispatchEvent({ type: 'dragging-changed', value: false });
+  }
+
+  /** A surface drag becomes a lattice edit: the corrected lattice that met it is kept, the pins are re-made. */
+  async #finishSurfaceDrag(before: Float64Array, keep: boolean): Promise<void> {
+    await this.update();
+    if (this.#disposed || this.target.deformer.disposed) return;
+    const lattice = this.target.lattice;
+    if (keep) lattice.setPoints(lattice.correctedPoints());
+    this.target.deformer.clearDrags();
+    for (const p of this.#pins) this.target.deformer.pin(p);
+    if (!keep) lattice.setPoints(before);
+    await this.update();
+    if (keep) this.dispatchEvent({ type: 'edit-end', kind: 'surface', before, after: lattice.points() });
+  }
+
+  async #drain(): Promise<void> {
+    try {
+      while (this.#queued && !this.#disposed && !this.target.deformer.disposed) {
+        this.#queued = false;
+        try {
+          await (this.#renderer === undefined ? this.target.update() : this.target.update({ renderer: this.#renderer }));
+        } catch (error) {
+          // Never silent: to the app's `error` listener, else to the console.
+          if (!this.#hasErrorListener()) console.error('isovol LatticeControls: update failed', error);
+          this.dispatchEvent({ type: 'error', error });
+        }
+        if (this.#disposed || this.target.deformer.disposed) break;
+        this.helper.update();
+        this.dispatchEvent({ type: 'change' });
+      }
+    } finally {
+      this.#running = null;
+    }
+  }
+
+  #hasErrorListener(): boolean {
+    // EventDispatcher keeps its listeners in `_listeners` (three has no count query).
+    const listeners = (this as unknown as { _listeners?: Record<string, unknown[]> })._listeners;
+    return (listeners?.error?.length ?? 0) > 0;
+  }
+
+  #selectionChanged(): void {
+    this.helper.update();
+    this.dispatchEvent({ type: 'select', selection: this.target.lattice.selection });
+    this.dispatchEvent({ type: 'change' });
+  }
+
+  #hover(n: number): void {
+    if (this.#disposed || n === this.helper.hovered || this.target.deformer.disposed) return;
+    this.helper.hovered = n;
+    this.helper.update();
+    this.dispatchEvent({ type: 'change' });
+  }
+
+  // ---- geometry ---------------------------------------------------------------------------
+
+  #check(): void {
+    if (this.#disposed) throw new IsovolError('disposed', 'the LatticeControls were disposed');
+    if (this.target.deformer.disposed) throw new IsovolError('disposed', 'the deformer was disposed');
+  }
+
+  /** Geometry (lattice) coordinates → world. */
+  #matrix(): Matrix4 {
+    this.helper.updateWorldMatrix(true, false);
+    return this.helper.matrixWorld;
+  }
+
+  /** The locked lattice axis in world space (unit), or null. */
+  #axisWorld(): Vector3 | null {
+    if (this.axis === null) return null;
+    const m = this.#matrix();
+    const o = new Vector3().applyMatrix4(m);
+    const d = AXES[this.axis].clone().applyMatrix4(m).sub(o);
+    return d.lengthSq() > 0 ? d.normalize() : null;
+  }
+
+  /** The plane through `p` facing the camera. */
+  #viewPlane(p: Vector3): Plane {
+    this.camera.updateMatrixWorld();
+    const n = this.camera.getWorldDirection(new Vector3());
+    return new Plane().setFromNormalAndCoplanarPoint(n, p);
+  }
+
+  #local(clientX: number, clientY: number): { x: number; y: number } {
+    const r = this.domElement.getBoundingClientRect();
+    return { x: clientX - r.left, y: clientY - r.top };
+  }
+
+  /** The world-space ray through a client point. */
+  #ray(clientX: number, clientY: number): Ray {
+    const r = this.domElement.getBoundingClientRect();
+    const ndc = new Vector2(((clientX - r.left) / Math.max(r.width, 1)) * 2 - 1, -((clientY - r.top) / Math.max(r.height, 1)) * 2 + 1);
+    this.camera.updateMatrixWorld();
+    const caster = new Raycaster();
+    caster.setFromCamera(ndc, this.camera);
+    return caster.ray.clone();
+  }
+
+  /** A world point in element pixels (x, y) and NDC depth (z); null behind the camera or past its far plane. */
+  #toScreen(p: Vector3): Vector3 | null {
+    this.camera.updateMatrixWorld();
+    const view = p.clone().applyMatrix4(this.camera.matrixWorldInverse);
+    if ((this.camera as PerspectiveCamera).isPerspectiveCamera === true && view.z >= 0) return null;
+    const ndc = view.applyMatrix4(this.camera.projectionMatrix);
+    if (!(ndc.z >= -1 && ndc.z <= 1)) return null;
+    const r = this.domElement.getBoundingClientRect();
+    return new Vector3(((ndc.x + 1) / 2) * r.width, ((1 - ndc.y) / 2) * r.height, ndc.z);
+  }
+
+  #boxElement(): HTMLElement | null {
+    const doc = this.domElement.ownerDocument as Document | null | undefined;
+    if (doc === null || doc === undefined || typeof doc.createElement !== 'function' || doc.body === null) return null;
+    const el = doc.createElement('div');
+    el.className = 'isovol-selection-box';
+    Object.assign(el.style, {
+      position: 'fixed',
+      pointerEvents: 'none',
+      border: '1px dashed #ffb020',
+      background: 'rgba(255, 176, 32, 0.08)',
+      zIndex: '10',
+      display: 'none',
+    });
+    doc.body.appendChild(el);
+    return el;
+  }
+}
+
+function ascending(nodes: Iterable<number>): Uint32Array {
+  return Uint32Array.from(new Set(nodes)).sort();
+}
+
+function checkCamera(camera: Camera): PerspectiveCamera | OrthographicCamera {
+  const c = camera as Partial<PerspectiveCamera & OrthographicCamera> | null;
+  if (c === null || typeof c !== 'object' || (c.isPerspectiveCamera !== true && c.isOrthographicCamera !== true)) {
+    const kind = c !== null && typeof c === 'object' ? String((c as { type?: unknown }).type ?? c.constructor?.name) : String(c);
+    throw invalidArgument('camera', `must be a PerspectiveCamera or an OrthographicCamera, got ${kind}`);
+  }
+  return camera as PerspectiveCamera | OrthographicCamera;
+}
+
+/** The parameter along the line `origin + t dir` of its point closest to the ray (NaN when parallel). */
+function lineParameter(ray: Ray, origin: Vector3, dir: Vector3): number {
+  // Closest points of two lines: solve for t on the line, s on the ray.
+  const w = origin.clone().sub(ray.origin);
+  const b = dir.dot(ray.direction);
+  const d = dir.dot(w);
+  const e = ray.direction.dot(w);
+  const denom = 1 - b * b;
+  if (Math.abs(denom) < 1e-9) return Number.NaN;
+  return (b * e - d) / denom;
+}
+
+/** Nearest triangle hit by `ray` (both sides), Möller–Trumbore. */
+function raycast(ray: Ray, p: Float32Array, idx: Uint32Array): { t: number; u: number; v: number; face: number } | null {
+  const o = ray.origin;
+  const d = ray.direction;
+  let best: { t: number; u: number; v: number; face: number } | null = null;
+  for (let f = 0; f < idx.length / 3; f++) {
+    const a = 3 * (idx[3 * f] as number);
+    const b = 3 * (idx[3 * f + 1] as number);
+    const c = 3 * (idx[3 * f + 2] as number);
+    const ax = p[a] as number, ay = p[a + 1] as number, az = p[a + 2] as number;
+    const e1x = (p[b] as number) - ax, e1y = (p[b + 1] as number) - ay, e1z = (p[b + 2] as number) - az;
+    const e2x = (p[c] as number) - ax, e2y = (p[c + 1] as number) - ay, e2z = (p[c + 2] as number) - az;
+    const px = d.y * e2z - d.z * e2y, py = d.z * e2x - d.x * e2z, pz = d.x * e2y - d.y * e2x;
+    const det = e1x * px + e1y * py + e1z * pz;
+    if (Math.abs(det) < 1e-300) continue;
+    const inv = 1 / det;
+    const tx = o.x - ax, ty = o.y - ay, tz = o.z - az;
+    const u = (tx * px + ty * py + tz * pz) * inv;
+    if (u < 0 || u > 1) continue;
+    const qx = ty * e1z - tz * e1y, qy = tz * e1x - tx * e1z, qz = tx * e1y - ty * e1x;
+    const v = (d.x * qx + d.y * qy + d.z * qz) * inv;
+    if (v < 0 || u + v > 1) continue;
+    const t = (e2x * qx + e2y * qy + e2z * qz) * inv;
+    if (t > 0 && (best === null || t < best.t)) best = { t, u, v, face: f };
+  }
+  return best;
+}
