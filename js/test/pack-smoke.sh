@@ -2,7 +2,8 @@
 # `npm run test:pack`: packs the package, checks the tarball holds only dist/, package.json and
 # README.md (LICENSE if any), installs it into an empty folder as a user would, and runs a tiny
 # ESM script there: `import { init, Deformer } from 'isovol'`, twist the bunny, relative volume
-# error <= 1e-12; `isovol/three` resolves (without three installed: it imports only types).
+# error <= 1e-12 (without three installed: the core never imports it); then, with three installed,
+# `isovol/three` loads and has the adapter and the lattice gizmo.
 set -euo pipefail
 js=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 bunny=$(cd "$js/.." && pwd)/assets/bunny.off
@@ -48,11 +49,21 @@ console.log(`bunny twist 90°: rest ${reference}, plain FFD ${plainFfd}, correct
 d.dispose();
 assert.throws(() => d.positions(), (e) => e instanceof IsovolError && e.code === 'disposed');
 
-const three = await import('isovol/three');
-assert.equal(typeof three.createDeformer, 'function');
-assert.equal(typeof three.IsovolGeometry, 'function');
 await assert.rejects(import('isovol/dist/errors.js'), /ERR_PACKAGE_PATH_NOT_EXPORTED|not exported/);
-console.log('isovol/three resolves; deep imports are closed by the exports map');
+// three is an optional peer: only isovol/three needs it.
+await assert.rejects(import('isovol/three'), /'three'/);
+console.log('the core works without three; isovol/three asks for it; deep imports are closed by the exports map');
 JS
 BUNNY=$bunny node smoke.mjs
+three=$(node -p "require('$js/node_modules/three/package.json').version")
+npm install --no-audit --no-fund --silent "three@$three"
+cat > three.mjs <<'JS'
+import assert from 'node:assert/strict';
+const three = await import('isovol/three');
+for (const name of ['createDeformer', 'IsovolGeometry', 'LatticeHelper', 'LatticeControls']) {
+  assert.equal(typeof three[name], 'function', name);
+}
+console.log('isovol/three loads with three installed (createDeformer, IsovolGeometry, LatticeHelper, LatticeControls)');
+JS
+node three.mjs
 echo "pack smoke test: ok"

@@ -22,8 +22,18 @@ import {
   type Validation,
   type Backend,
 } from 'isovol';
-import { createDeformer, IsovolGeometry, type GeometryDeformerOptions } from 'isovol/three';
-import { BufferGeometry, Vector3 } from 'three';
+import {
+  createDeformer,
+  IsovolGeometry,
+  LatticeControls,
+  LatticeHelper,
+  type GeometryDeformerOptions,
+  type LatticeAxis,
+  type LatticeControlsEventMap,
+  type LatticeControlsMode,
+  type LatticeEditKind,
+} from 'isovol/three';
+import { BufferGeometry, Mesh, OrthographicCamera, PerspectiveCamera, Vector3 } from 'three';
 
 export async function plain(bytes: Uint8Array): Promise<number> {
   await init();
@@ -141,4 +151,50 @@ export async function surfaces(): Promise<number> {
   const text: string = s.surfaceJSON();
   s.dispose();
   return r.relativeError + uv.length + net.points.length + n + bytes.length + text.length;
+}
+
+export async function gizmo(mesh: Mesh, element: HTMLElement): Promise<void> {
+  const target = await createDeformer(mesh.geometry, { dims: 5 });
+  const helper = new LatticeHelper(target, { nodeSize: 12, color: 0x88aaff, showFolds: true, depthTest: false });
+  mesh.add(helper);
+  const camera = new PerspectiveCamera(50, 1, 0.1, 100);
+  const controls = new LatticeControls(target, camera, element, { helper, keyboard: true, pickRadius: 8 });
+  controls.camera = new OrthographicCamera(-1, 1, 1, -1);
+  const mode: LatticeControlsMode = 'surface';
+  controls.mode = mode;
+  const axis: LatticeAxis = 'x';
+  controls.axis = axis;
+  controls.enabled = false;
+  controls.boxSelect = true;
+  const undo: Float64Array[] = [];
+  controls.addEventListener('edit-end', (e) => {
+    const kind: LatticeEditKind = e.kind;
+    undo.push(e.before);
+    void e.after.length;
+    void kind;
+  });
+  controls.addEventListener('dragging-changed', (e) => {
+    const dragging: boolean = e.value;
+    void dragging;
+  });
+  controls.addEventListener('select', (e) => void e.selection.length);
+  controls.addEventListener('change', () => undefined);
+  controls.addEventListener('error', (e) => void e.error);
+  const ev: LatticeControlsEventMap['select'] = { selection: new Uint32Array(0) };
+  controls.select(ev.selection);
+  const n: number = controls.pickNode(10, 10);
+  const at: { x: number; y: number } | null = controls.nodeClientPosition(0);
+  const hit = controls.pickSurface(5, 5);
+  if (hit !== null) target.deformer.drag(hit.source, hit.point);
+  await controls.update();
+  await controls.clearPins();
+  helper.hovered = n;
+  helper.update();
+  // @ts-expect-error: not a mode
+  controls.mode = 'lattice';
+  // @ts-expect-error: not an axis
+  controls.axis = 'w';
+  controls.dispose();
+  helper.dispose();
+  void at;
 }
