@@ -4,14 +4,19 @@
 // cases runs in each browser: adding a case is one entry in CASES.
 //   npm test                              (builds nothing: run scripts/e2e.sh for the whole chain)
 //   E2E_BROWSERS=firefox npm test         (one browser)
+//   E2E_SERVERS=static npm test           (static, preview, dev: default all)
+//   E2E_URL=http://127.0.0.1:5173/ npm test  (against a running `npm run dev` / `npm run preview`)
 import assert from 'node:assert/strict';
 import { after, afterEach, before, describe, test } from 'node:test';
 import { BROWSERS, INSTALL_ERROR_COLLECTOR, drag, pageErrors, screenshot, selectedBrowsers } from './browsers.mjs';
-import { serve } from './serve.mjs';
+import { startServer } from './serve.mjs';
 
-const server = await serve();
-const URL_ = `http://127.0.0.1:${server.address().port}/`;
-after(() => server.close());
+// The servers (env E2E_SERVERS, default all three): `static` serves dist/ with a plain Node
+// server (what any static host with the two headers does), `preview` is `vite preview` on
+// dist/, `dev` the Vite dev server on the sources. E2E_URL: a server of your own instead.
+const SERVERS = process.env.E2E_URL
+  ? ['url']
+  : (process.env.E2E_SERVERS ?? 'static,preview,dev').split(',').map((s) => s.trim()).filter(Boolean);
 
 /** Polls the page until `window.example` has left 'loading'; returns its state. */
 async function waitReady(driver, timeoutMs = 120_000) {
@@ -155,23 +160,30 @@ const CASES = [
   },
 ];
 
-for (const browser of selectedBrowsers()) {
-  describe(browser, () => {
-    const ctx = { browser, expect: BROWSERS[browser] };
-    before(async () => {
-      const t0 = Date.now();
-      ctx.driver = await BROWSERS[browser].launch();
-      await ctx.driver.get(URL_);
-      await ctx.driver.executeScript(INSTALL_ERROR_COLLECTOR);
-      await waitReady(ctx.driver);
-      console.log(`# ${browser}: launched and loaded in ${((Date.now() - t0) / 1000).toFixed(1)} s`);
-    }, { timeout: 180_000 });
-    after(async () => { await ctx.driver?.quit(); });
-    afterEach(async () => {
-      if (ctx.driver === undefined) return;
-      const errors = await pageErrors(ctx.driver, browser);
-      assert.deepEqual(errors, [], `page errors in ${browser}`);
-    });
-    for (const c of CASES) test(c.name, { timeout: c.timeout ?? 90_000 }, () => c.run(ctx));
+for (const kind of SERVERS) {
+  describe(`served by ${kind}`, () => {
+    const site = {};
+    before(async () => { Object.assign(site, await startServer(kind)); });
+    after(async () => { await site.close?.(); });
+    for (const browser of selectedBrowsers()) {
+      describe(browser, () => {
+        const ctx = { browser, expect: BROWSERS[browser], server: kind };
+        before(async () => {
+          const t0 = Date.now();
+          ctx.driver = await BROWSERS[browser].launch();
+          await ctx.driver.get(site.url);
+          await ctx.driver.executeScript(INSTALL_ERROR_COLLECTOR);
+          await waitReady(ctx.driver);
+          console.log(`# ${browser} (${kind}): launched and loaded ${site.url} in ${((Date.now() - t0) / 1000).toFixed(1)} s`);
+        }, { timeout: 180_000 });
+        after(async () => { await ctx.driver?.quit(); });
+        afterEach(async () => {
+          if (ctx.driver === undefined) return;
+          const errors = await pageErrors(ctx.driver, browser);
+          assert.deepEqual(errors, [], `page errors in ${browser}`);
+        });
+        for (const c of CASES) test(c.name, { timeout: c.timeout ?? 90_000 }, () => c.run(ctx));
+      });
+    }
   });
 }

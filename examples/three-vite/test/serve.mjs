@@ -54,3 +54,29 @@ if (process.argv[1] === fileURLToPath(import.meta.url)) {
   const server = await serve({ port: Number(process.argv[2] ?? 0) });
   console.log(`serving ${DIST} at http://127.0.0.1:${server.address().port}/`);
 }
+
+/**
+ * Starts the server the suite runs against and resolves to `{ url, close }`: `static` (this
+ * file's server on dist/), `preview` (`vite preview` on dist/) or `dev` (the Vite dev server on
+ * the sources), each on a free port; env `E2E_URL` instead names a server of your own.
+ */
+export async function startServer(kind) {
+  if (process.env.E2E_URL) return { url: process.env.E2E_URL, close: async () => {} };
+  if (kind === 'static') {
+    const server = await serve();
+    return { url: `http://127.0.0.1:${server.address().port}/`, close: () => new Promise((r) => server.close(r)) };
+  }
+  const vite = await import('vite');
+  const root = fileURLToPath(new URL('..', import.meta.url));
+  const common = { root, logLevel: 'warn', clearScreen: false };
+  if (kind === 'preview') {
+    const s = await vite.preview({ ...common, preview: { host: '127.0.0.1', port: 0, strictPort: false, open: false } });
+    return { url: `http://127.0.0.1:${s.httpServer.address().port}/`, close: () => s.close() };
+  }
+  if (kind === 'dev') {
+    const s = await vite.createServer({ ...common, server: { host: '127.0.0.1', port: 0, strictPort: false, open: false } });
+    await s.listen();
+    return { url: `http://127.0.0.1:${s.httpServer.address().port}/`, close: () => s.close() };
+  }
+  throw new Error(`E2E_SERVERS: unknown server ${kind} (static, preview, dev)`);
+}
