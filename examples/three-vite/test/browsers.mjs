@@ -6,6 +6,7 @@ import { fileURLToPath } from 'node:url';
 import { Builder, Browser, Button, Key, Origin, logging } from 'selenium-webdriver';
 import chrome from 'selenium-webdriver/chrome.js';
 import firefox from 'selenium-webdriver/firefox.js';
+import LogInspector from 'selenium-webdriver/bidi/logInspector.js';
 
 // Selenium Manager must not look for (or download) anything: every path is given below.
 process.env.SE_OFFLINE = 'true';
@@ -63,13 +64,21 @@ async function launchFirefox() {
     .setPreference('webgl.force-enabled', true)
     .setPreference('browser.shell.checkDefaultBrowser', false)
     .setPreference('datareporting.policy.dataSubmissionEnabled', false)
-    .windowSize({ width: WIDTH, height: HEIGHT });
+    .windowSize({ width: WIDTH, height: HEIGHT })
+    .enableBidi(); // geckodriver has no classic log endpoint: console errors come over WebDriver BiDi
   const driver = await new Builder()
     .forBrowser(Browser.FIREFOX)
     .setFirefoxOptions(options)
     .setFirefoxService(new firefox.ServiceBuilder(GECKODRIVER))
     .build();
   await driver.manage().window().setRect({ x: 0, y: 0, width: WIDTH, height: HEIGHT });
+  // Page errors from the first script on: console.error calls and uncaught exceptions.
+  driver.bidiErrors = [];
+  const inspector = await LogInspector(driver);
+  await inspector.onConsoleEntry((e) => {
+    if (e.level === 'error') driver.bidiErrors.push(`console.error: ${e.text}`);
+  });
+  await inspector.onJavascriptException((e) => driver.bidiErrors.push(`exception: ${e.text}`));
   return driver;
 }
 
@@ -84,8 +93,10 @@ export const INSTALL_ERROR_COLLECTOR = `
   }`;
 
 /**
- * The page's errors so far: Chromium's browser log (console errors, uncaught exceptions, failed
- * loads, from the start) and, for both, what the in-page collector saw since it was installed.
+ * The page's new errors since the last call: Chromium's browser log (console errors, uncaught
+ * exceptions, failed loads), Firefox's over BiDi (console errors, uncaught exceptions), both
+ * from the start of the page; and what the in-page collector saw since it was installed (a
+ * backstop: it only sees errors after the page has loaded).
  */
 export async function pageErrors(driver, browser) {
   const errors = [];
@@ -94,7 +105,8 @@ export async function pageErrors(driver, browser) {
       if (e.level.value >= logging.Level.SEVERE.value) errors.push(`${e.level.name}: ${e.message}`);
     }
   }
-  errors.push(...(await driver.executeScript('return window.__e2eErrors ?? []')));
+  if (driver.bidiErrors !== undefined) errors.push(...driver.bidiErrors.splice(0));
+  errors.push(...(await driver.executeScript('return (window.__e2eErrors ?? []).splice(0)')));
   return errors;
 }
 
