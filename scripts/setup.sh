@@ -3,7 +3,7 @@
 #   bash scripts/setup.sh web    # the demo page: node/npm, the wasm32 target (stable and nightly,
 #                                #   with nightly's rust-src), wasm-bindgen-cli
 #   bash scripts/setup.sh all    # + rustfmt/clippy, lavapipe, Chromium + chromedriver,
-#                                #   Firefox ESR + geckodriver, cargo-fuzz
+#                                #   Firefox ESR + geckodriver, Xvfb, cargo-fuzz
 # Used by scripts/serve.sh (web) and .ci/run (all).
 set -euo pipefail
 what=${1:-all}
@@ -33,6 +33,9 @@ if [[ $what == all ]]; then
   # A second WebGPU implementation for the browser parity tests (wgpu inside Firefox, on
   # lavapipe), next to Chromium's Dawn on SwiftShader.
   command -v firefox-esr >/dev/null || need_apt+=(firefox-esr)
+  # Xvfb for the example app's e2e: Firefox has WebGL only when not headless.
+  command -v xvfb-run >/dev/null || need_apt+=(xvfb)
+  command -v xauth >/dev/null || need_apt+=(xauth)
 fi
 if ((${#need_apt[@]})); then
   apt-get update
