@@ -149,7 +149,7 @@ async function loadModel(source) {
   example.restVolume = target.deformer.volume.reference;
 }
 
-Object.assign(example, { loadModel, update, showVolume });
+Object.assign(example, { loadModel, update, showVolume, threads, threadsReason });
 
 document.getElementById('file').addEventListener('change', async (ev) => {
   const file = ev.target.files?.[0];

@@ -11,12 +11,13 @@ import { after, afterEach, before, describe, test } from 'node:test';
 import { BROWSERS, INSTALL_ERROR_COLLECTOR, drag, pageErrors, screenshot, selectedBrowsers } from './browsers.mjs';
 import { startServer } from './serve.mjs';
 
-// The servers (env E2E_SERVERS, default all three): `static` serves dist/ with a plain Node
-// server (what any static host with the two headers does), `preview` is `vite preview` on
-// dist/, `dev` the Vite dev server on the sources. E2E_URL: a server of your own instead.
+// The servers (env E2E_SERVERS, default all four): `static` serves dist/ with a plain Node
+// server (what any static host with the two headers does), `plain` the same without the
+// headers (not cross-origin isolated: the single-threaded build), `preview` is `vite preview`
+// on dist/, `dev` the Vite dev server on the sources. E2E_URL: a server of your own instead.
 const SERVERS = process.env.E2E_URL
   ? ['url']
-  : (process.env.E2E_SERVERS ?? 'static,preview,dev').split(',').map((s) => s.trim()).filter(Boolean);
+  : (process.env.E2E_SERVERS ?? 'static,plain,preview,dev').split(',').map((s) => s.trim()).filter(Boolean);
 
 /** Polls the page until `window.example` has left 'loading'; returns its state. */
 async function waitReady(driver, timeoutMs = 120_000) {
@@ -79,26 +80,39 @@ const IN_PAGE = `
 const inPage = (driver, body, ...args) =>
   driver.executeScript(`${IN_PAGE}\nreturn (async () => {\n${body}\n})();`, ...args);
 
-/** The cases, run in order in each browser on one page load. `ctx`: { driver, browser, expect }. */
+/**
+ * The cases, run in order in each browser on one page load. `ctx`: { driver, browser, expect,
+ * server } (`expect.backend`: what the browser should run on; `server`: see SERVERS).
+ */
 const CASES = [
   {
     name: 'the page loads without errors and shows the rest volume, backend and threads',
-    async run({ driver, browser, expect }) {
+    async run({ driver, browser, expect, server }) {
       const info = await inPage(driver, `
         const d = window.example.target.deformer, el = document.getElementById('volume');
-        return { text: el.textContent, data: { ...el.dataset }, backend: d.backend, threads: d.threads,
+        return { text: el.textContent, data: { ...el.dataset }, backend: d.backend, threads: window.example.threads(),
+          deformerThreads: d.threads, threadsReason: window.example.threadsReason(),
           isolated: window.crossOriginIsolated, cores: navigator.hardwareConcurrency,
           webgl2: window.example.renderer.capabilities.isWebGL2 !== false, coverage: coverage() };`);
-      console.log(`# ${browser}: ${JSON.stringify({ ...info, text: undefined })}`);
+      console.log(`# ${browser} (${server}): ${JSON.stringify({ ...info, text: undefined })}`);
       assert.match(info.text, /rest\s+\d/);
       assert.ok(Number(info.data.rest) > 0, `rest volume in #volume: ${info.data.rest}`);
       assert.ok(Math.abs(Number(info.data.relativeError)) < 1e-6, `relative error ${info.data.relativeError}`);
       assert.equal(info.backend, expect.backend);
       assert.equal(info.data.backend, expect.backend);
-      assert.equal(info.isolated, true, 'the page is cross-origin isolated');
-      if (info.cores >= 2) assert.ok(info.threads > 1, `threaded build expected on ${info.cores} cores, got ${info.threads} thread(s)`);
+      if (server === 'plain') {
+        assert.equal(info.isolated, false, 'served without COOP/COEP');
+        assert.equal(info.threads, 1, 'the single-threaded build');
+        assert.equal(info.deformerThreads, 1);
+      } else {
+        assert.equal(info.isolated, true, 'the page is cross-origin isolated');
+        if (info.cores >= 2) {
+          assert.ok(info.threads > 1, `threaded build expected on ${info.cores} cores: ${info.threadsReason}`);
+          assert.equal(info.deformerThreads, info.threads);
+        }
+      }
       assert.ok(info.coverage > 0.05, `the bunny covers ${(info.coverage * 100).toFixed(1)}% of an offscreen render`);
-      await screenshot(driver, `${browser}-loaded`);
+      if (server === 'static') await screenshot(driver, `${browser}-loaded`);
     },
   },
   {
@@ -123,7 +137,7 @@ const CASES = [
   },
   {
     name: 'moving a lattice node deforms the geometry and keeps its measured volume',
-    async run({ driver, browser }) {
+    async run({ driver, browser, server }) {
       const r = await inPage(driver, `
         const { target, mesh, update } = window.example;
         const g = mesh.geometry;
@@ -150,12 +164,12 @@ const CASES = [
         }
         return { rest, deformed: signedVolume(g), maxDisp, diag, node: best, reported: { ...target.deformer.volume } };`);
       const rel = Math.abs(r.deformed - r.rest) / Math.abs(r.rest);
-      console.log(`# ${browser}: node ${r.node} moved; max vertex displacement ${r.maxDisp.toPrecision(3)} ` +
+      console.log(`# ${browser} (${server}): node ${r.node} moved; max vertex displacement ${r.maxDisp.toPrecision(3)} ` +
         `(diag ${r.diag.toPrecision(3)}); geometry volume ${r.rest} -> ${r.deformed} (rel ${rel.toExponential(2)}); ` +
         `deformer: ${JSON.stringify(r.reported)}`);
       assert.ok(r.maxDisp > 1e-3 * r.diag, `the geometry changed (max displacement ${r.maxDisp})`);
       assert.ok(rel <= 1e-5, `geometry volume relative change ${rel}`);
-      await screenshot(driver, `${browser}-deformed`);
+      if (server === 'static') await screenshot(driver, `${browser}-deformed`);
     },
   },
 ];

@@ -57,13 +57,13 @@ if (process.argv[1] === fileURLToPath(import.meta.url)) {
 
 /**
  * Starts the server the suite runs against and resolves to `{ url, close }`: `static` (this
- * file's server on dist/), `preview` (`vite preview` on dist/) or `dev` (the Vite dev server on
+ * file's server on dist/), `plain` (the same without COOP/COEP: one thread), `preview` (`vite preview` on dist/) or `dev` (the Vite dev server on
  * the sources), each on a free port; env `E2E_URL` instead names a server of your own.
  */
 export async function startServer(kind) {
   if (process.env.E2E_URL) return { url: process.env.E2E_URL, close: async () => {} };
-  if (kind === 'static') {
-    const server = await serve();
+  if (kind === 'static' || kind === 'plain') {
+    const server = await serve({ isolated: kind === 'static' });
     return { url: `http://127.0.0.1:${server.address().port}/`, close: () => new Promise((r) => server.close(r)) };
   }
   const vite = await import('vite');
@@ -78,5 +78,5 @@ export async function startServer(kind) {
     await s.listen();
     return { url: `http://127.0.0.1:${s.httpServer.address().port}/`, close: () => s.close() };
   }
-  throw new Error(`E2E_SERVERS: unknown server ${kind} (static, preview, dev)`);
+  throw new Error(`E2E_SERVERS: unknown server ${kind} (static, plain, preview, dev)`);
 }
