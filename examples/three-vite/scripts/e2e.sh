@@ -43,6 +43,14 @@ grep -q '"node_modules/isovol"' package-lock.json && { echo "FAIL: package-lock.
 v=$(node -p "require('./node_modules/isovol/package.json').version")
 say "isovol $v installed from the tarball; package.json and package-lock.json unchanged"
 
+# The committed model is what the installed package makes from assets/bunny.off (a note only:
+# a package change may legitimately change the bytes; rerun scripts/make-model.mjs then).
+if node scripts/make-model.mjs "$app/.pack/bunny.glb" >/dev/null && cmp -s "$app/.pack/bunny.glb" public/bunny.glb; then
+  say "public/bunny.glb: what the package makes from assets/bunny.off"
+else
+  say "note: public/bunny.glb differs from what this package makes (node scripts/make-model.mjs to refresh)"
+fi
+
 say "vite build"
 npx --no-install vite build --logLevel warn
 say "built dist/ ($(du -sh dist | cut -f1))"

@@ -115,7 +115,9 @@ export async function pageErrors(driver, browser) {
  * optionally holding a modifier (`Key.SHIFT`, `Key.CONTROL`, ...), as real input events.
  */
 export async function drag(driver, from, to, { steps = 10, key } = {}) {
-  let a = driver.actions({ async: true });
+  // driver.actions() (not { async: true }): the devices are synchronized, so the key is down
+  // before the press and up after the release.
+  let a = driver.actions();
   if (key !== undefined) a = a.keyDown(key);
   a = a.move({ x: Math.round(from.x), y: Math.round(from.y), origin: Origin.VIEWPORT }).press(Button.LEFT);
   for (let i = 1; i <= steps; i++) {
@@ -134,7 +136,7 @@ export async function drag(driver, from, to, { steps = 10, key } = {}) {
 
 /** A click at `at` (viewport CSS pixels), optionally with a modifier held. */
 export async function click(driver, at, { key } = {}) {
-  let a = driver.actions({ async: true });
+  let a = driver.actions();
   if (key !== undefined) a = a.keyDown(key);
   a = a.move({ x: Math.round(at.x), y: Math.round(at.y), origin: Origin.VIEWPORT }).press(Button.LEFT).release(Button.LEFT);
   if (key !== undefined) a = a.keyUp(key);

@@ -8,7 +8,7 @@
 //   E2E_URL=http://127.0.0.1:5173/ npm test  (against a running `npm run dev` / `npm run preview`)
 import assert from 'node:assert/strict';
 import { after, afterEach, before, describe, test } from 'node:test';
-import { BROWSERS, INSTALL_ERROR_COLLECTOR, drag, pageErrors, screenshot, selectedBrowsers } from './browsers.mjs';
+import { BROWSERS, INSTALL_ERROR_COLLECTOR, Key, click, drag, pageErrors, screenshot, selectedBrowsers } from './browsers.mjs';
 import { startServer } from './serve.mjs';
 
 // The servers (env E2E_SERVERS, default all four): `static` serves dist/ with a plain Node
@@ -133,6 +133,26 @@ const CASES = [
       assert.ok(moved > 0.05 * dist, `camera moved ${moved} (distance to target ${dist})`);
       const shift = Math.hypot(...afterDrag.target.map((c, i) => c - before.target[i]));
       assert.ok(shift < 1e-9 * dist, `orbiting keeps the target (it moved ${shift})`);
+    },
+  },
+  {
+    name: 'a click on the background leaves the camera, a Shift-drag pans it (modifier keys reach the page)',
+    async run({ driver }) {
+      const { w, h } = await driver.executeScript('return { w: innerWidth, h: innerHeight }');
+      const from = { x: w * 0.90, y: h * 0.30 }, to = { x: w * 0.75, y: h * 0.40 };
+      const pose = 'const { camera, orbit } = window.example; return { cam: camera.position.toArray(), target: orbit.target.toArray() };';
+      const p0 = await driver.executeScript(pose);
+      assert.equal(await inPage(driver, 'return hitsMesh(arguments[0], arguments[1]);', from.x, from.y), false);
+      await click(driver, from);
+      const p1 = await driver.executeScript(pose);
+      assert.deepEqual(p1, p0, 'a click does not move the camera');
+      await drag(driver, from, to, { steps: 8, key: Key.SHIFT });
+      const p2 = await driver.executeScript(pose);
+      const dist = Math.hypot(...p0.cam.map((c, i) => c - p0.target[i]));
+      const panned = Math.hypot(...p2.target.map((c, i) => c - p1.target[i]));
+      const camMoved = Math.hypot(...p2.cam.map((c, i) => c - p1.cam[i]));
+      assert.ok(panned > 0.02 * dist, `Shift-drag moved the orbit target by ${panned} (distance ${dist})`);
+      assert.ok(Math.abs(camMoved - panned) < 1e-6 * dist, 'a pan moves camera and target together');
     },
   },
   {
