@@ -7,7 +7,9 @@
 //   E2E_SERVERS=static npm test           (static, preview, dev: default all)
 //   E2E_URL=http://127.0.0.1:5173/ npm test  (against a running `npm run dev` / `npm run preview`)
 import assert from 'node:assert/strict';
+import { fileURLToPath } from 'node:url';
 import { after, afterEach, before, describe, test } from 'node:test';
+import { By } from 'selenium-webdriver';
 import { BROWSERS, INSTALL_ERROR_COLLECTOR, Key, click, drag, pageErrors, screenshot, selectedBrowsers } from './browsers.mjs';
 import { startServer } from './serve.mjs';
 
@@ -15,6 +17,8 @@ import { startServer } from './serve.mjs';
 // server (what any static host with the two headers does), `plain` the same without the
 // headers (not cross-origin isolated: the single-threaded build), `preview` is `vite preview`
 // on dist/, `dev` the Vite dev server on the sources. E2E_URL: a server of your own instead.
+const BUNNY_GLB = fileURLToPath(new URL('../public/bunny.glb', import.meta.url));
+
 const SERVERS = process.env.E2E_URL
   ? ['url']
   : (process.env.E2E_SERVERS ?? 'static,plain,preview,dev').split(',').map((s) => s.trim()).filter(Boolean);
@@ -190,6 +194,25 @@ const CASES = [
       assert.ok(r.maxDisp > 1e-3 * r.diag, `the geometry changed (max displacement ${r.maxDisp})`);
       assert.ok(rel <= 1e-5, `geometry volume relative change ${rel}`);
       if (server === 'static') await screenshot(driver, `${browser}-deformed`);
+    },
+  },
+  {
+    name: 'a .glb chosen in the file input replaces the model and its deformer',
+    async run({ driver }) {
+      await driver.executeScript('window.__e2eOldTarget = window.example.target;');
+      const input = await driver.findElement(By.css('input#file'));
+      await input.sendKeys(BUNNY_GLB);
+      const r = await driver.wait(async () => driver.executeScript(`
+        const e = window.example;
+        if (e.target === window.__e2eOldTarget || e.target.deformer.volume == null) return false;
+        const el = document.getElementById('volume');
+        return { rest: Number(el.dataset.rest), rel: Number(el.dataset.relativeError),
+          meshInScene: e.scene.children.includes(e.mesh), meshes: e.scene.children.filter((o) => o.isMesh).length };`),
+        60_000, 'the file input did not load the model', 100);
+      assert.ok(r.rest > 0, `rest volume ${r.rest}`);
+      assert.ok(Math.abs(r.rel) < 1e-6, `a fresh model is undeformed (relative error ${r.rel})`);
+      assert.equal(r.meshInScene, true);
+      assert.equal(r.meshes, 1, 'the previous mesh left the scene');
     },
   },
 ];
