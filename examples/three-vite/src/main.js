@@ -134,13 +134,15 @@ async function loadModel(source) {
   target = await createDeformer(mesh.geometry, { dims: 5 });
 
   // --- lattice controls (LatticeHelper + LatticeControls) go here ---
-  // Create them for `target` (and `mesh`, `camera`, `renderer.domElement`), call `render`
-  // on their changes and `update()` after a lattice edit, pause `orbit` while a handle is
-  // dragged, and push a disposer into `perModel`, e.g.
-  //   const helper = new LatticeHelper(target);  mesh.add(helper);
-  //   const controls = new LatticeControls(target, camera, renderer.domElement, { orbit });
-  //   controls.addEventListener('change', () => update());
-  //   perModel.push(() => { controls.dispose(); helper.removeFromParent(); helper.dispose(); });
+  // Create them for `target` (with `mesh`, `camera`, `renderer.domElement`), draw on their
+  // changes, let `orbit` pause while a node is dragged, and push a disposer into `perModel`.
+  // Per the API in main's js/README (not in this branch's package yet), roughly:
+  //   const controls = new LatticeControls(target, camera, renderer.domElement);
+  //   mesh.add(controls.helper);                       // the cage lives in the mesh's coordinates
+  //   controls.addEventListener('change', () => { showVolume(); render(); });
+  //   controls.addEventListener('dragging-changed', (e) => { orbit.enabled = !e.value; });
+  //   perModel.push(() => { controls.helper.removeFromParent(); controls.dispose(); });
+  // and expose it to the e2e: Object.assign(example, { controls });
   // --- end of lattice controls ---
 
   Object.assign(example, { mesh, target });

@@ -111,15 +111,16 @@ export async function pageErrors(driver, browser) {
 }
 
 /**
- * Drags the primary button from `from` to `to` (CSS pixels of the viewport) in `steps` moves,
- * optionally holding a modifier (`Key.SHIFT`, `Key.CONTROL`, ...), as real input events.
+ * Drags a mouse button (default the primary, `Button.LEFT`; `Button.RIGHT`, `Button.MIDDLE`)
+ * from `from` to `to` (CSS pixels of the viewport) in `steps` moves, optionally holding a
+ * modifier (`Key.SHIFT`, `Key.CONTROL`, ...), as real input events.
  */
-export async function drag(driver, from, to, { steps = 10, key } = {}) {
+export async function drag(driver, from, to, { steps = 10, key, button = Button.LEFT } = {}) {
   // driver.actions() (not { async: true }): the devices are synchronized, so the key is down
   // before the press and up after the release.
   let a = driver.actions();
   if (key !== undefined) a = a.keyDown(key);
-  a = a.move({ x: Math.round(from.x), y: Math.round(from.y), origin: Origin.VIEWPORT }).press(Button.LEFT);
+  a = a.move({ x: Math.round(from.x), y: Math.round(from.y), origin: Origin.VIEWPORT }).press(button);
   for (let i = 1; i <= steps; i++) {
     const t = i / steps;
     a = a.move({
@@ -129,7 +130,7 @@ export async function drag(driver, from, to, { steps = 10, key } = {}) {
       duration: 16,
     });
   }
-  a = a.release(Button.LEFT);
+  a = a.release(button);
   if (key !== undefined) a = a.keyUp(key);
   await a.perform();
 }
@@ -151,4 +152,4 @@ export async function screenshot(driver, name) {
   return path;
 }
 
-export { Key };
+export { Button, Key };

@@ -10,7 +10,7 @@ import assert from 'node:assert/strict';
 import { fileURLToPath } from 'node:url';
 import { after, afterEach, before, describe, test } from 'node:test';
 import { By } from 'selenium-webdriver';
-import { BROWSERS, INSTALL_ERROR_COLLECTOR, Key, click, drag, pageErrors, screenshot, selectedBrowsers } from './browsers.mjs';
+import { BROWSERS, Button, INSTALL_ERROR_COLLECTOR, Key, click, drag, pageErrors, screenshot, selectedBrowsers } from './browsers.mjs';
 import { startServer } from './serve.mjs';
 
 // The servers (env E2E_SERVERS, default all four): `static` serves dist/ with a plain Node
@@ -84,6 +84,17 @@ const IN_PAGE = `
 const inPage = (driver, body, ...args) =>
   driver.executeScript(`${IN_PAGE}\nreturn (async () => {\n${body}\n})();`, ...args);
 
+const POSE = 'const { camera, orbit } = window.example; return { cam: camera.position.toArray(), target: orbit.target.toArray() };';
+
+/** Asserts that the camera moved from pose `a` to `b` by a pan (camera and target together). */
+function assertPanned(a, b, what) {
+  const dist = Math.hypot(...a.cam.map((c, i) => c - a.target[i]));
+  const panned = Math.hypot(...b.target.map((c, i) => c - a.target[i]));
+  const camMoved = Math.hypot(...b.cam.map((c, i) => c - a.cam[i]));
+  assert.ok(panned > 0.02 * dist, `${what} moved the orbit target by ${panned} (distance ${dist})`);
+  assert.ok(Math.abs(camMoved - panned) < 1e-6 * dist, `${what}: a pan moves camera and target together`);
+}
+
 /**
  * The cases, run in order in each browser on one page load. `ctx`: { driver, browser, expect,
  * server } (`expect.backend`: what the browser should run on; `server`: see SERVERS).
@@ -140,23 +151,30 @@ const CASES = [
     },
   },
   {
-    name: 'a click on the background leaves the camera, a Shift-drag pans it (modifier keys reach the page)',
+    name: 'a click on the background leaves the camera, a right-button drag pans it',
     async run({ driver }) {
       const { w, h } = await driver.executeScript('return { w: innerWidth, h: innerHeight }');
       const from = { x: w * 0.90, y: h * 0.30 }, to = { x: w * 0.75, y: h * 0.40 };
-      const pose = 'const { camera, orbit } = window.example; return { cam: camera.position.toArray(), target: orbit.target.toArray() };';
-      const p0 = await driver.executeScript(pose);
       assert.equal(await inPage(driver, 'return hitsMesh(arguments[0], arguments[1]);', from.x, from.y), false);
+      const p0 = await driver.executeScript(POSE);
       await click(driver, from);
-      const p1 = await driver.executeScript(pose);
+      const p1 = await driver.executeScript(POSE);
       assert.deepEqual(p1, p0, 'a click does not move the camera');
+      await drag(driver, from, to, { steps: 8, button: Button.RIGHT });
+      assertPanned(p1, await driver.executeScript(POSE), 'right-drag');
+    },
+  },
+  {
+    // OrbitControls pans on Shift/Ctrl + primary drag. Once LatticeControls is wired in, a
+    // Shift-drag from empty space is its box select instead: turn this case into that one.
+    name: 'a Shift-drag on the background pans the camera (modifier keys reach the page)',
+    async run({ driver }) {
+      const { w, h } = await driver.executeScript('return { w: innerWidth, h: innerHeight }');
+      const from = { x: w * 0.90, y: h * 0.70 }, to = { x: w * 0.78, y: h * 0.62 };
+      assert.equal(await inPage(driver, 'return hitsMesh(arguments[0], arguments[1]);', from.x, from.y), false);
+      const p0 = await driver.executeScript(POSE);
       await drag(driver, from, to, { steps: 8, key: Key.SHIFT });
-      const p2 = await driver.executeScript(pose);
-      const dist = Math.hypot(...p0.cam.map((c, i) => c - p0.target[i]));
-      const panned = Math.hypot(...p2.target.map((c, i) => c - p1.target[i]));
-      const camMoved = Math.hypot(...p2.cam.map((c, i) => c - p1.cam[i]));
-      assert.ok(panned > 0.02 * dist, `Shift-drag moved the orbit target by ${panned} (distance ${dist})`);
-      assert.ok(Math.abs(camMoved - panned) < 1e-6 * dist, 'a pan moves camera and target together');
+      assertPanned(p0, await driver.executeScript(POSE), 'Shift-drag');
     },
   },
   {
