@@ -378,19 +378,22 @@ export class LatticeControls extends EventDispatcher<LatticeControlsEventMap> {
         break;
       }
       case 'nodes': {
-        let delta: Vector3 | null = null;
-        if (g.axis !== null) {
+        let d: Vector3 | null = null;
+        if (g.axis !== null && this.axis !== null) {
+          // Along the locked axis, in the geometry's coordinates exactly (the other two stay).
           const t = lineParameter(ray, g.center, g.axis);
-          if (Number.isFinite(t)) delta = g.axis.clone().multiplyScalar(t - g.t0);
+          const scale = this.#axisScale();
+          if (Number.isFinite(t) && Number.isFinite(g.t0) && scale > 0) d = AXES[this.axis].clone().multiplyScalar((t - g.t0) / scale);
         } else if (g.hit0 !== null) {
           const p = ray.intersectPlane(g.plane, new Vector3());
-          if (p !== null) delta = p.sub(g.hit0);
+          if (p !== null) {
+            // The world-space move, in the geometry's coordinates.
+            const inv = new Matrix4().copy(this.#matrix()).invert();
+            const a = g.center.clone().applyMatrix4(inv);
+            d = g.center.clone().add(p.sub(g.hit0)).applyMatrix4(inv).sub(a);
+          }
         }
-        if (delta === null) break;
-        // The world-space move, in the geometry's coordinates.
-        const inv = new Matrix4().copy(this.#matrix()).invert();
-        const a = g.center.clone().applyMatrix4(inv);
-        const d = g.center.clone().add(delta).applyMatrix4(inv).sub(a);
+        if (d === null) break;
         const pts = g.start.slice();
         for (const n of this.target.lattice.selection) {
           pts[3 * n] = (pts[3 * n] as number) + d.x;
@@ -582,6 +585,13 @@ export class LatticeControls extends EventDispatcher<LatticeControlsEventMap> {
     const o = new Vector3().applyMatrix4(m);
     const d = AXES[this.axis].clone().applyMatrix4(m).sub(o);
     return d.lengthSq() > 0 ? d.normalize() : null;
+  }
+
+  /** World length of one unit along the locked axis (the geometry's scale along it). */
+  #axisScale(): number {
+    if (this.axis === null) return 0;
+    const m = this.#matrix();
+    return AXES[this.axis].clone().applyMatrix4(m).sub(new Vector3().applyMatrix4(m)).length();
   }
 
   /** The plane through `p` facing the camera. */

@@ -43,7 +43,7 @@ export interface LatticeHelperOptions {
   color?: ColorRepresentation;
   /** Colour of selected nodes (default `0xffb020`). */
   selectedColor?: ColorRepresentation;
-  /** Colour of the hovered node (default `0xffffff`). */
+  /** Colour of the hovered node when it is not selected (default `0xffffff`). */
   hoverColor?: ColorRepresentation;
   /** Opacity of the edges (default 0.45). */
   edgeOpacity?: number;
@@ -160,8 +160,9 @@ export class LatticeHelper extends Object3D {
     const colours = g.getAttribute('color') as BufferAttribute;
     const c = colours.array as Float32Array;
     for (let i = 0; i < n; i++) this.#color.toArray(c, 3 * i);
-    for (const i of lattice.selection) if (i < n) this.#selected.toArray(c, 3 * i);
     if (this.hovered >= 0 && this.hovered < n) this.#hover.toArray(c, 3 * this.hovered);
+    // A selected node keeps the selection colour under the pointer (it is what a drag moves).
+    for (const i of lattice.selection) if (i < n) this.#selected.toArray(c, 3 * i);
     colours.needsUpdate = true;
     this.#tintFolds();
   }

@@ -3,7 +3,7 @@ import * as THREE from 'three';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { init, threads, threadsReason } from 'isovol';
-import { createDeformer } from 'isovol/three';
+import { createDeformer, LatticeControls } from 'isovol/three';
 
 // `window.example` is the page's handle for the end-to-end tests (and the console):
 // `ready` resolves once the first frame with the model has been drawn.
@@ -62,10 +62,62 @@ let mesh;
 let target;
 /** Things created per model (the lattice controls) that go when another model is loaded. */
 let perModel = [];
+/** The lattice gizmo of the current model, and its undo/redo stacks of `edit-end` events. */
+let controls;
+const history = { undo: [], redo: [] };
+const modeButton = document.getElementById('mode');
+const axisButtons = [...document.querySelectorAll('button[data-axis]')];
+const undoButton = document.getElementById('undo');
+const redoButton = document.getElementById('redo');
+const selectionOut = document.getElementById('selection');
+
+function syncButtons() {
+  undoButton.disabled = history.undo.length === 0;
+  redoButton.disabled = history.redo.length === 0;
+  for (const b of axisButtons) b.classList.toggle('on', controls?.axis === b.dataset.axis);
+}
+
+/** Undo (or redo): the lattice goes back to before (or forward to after) the edit. */
+async function step(from, to, points) {
+  const e = from.pop();
+  if (e === undefined || controls === undefined) return;
+  to.push(e);
+  target.lattice.setPoints(points(e));
+  syncButtons();
+  await controls.update();
+}
+const undo = () => step(history.undo, history.redo, (e) => e.before);
+const redo = () => step(history.redo, history.undo, (e) => e.after);
+undoButton.addEventListener('click', undo);
+redoButton.addEventListener('click', redo);
+modeButton.addEventListener('click', () => {
+  const mode = modeButton.dataset.mode === 'nodes' ? 'surface' : 'nodes';
+  modeButton.dataset.mode = mode;
+  modeButton.textContent = mode === 'nodes' ? 'Mode: lattice nodes' : 'Mode: drag the surface';
+  if (controls !== undefined) controls.mode = mode;
+});
+for (const b of axisButtons) {
+  b.addEventListener('click', () => {
+    if (controls === undefined) return;
+    controls.axis = controls.axis === b.dataset.axis ? null : b.dataset.axis;
+    syncButtons();
+  });
+}
+window.addEventListener('keydown', (e) => {
+  if (e.target instanceof HTMLInputElement) return;
+  if ((e.ctrlKey || e.metaKey) && e.key.toLowerCase() === 'z') {
+    e.preventDefault();
+    void (e.shiftKey ? redo() : undo());
+  } else if (['x', 'y', 'z'].includes(e.key.toLowerCase())) {
+    // The controls toggle their axis on these keys; show it.
+    queueMicrotask(syncButtons);
+  }
+});
 
 function showVolume() {
   const d = target.deformer;
   const v = d.volume;
+  if (v === null) return; // before the first update
   readout.textContent = [
     `backend    ${d.backend}`,
     `threads    ${d.threads} (${threads()})`,
@@ -84,9 +136,10 @@ function showVolume() {
   readout.title = threadsReason();
 }
 
-/** Runs one deformer frame, writes it into the geometry, updates the read-out and draws. */
+/** Runs one deformer frame (through the controls: one update in flight), writes it into the geometry, updates the read-out and draws. */
 async function update() {
-  await target.update();
+  if (controls !== undefined) await controls.update();
+  else await target.update();
   showVolume();
   render();
 }
@@ -131,27 +184,54 @@ async function loadModel(source) {
   if (mesh.geometry.getAttribute('normal') === undefined) mesh.geometry.computeVertexNormals();
   scene.add(mesh);
 
-  target = await createDeformer(mesh.geometry, { dims: 5 });
+  target = await createDeformer(mesh.geometry, { dims: 5, knots: 'clamped' });
 
-  // --- lattice controls (LatticeHelper + LatticeControls) go here ---
-  // Create them for `target` (with `mesh`, `camera`, `renderer.domElement`), draw on their
-  // changes, let `orbit` pause while a node is dragged, and push a disposer into `perModel`.
-  // Per the API in main's js/README (not in this branch's package yet), roughly:
-  //   const controls = new LatticeControls(target, camera, renderer.domElement);
-  //   mesh.add(controls.helper);                       // the cage lives in the mesh's coordinates
-  //   controls.addEventListener('change', () => { showVolume(); render(); });
-  //   controls.addEventListener('dragging-changed', (e) => { orbit.enabled = !e.value; });
-  //   perModel.push(() => { controls.helper.removeFromParent(); controls.dispose(); });
-  // and expose it to the e2e: Object.assign(example, { controls });
-  // --- end of lattice controls ---
+  // --- the lattice gizmo: LatticeControls (gestures) + its LatticeHelper (the cage) ---------
+  // The helper is a child of the mesh: the lattice lives in the geometry's coordinates.
+  // Folded vertices (Jacobian <= 0) are tinted through the geometry's color attribute.
+  mesh.material.vertexColors = true;
+  mesh.material.needsUpdate = true;
+  controls = new LatticeControls(target, camera, renderer.domElement, { helperOptions: { showFolds: true } });
+  mesh.add(controls.helper);
+  controls.mode = modeButton.dataset.mode;
+  controls.addEventListener('change', () => {
+    showVolume();
+    render();
+  });
+  // While a node, the surface or a selection box is dragged, the camera stays put.
+  controls.addEventListener('dragging-changed', (e) => {
+    orbit.enabled = !e.value;
+  });
+  controls.addEventListener('select', (e) => {
+    selectionOut.textContent = `${e.selection.length} selected`;
+  });
+  // Undo/redo: each finished edit carries the lattice before and after it.
+  history.undo = [];
+  history.redo = [];
+  controls.addEventListener('edit-end', (e) => {
+    if (e.kind === 'pin') return;
+    history.undo.push(e);
+    history.redo = [];
+    syncButtons();
+  });
+  controls.addEventListener('error', (e) => {
+    readout.textContent = `update failed: ${e.error?.message ?? e.error}`;
+  });
+  syncButtons();
+  perModel.push(() => {
+    controls.dispose();
+    controls = undefined;
+  });
+  // --- end of the lattice gizmo --------------------------------------------------------------
 
-  Object.assign(example, { mesh, target });
+  Object.assign(example, { mesh, target, controls, history });
   frameCamera(mesh);
   await update(); // the first frame: the rest volume (d.volume is null before it)
   example.restVolume = target.deformer.volume.reference;
+  example.restPositions = mesh.geometry.getAttribute('position').array.slice();
 }
 
-Object.assign(example, { loadModel, update, showVolume, threads, threadsReason });
+Object.assign(example, { loadModel, update, showVolume, threads, threadsReason, undo, redo });
 
 document.getElementById('file').addEventListener('change', async (ev) => {
   const file = ev.target.files?.[0];

@@ -70,6 +70,41 @@ const IN_PAGE = `
     }
     return 1 - bg / (s * s);
   };
+  /** The inner node nearest the view centre that is picked at its own centre, 12 px from other handles (client px), or null. */
+  const isolatedNode = (controls) => {
+    const n = controls.target.lattice.nodeCount, r = controls.domElement.getBoundingClientRect();
+    const pos = [...Array(n).keys()].map((i) => controls.nodeClientPosition(i));
+    let best = null, score = Infinity;
+    for (let i = 0; i < n; i++) {
+      const p = pos[i];
+      const [a, b, c] = controls.target.lattice.ijk(i), [nu, nv, nw] = controls.target.lattice.dims;
+      // An inner node (outer ones barely move the mesh), drawn on the canvas, picked at its own centre.
+      if (a === 0 || b === 0 || c === 0 || a === nu - 1 || b === nv - 1 || c === nw - 1) continue;
+      if (!p || !onCanvas(p.x, p.y) || !onCanvas(p.x + 70, p.y - 45) || controls.pickNode(p.x, p.y) !== i) continue;
+      if (pos.some((q, j) => j !== i && q && Math.hypot(q.x - p.x, q.y - p.y) < 12)) continue;
+      const s = Math.hypot(p.x - r.left - r.width / 2, p.y - r.top - r.height / 2);
+      if (s < score) { score = s; best = p; }
+    }
+    return best;
+  };
+  const maxDisplacement = (g, before) => {
+    const p = g.getAttribute('position').array;
+    let m = 0;
+    for (let i = 0; i < p.length; i += 3) m = Math.max(m, Math.hypot(p[i] - before[i], p[i + 1] - before[i + 1], p[i + 2] - before[i + 2]));
+    return m;
+  };
+  const diagonal = (g) => { g.computeBoundingBox(); return g.boundingBox.max.distanceTo(g.boundingBox.min); };
+  const meanEdge = (g) => {
+    const p = g.getAttribute('position').array, idx = g.index.array;
+    let s = 0;
+    for (let t = 0; t < idx.length; t += 3) {
+      const a = 3 * idx[t], b = 3 * idx[t + 1];
+      s += Math.hypot(p[a] - p[b], p[a + 1] - p[b + 1], p[a + 2] - p[b + 2]);
+    }
+    return s / (idx.length / 3);
+  };
+  /** Whether the viewport point (CSS px) is on the canvas, not on the panel over it. */
+  const onCanvas = (x, y) => document.elementFromPoint(x, y) === window.example.renderer.domElement;
   /** Whether the viewport point (CSS px) hits the mesh. */
   const hitsMesh = (x, y) => {
     const { THREE, camera, mesh, renderer } = window.example;
@@ -83,6 +118,10 @@ const IN_PAGE = `
 // The body runs in an async arrow function (it may await; `arguments` are the script's).
 const inPage = (driver, body, ...args) =>
   driver.executeScript(`${IN_PAGE}\nreturn (async () => {\n${body}\n})();`, ...args);
+
+/** Runs \`body\` once the controls have applied every pending edit (one update in flight, then idle). */
+const settled = (driver, body, ...args) =>
+  inPage(driver, `await new Promise((r) => setTimeout(r, 50)); await window.example.controls.update(); await new Promise((r) => setTimeout(r, 50)); await window.example.controls.update();\n${body}`, ...args);
 
 const POSE = 'const { camera, orbit } = window.example; return { cam: camera.position.toArray(), target: orbit.target.toArray() };';
 
@@ -165,16 +204,172 @@ const CASES = [
     },
   },
   {
-    // OrbitControls pans on Shift/Ctrl + primary drag. Once LatticeControls is wired in, a
-    // Shift-drag from empty space is its box select instead: turn this case into that one.
-    name: 'a Shift-drag on the background pans the camera (modifier keys reach the page)',
-    async run({ driver }) {
-      const { w, h } = await driver.executeScript('return { w: innerWidth, h: innerHeight }');
-      const from = { x: w * 0.90, y: h * 0.70 }, to = { x: w * 0.78, y: h * 0.62 };
-      assert.equal(await inPage(driver, 'return hitsMesh(arguments[0], arguments[1]);', from.x, from.y), false);
+    name: 'mouse-dragging a lattice node deforms the mesh and keeps the volume measured from the geometry',
+    async run({ driver, browser, server }) {
+      const a = await inPage(driver, `
+        const { controls, mesh } = window.example;
+        window.__e2eRest = signedVolume(mesh.geometry);
+        window.__e2eBefore = mesh.geometry.getAttribute('position').array.slice();
+        return isolatedNode(controls);`);
+      assert.ok(a !== null, 'a node drawn apart from the others');
+      const to = { x: a.x + 70, y: a.y - 45 };
+      const edits = await driver.executeScript('return window.example.history.undo.length');
+      await drag(driver, a, to, { steps: 10 });
+      const r = await settled(driver, `
+        const { controls, mesh, history, orbit } = window.example;
+        const n = controls.selection[0];
+        return { selection: [...controls.selection], at: controls.nodeClientPosition(n), rest: window.__e2eRest,
+          volume: signedVolume(mesh.geometry), maxDisp: maxDisplacement(mesh.geometry, window.__e2eBefore),
+          diag: diagonal(mesh.geometry), edits: history.undo.length, last: history.undo.at(-1)?.kind, orbit: orbit.enabled };`);
+      const rel = Math.abs(r.volume - r.rest) / Math.abs(r.rest);
+      console.log(`# ${browser} (${server}): node ${r.selection[0]} dragged (${a.x.toFixed(0)}, ${a.y.toFixed(0)}) -> ` +
+        `(${to.x.toFixed(0)}, ${to.y.toFixed(0)}); max vertex displacement ${r.maxDisp.toPrecision(3)} (diag ${r.diag.toPrecision(3)}); ` +
+        `volume from the geometry ${r.rest} -> ${r.volume} (rel ${rel.toExponential(2)})`);
+      assert.equal(r.selection.length, 1, 'the pressed node is selected');
+      assert.ok(Math.hypot(r.at.x - to.x, r.at.y - to.y) < 2, `the node ends under the pointer (${JSON.stringify(r.at)})`);
+      assert.ok(r.maxDisp > 1e-3 * r.diag, `the mesh changed (max displacement ${r.maxDisp})`);
+      assert.ok(rel <= 1e-5, `volume relative change ${rel}`);
+      assert.equal(r.edits, edits + 1, 'one edit-end, one undo step');
+      assert.equal(r.last, 'nodes');
+      assert.equal(r.orbit, true, 'orbit enabled again after the drag');
+      if (server === 'static') await screenshot(driver, `${browser}-node-drag`);
+    },
+  },
+  {
+    name: 'a Ctrl-drag box-selects the nodes inside it; with key Y a drag moves them all along y only',
+    async run({ driver, browser, server }) {
+      const box = await inPage(driver, `
+        const { controls } = window.example;
+        // A box around the centre of the drawn cage, starting off every node.
+        const pts = [...Array(controls.target.lattice.nodeCount).keys()].map((n) => controls.nodeClientPosition(n)).filter((p) => p);
+        const xs = pts.map((p) => p.x).sort((a, b) => a - b), ys = pts.map((p) => p.y).sort((a, b) => a - b);
+        const q = (v, f) => v[Math.floor(f * (v.length - 1))];
+        const b = { l: q(xs, 0.3), r: q(xs, 0.8), t: q(ys, 0.3), bottom: q(ys, 0.75) };
+        // Start on the canvas (not the panel over it), off every node.
+        for (let k = 0; k < 30 && (controls.pickNode(b.l, b.t) >= 0 || !onCanvas(b.l, b.t)); k++) { b.l += 3; b.t += 3; }
+        // Whole pixels, as the pointer events will have them.
+        for (const k of Object.keys(b)) b[k] = Math.round(b[k]);
+        return b;`);
       const p0 = await driver.executeScript(POSE);
-      await drag(driver, from, to, { steps: 8, key: Key.SHIFT });
-      assertPanned(p0, await driver.executeScript(POSE), 'Shift-drag');
+      await drag(driver, { x: box.l, y: box.t }, { x: box.r, y: box.bottom }, { steps: 8, key: Key.CONTROL });
+      const sel = await inPage(driver, `
+        const { controls } = window.example;
+        const b = arguments[0], inside = [];
+        for (let n = 0; n < controls.target.lattice.nodeCount; n++) {
+          const p = controls.nodeClientPosition(n);
+          if (p && p.x >= b.l && p.x <= b.r && p.y >= b.t && p.y <= b.bottom) inside.push(n);
+        }
+        return { selected: [...controls.selection], inside, boxes: document.querySelectorAll('.isovol-selection-box').length };`, box);
+      assert.deepEqual(await driver.executeScript(POSE), p0, 'the box select did not move the camera');
+      assert.ok(sel.inside.length >= 2, `${sel.inside.length} nodes inside the box`);
+      assert.deepEqual(sel.selected, sel.inside, 'the selection is the nodes drawn inside the box');
+      assert.equal(sel.boxes, 0, 'the box element is gone');
+      // Key Y locks drags to the lattice's y axis; drag one of the selected nodes.
+      await driver.actions().sendKeys('y').perform();
+      const start = await inPage(driver, `
+        const { controls } = window.example;
+        window.__e2ePoints = controls.target.lattice.points();
+        window.__e2eRest = signedVolume(window.example.mesh.geometry);
+        const n = [...controls.selection].find((i) => { const p = controls.nodeClientPosition(i); return p && controls.pickNode(p.x, p.y) === i; });
+        return { n, at: controls.nodeClientPosition(n), axis: controls.axis, button: document.querySelector('button[data-axis="y"]').classList.contains('on') };`);
+      assert.equal(start.axis, 'y');
+      assert.equal(start.button, true, 'the Y button shows the lock');
+      await drag(driver, start.at, { x: start.at.x + 40, y: start.at.y - 60 }, { steps: 10 });
+      const r = await settled(driver, `
+        const { controls, mesh } = window.example;
+        const a = window.__e2ePoints, b = controls.target.lattice.points(), sel = new Set(controls.selection);
+        let dy = null, off = 0, spread = 0, others = 0;
+        for (let n = 0; n < a.length / 3; n++) {
+          const d = [b[3 * n] - a[3 * n], b[3 * n + 1] - a[3 * n + 1], b[3 * n + 2] - a[3 * n + 2]];
+          if (sel.has(n)) { dy ??= d[1]; off = Math.max(off, Math.abs(d[0]), Math.abs(d[2])); spread = Math.max(spread, Math.abs(d[1] - dy)); }
+          else others = Math.max(others, Math.abs(d[0]), Math.abs(d[1]), Math.abs(d[2]));
+        }
+        const v = signedVolume(mesh.geometry);
+        return { dy, off, spread, others, rel: Math.abs(v - window.__e2eRest) / Math.abs(window.__e2eRest), count: sel.size };`);
+      await driver.actions().sendKeys('y').perform(); // unlock again
+      console.log(`# ${browser} (${server}): box selected ${r.count} nodes; y-locked drag moved them by dy = ${r.dy.toPrecision(3)} ` +
+        `(x, z changed by ${r.off}); volume rel change ${r.rel.toExponential(2)}`);
+      assert.ok(Math.abs(r.dy) > 1e-3, `the selection moved along y (${r.dy})`);
+      assert.equal(r.off, 0, 'x and z of the selected nodes stayed exactly');
+      assert.ok(r.spread <= 1e-12 * Math.abs(r.dy), `all moved by the same dy (spread ${r.spread}, rounding only)`);
+      assert.equal(r.others, 0, 'unselected nodes stayed');
+      assert.ok(r.rel <= 1e-5, `volume relative change ${r.rel}`);
+      if (server === 'static') await screenshot(driver, `${browser}-box-axis`);
+    },
+  },
+  {
+    name: 'in surface mode a drag on the mesh pulls the grabbed point along and keeps the volume',
+    async run({ driver, browser, server }) {
+      await driver.findElement(By.css('button#mode')).click();
+      const start = await inPage(driver, `
+        const { controls, mesh } = window.example;
+        const r = controls.domElement.getBoundingClientRect();
+        // The mesh point nearest the view's centre that a ray hits.
+        let at = null;
+        for (let k = 0; k < 40 && at === null; k++) {
+          const x = r.left + r.width / 2 + 6 * k * Math.cos(k), y = r.top + r.height / 2 + 6 * k * Math.sin(k);
+          if (controls.pickSurface(x, y) !== null) at = { x, y };
+        }
+        window.__e2eRest = signedVolume(mesh.geometry);
+        window.__e2eBefore = mesh.geometry.getAttribute('position').array.slice();
+        return { mode: controls.mode, at, hit: at && controls.pickSurface(at.x, at.y) };`);
+      assert.equal(start.mode, 'surface');
+      assert.ok(start.at !== null, 'the mesh is under the view centre');
+      const to = { x: start.at.x + 70, y: start.at.y - 50 };
+      const p0 = await driver.executeScript(POSE);
+      await drag(driver, start.at, to, { steps: 10 });
+      const r = await settled(driver, `
+        const { controls, mesh, THREE, camera } = window.example;
+        // Where the grabbed point should be: under the pointer, on the plane facing the camera
+        // through the hit; measured against the nearest vertex of the output geometry.
+        const hit = new THREE.Vector3(...arguments[0].point).applyMatrix4(mesh.matrixWorld);
+        const rect = controls.domElement.getBoundingClientRect();
+        const ray = new THREE.Raycaster();
+        ray.setFromCamera(new THREE.Vector2(((arguments[1].x - rect.left) / rect.width) * 2 - 1, -((arguments[1].y - rect.top) / rect.height) * 2 + 1), camera);
+        const plane = new THREE.Plane().setFromNormalAndCoplanarPoint(camera.getWorldDirection(new THREE.Vector3()), hit);
+        const want = ray.ray.intersectPlane(plane, new THREE.Vector3()).applyMatrix4(mesh.matrixWorld.clone().invert());
+        const p = mesh.geometry.getAttribute('position').array;
+        let nearest = Infinity;
+        for (let i = 0; i < p.length; i += 3) nearest = Math.min(nearest, Math.hypot(p[i] - want.x, p[i + 1] - want.y, p[i + 2] - want.z));
+        const moved = want.distanceTo(new THREE.Vector3(...arguments[0].point));
+        return { nearest, moved, edge: meanEdge(mesh.geometry), rel: Math.abs(signedVolume(mesh.geometry) - window.__e2eRest) / Math.abs(window.__e2eRest),
+          maxDisp: maxDisplacement(mesh.geometry, window.__e2eBefore), last: window.example.history.undo.at(-1)?.kind };`,
+        start.hit, to);
+      console.log(`# ${browser} (${server}): surface drag of ${r.moved.toPrecision(3)}: the output passes ${r.nearest.toPrecision(3)} ` +
+        `from the target (mean edge ${r.edge.toPrecision(3)}); volume rel change ${r.rel.toExponential(2)}`);
+      assert.deepEqual(await driver.executeScript(POSE), p0, 'the camera stayed');
+      assert.ok(r.moved > 5 * r.edge, `the target is away from the grab point (${r.moved})`);
+      assert.ok(r.nearest < 2 * r.edge, `the surface reaches the pointer (nearest vertex ${r.nearest}, mean edge ${r.edge})`);
+      assert.ok(r.rel <= 1e-5, `volume relative change ${r.rel}`);
+      assert.equal(r.last, 'surface', 'the drag is an undo step');
+      if (server === 'static') await screenshot(driver, `${browser}-surface-drag`);
+      await driver.findElement(By.css('button#mode')).click();
+    },
+  },
+  {
+    name: 'undo through edit-end restores the mesh before each edit, redo reapplies it',
+    async run({ driver }) {
+      const r = await inPage(driver, `
+        const { history, mesh, undo, redo, controls } = window.example;
+        const snap = () => mesh.geometry.getAttribute('position').array.slice();
+        const diff = (a, b) => a.reduce((m, v, i) => Math.max(m, Math.abs(v - b[i])), 0);
+        const steps = history.undo.length;
+        const now = snap();
+        const before = history.undo.at(-1).before;
+        await undo();
+        const undone = snap();
+        const lattice = controls.target.lattice.points();
+        await redo();
+        const redone = snap();
+        while (history.undo.length > 0) await undo();
+        return { steps, undoMoved: diff(undone, now), latticeBack: diff(lattice, before), redo: diff(redone, now),
+          restDiff: diff(snap(), window.example.restPositions), canUndo: !document.getElementById('undo').disabled };`);
+      assert.ok(r.steps >= 3, `${r.steps} undo steps (node drag, box+axis drag, surface drag)`);
+      assert.ok(r.undoMoved > 1e-3, 'undo changed the mesh');
+      assert.equal(r.latticeBack, 0, 'undo sets the lattice to edit-end.before');
+      assert.ok(r.redo < 1e-6, `redo gives the same mesh back (${r.redo})`);
+      assert.ok(r.restDiff < 1e-5, `undoing every step gives the loaded mesh back (${r.restDiff})`);
+      assert.equal(r.canUndo, false);
     },
   },
   {
