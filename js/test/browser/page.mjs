@@ -307,6 +307,40 @@ try {
   for (let i = 0; i < readBack.length; i++) moved = Math.max(moved, Math.abs(readBack[i] - cpuArray[i]));
   check("... the renderer's position buffer holds the frame (≤ 1e-5 from the read-back one; it moved)",
     threeDiff <= 1e-5 && moved > 0.01, `diff ${threeDiff}, moved ${moved}`);
+
+  // The lattice gizmo on that renderer: a node dragged by pointer events on the canvas; each
+  // frame goes to the renderer's buffers (GPU-resident), the helper draws in the same scene.
+  const { LatticeControls } = await import('isovol/three');
+  Object.assign(canvas.style, { position: 'fixed', left: '0px', top: '0px', width: '256px', height: '256px' });
+  document.body.append(canvas);
+  const controls = new LatticeControls(onGpu, cam, canvas, { renderer });
+  scene.children[0].add(controls.helper);
+  let grabbed = -1;
+  for (let n = 0; n < onGpu.lattice.nodeCount && grabbed < 0; n++) {
+    const [i, j, k] = onGpu.lattice.ijk(n);
+    const at = controls.nodeClientPosition(n);
+    if (i > 0 && j > 0 && k > 0 && i < 4 && j < 4 && k < 4 && at !== null && controls.pickNode(at.x, at.y) === n) grabbed = n;
+  }
+  const at = controls.nodeClientPosition(grabbed);
+  const pointer = (type, x, y) =>
+    canvas.dispatchEvent(new PointerEvent(type, { clientX: x, clientY: y, button: 0, buttons: type === 'pointerup' ? 0 : 1, pointerId: 7, isPrimary: true, bubbles: true }));
+  const edits = [];
+  controls.addEventListener('edit-end', (e) => edits.push(e));
+  const latticeBefore = onGpu.lattice.points();
+  pointer('pointerdown', at.x, at.y);
+  for (let s = 1; s <= 5; s++) pointer('pointermove', at.x + 4 * s, at.y - 3 * s);
+  pointer('pointerup', at.x + 20, at.y - 15);
+  await controls.update();
+  const gpuResident = onGpu.deformer.report.exact === false;
+  renderer.render(scene, cam);
+  await onGpu.update(); // read back, to measure the volume here
+  const gizmoError = Math.abs(signedVolume(geo.getAttribute('position').array, geo.index.array) / signedVolume(onGpu.restPositions, onGpu.deformer.indices()) - 1);
+  const movedNode = Math.hypot(...[0, 1, 2].map((a) => onGpu.lattice.points()[3 * grabbed + a] - latticeBefore[3 * grabbed + a]));
+  check('LatticeControls on WebGPURenderer: a pointer drag of a node updates on the GPU (frames GPU-resident), volume from the geometry ≤ 1e-5',
+    grabbed >= 0 && gpuResident && edits.length === 1 && movedNode > 0 && gizmoError <= 1e-5,
+    `node ${grabbed} moved ${movedNode}, GPU-resident ${gpuResident}, ${edits.length} edit-end, volume error ${gizmoError}`);
+  controls.dispose();
+  canvas.remove();
   onGpu.dispose();
   renderer.dispose();
 
