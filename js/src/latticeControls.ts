@@ -92,8 +92,15 @@ const AXES: Record<'x' | 'y' | 'z', Vector3> = { x: new Vector3(1, 0, 0), y: new
 export class LatticeControls extends EventDispatcher<LatticeControlsEventMap> {
   /** The deformed geometry. */
   readonly target: IsovolGeometry;
-  /** The camera the element shows (perspective or orthographic). */
-  camera: PerspectiveCamera | OrthographicCamera;
+  #camera: PerspectiveCamera | OrthographicCamera;
+  /** The camera the element shows (perspective or orthographic; the helper's nodes face it). */
+  get camera(): PerspectiveCamera | OrthographicCamera {
+    return this.#camera;
+  }
+  set camera(camera: PerspectiveCamera | OrthographicCamera) {
+    this.#camera = checkCamera(camera);
+    this.helper.camera = this.#camera;
+  }
   /** The element listened to (usually `renderer.domElement`). */
   readonly domElement: HTMLElement;
   /** The cage drawn for these controls (add it as a child of the mesh). */
@@ -124,7 +131,7 @@ export class LatticeControls extends EventDispatcher<LatticeControlsEventMap> {
       throw invalidArgument('target', 'must be an IsovolGeometry (from createDeformer in isovol/three)');
     }
     if (target.deformer.disposed) throw new IsovolError('disposed', 'the deformer was disposed');
-    this.camera = checkCamera(camera);
+    this.#camera = checkCamera(camera);
     if (
       domElement === null ||
       typeof domElement !== 'object' ||
@@ -144,7 +151,8 @@ export class LatticeControls extends EventDispatcher<LatticeControlsEventMap> {
     this.target = target;
     this.domElement = domElement;
     this.#ownsHelper = o.helper === undefined;
-    this.helper = o.helper ?? new LatticeHelper(target, o.helperOptions);
+    this.helper = o.helper ?? new LatticeHelper(target, { ...o.helperOptions, camera: this.#camera });
+    this.helper.camera = this.#camera;
     this.#renderer = o.renderer;
     this.#pickRadius = o.pickRadius;
     this.#listen(domElement, 'pointerdown', (e) => this.#onPointerDown(e as PointerEvent), { capture: true });

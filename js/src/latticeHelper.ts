@@ -1,7 +1,8 @@
 /**
  * `LatticeHelper`: draws a deformer's lattice (the cage) in a three.js scene — its nodes as
- * round points of a constant size on screen, its edges as lines — and optionally tints the mesh
- * where the deformation folds.
+ * camera-facing discs of a constant size on screen, its edges as lines — and optionally tints
+ * the mesh where the deformation folds. Plain meshes and lines only, so it draws the same with
+ * `WebGLRenderer` and `WebGPURenderer`.
  *
  * Add it as a child of the deformed mesh, so that it shares the geometry's coordinates:
  *
@@ -23,14 +24,21 @@
 import {
   BufferAttribute,
   BufferGeometry,
+  type Camera,
+  CircleGeometry,
   Color,
   type ColorRepresentation,
-  DataTexture,
+  InstancedMesh,
   LineBasicMaterial,
   LineSegments,
+  Matrix4,
+  MeshBasicMaterial,
   Object3D,
-  Points,
-  PointsMaterial,
+  type OrthographicCamera,
+  type PerspectiveCamera,
+  Quaternion,
+  Vector2,
+  Vector3,
 } from 'three';
 import { IsovolError, invalidArgument } from './errors.js';
 import type { IsovolGeometry } from './three.js';
@@ -57,6 +65,11 @@ export interface LatticeHelperOptions {
   foldColor?: ColorRepresentation;
   /** Whether nodes and edges are hidden behind the mesh (default `false`: always on top). */
   depthTest?: boolean;
+  /**
+   * The camera the nodes face and are sized for (default: the camera of the last render, so
+   * that a moving camera's nodes lag one frame; `LatticeControls` sets its own).
+   */
+  camera?: PerspectiveCamera | OrthographicCamera;
 }
 
 /** The cage of an {@link IsovolGeometry}'s lattice, as an `Object3D` (see the module docs). */
@@ -64,26 +77,31 @@ export class LatticeHelper extends Object3D {
   override readonly type: string = 'LatticeHelper';
   /** The deformed geometry whose lattice this draws. */
   readonly target: IsovolGeometry;
-  /** The nodes (one point per lattice node, in node order). */
-  readonly nodes: Points<BufferGeometry, PointsMaterial>;
+  /** The nodes: one camera-facing disc per lattice node, in node order (instance colours: selection, hover). */
+  nodes: InstancedMesh<CircleGeometry, MeshBasicMaterial>;
+  /** The darker rims behind the node discs (so nodes stay readable over a light mesh). */
+  rims: InstancedMesh<CircleGeometry, MeshBasicMaterial>;
   /** The edges between neighbouring nodes. */
   readonly edges: LineSegments<BufferGeometry, LineBasicMaterial>;
   /** The node drawn in the hover colour, or -1 (set by {@link LatticeControls}). */
   hovered = -1;
   /** Whether folds are tinted (see {@link LatticeHelperOptions.showFolds}); applied by {@link LatticeHelper.update}. */
   showFolds: boolean;
+  /** The camera the nodes face and are sized for (`null`: the last render's). */
+  camera: PerspectiveCamera | OrthographicCamera | null;
   /** Diameter of a node in CSS pixels. */
-  get nodeSize(): number {
-    return this.nodes.material.size;
-  }
-  set nodeSize(px: number) {
-    this.nodes.material.size = checkSize(px);
-  }
+  nodeSize: number;
   readonly #color: Color;
   readonly #selected: Color;
   readonly #hover: Color;
   readonly #fold: Color;
+  readonly #depthTest: boolean;
   #dims = '';
+  /** Node positions in the helper's (the geometry's) coordinates, x, y, z per node. */
+  #points = new Float32Array(0);
+  /** The last render's camera and viewport height in CSS pixels (learnt in onBeforeRender). */
+  #seenCamera: Camera | null = null;
+  #viewportHeight = 0;
   /** The geometry's own colours under the fold tint (null: the helper added the attribute). */
   #baseColors: Float32Array | null = null;
   #tinted = false;
@@ -106,32 +124,86 @@ export class LatticeHelper extends Object3D {
     this.#hover = color(o.hoverColor ?? 0xffffff, 'options.hoverColor');
     this.#fold = color(o.foldColor ?? 0xff3344, 'options.foldColor');
     this.showFolds = o.showFolds === true;
-    this.nodes = new Points(
-      new BufferGeometry(),
-      new PointsMaterial({
-        size: checkSize(o.nodeSize ?? 10),
-        sizeAttenuation: false,
-        vertexColors: true,
-        map: disc(),
-        alphaTest: 0.5,
-        depthTest,
-        depthWrite: depthTest,
-      }),
-    );
+    this.nodeSize = checkSize(o.nodeSize ?? 10);
+    this.camera = o.camera ?? null;
+    if (this.camera !== null) checkCamera(this.camera);
+    this.#depthTest = depthTest;
     this.edges = new LineSegments(
       new BufferGeometry(),
       new LineBasicMaterial({ color: this.#color, transparent: true, opacity, depthTest, depthWrite: false }),
     );
-    for (const part of [this.edges, this.nodes]) {
-      // The cage moves with every edit: its bounds would always be stale.
-      part.frustumCulled = false;
-      // Drawn after the mesh, so that without a depth test it stays on top.
-      part.renderOrder = depthTest ? 0 : 1000;
-      this.add(part);
-    }
-    this.nodes.name = 'LatticeHelper.nodes';
+    this.edges.frustumCulled = false;
+    this.edges.raycast = () => undefined;
+    // Drawn after the mesh, so that without a depth test it stays on top.
+    this.edges.renderOrder = depthTest ? 0 : 1000;
     this.edges.name = 'LatticeHelper.edges';
+    this.add(this.edges);
+    [this.rims, this.nodes] = this.#discs(0);
     this.update();
+  }
+
+  /** The rim and fill discs for `n` nodes (fresh meshes, added to the helper). */
+  #discs(n: number): [InstancedMesh<CircleGeometry, MeshBasicMaterial>, InstancedMesh<CircleGeometry, MeshBasicMaterial>] {
+    const make = (radius: number, color: Color | null, order: number, name: string): InstancedMesh<CircleGeometry, MeshBasicMaterial> => {
+      const m = new InstancedMesh(
+        new CircleGeometry(radius, 20),
+        new MeshBasicMaterial({ color: color ?? 0xffffff, depthTest: this.#depthTest, depthWrite: false, transparent: !this.#depthTest }),
+        n,
+      );
+      m.frustumCulled = false;
+      // An app's own raycasts over the scene should not hit the gizmo (the controls pick nodes on screen).
+      m.raycast = () => undefined;
+      m.renderOrder = (this.#depthTest ? 0 : 1000) + order;
+      m.name = name;
+      // The camera and viewport of this render, for the next layout when no camera is set.
+      m.onBeforeRender = (renderer, _scene, camera) => {
+        this.#seenCamera = camera;
+        const size = (renderer as { getSize?: (v: Vector2) => Vector2 }).getSize?.(new Vector2());
+        if (size !== undefined && size.y > 0) this.#viewportHeight = size.y;
+      };
+      this.add(m);
+      return m;
+    };
+    return [make(0.5, RIM, 1, 'LatticeHelper.rims'), make(0.36, null, 2, 'LatticeHelper.nodes')];
+  }
+
+  /**
+   * Places the node discs for the camera: each faces it and is `nodeSize` CSS pixels wide at
+   * its depth. Runs from `updateMatrixWorld` (every render); `viewportHeight` is the drawing's
+   * height in CSS pixels (default: what the last render used).
+   */
+  layout(viewportHeight = this.#viewportHeight): void {
+    const camera = (this.camera ?? this.#seenCamera) as (PerspectiveCamera & OrthographicCamera) | null;
+    const n = this.#points.length / 3;
+    if (camera === null || n === 0 || this.nodes.count !== n) return;
+    const height = viewportHeight > 0 ? viewportHeight : 600;
+    camera.updateMatrixWorld();
+    const toLocal = new Matrix4().copy(this.matrixWorld).invert();
+    const facing = new Quaternion();
+    camera.getWorldQuaternion(facing);
+    const world = new Vector3();
+    const view = new Vector3();
+    const scale = new Vector3();
+    const m = new Matrix4();
+    const perspective = camera.isPerspectiveCamera === true;
+    const tanHalf = perspective ? Math.tan((camera.fov * Math.PI) / 360) / (camera.zoom || 1) : 0;
+    const orthoSpan = perspective ? 0 : (camera.top - camera.bottom) / (camera.zoom || 1);
+    for (let i = 0; i < n; i++) {
+      world.set(this.#points[3 * i] as number, this.#points[3 * i + 1] as number, this.#points[3 * i + 2] as number).applyMatrix4(this.matrixWorld);
+      // World units per CSS pixel at the node's depth.
+      const perPixel = perspective ? (2 * Math.max(-view.copy(world).applyMatrix4(camera.matrixWorldInverse).z, 0) * tanHalf) / height : orthoSpan / height;
+      const s = Math.max(this.nodeSize * perPixel, 1e-30);
+      m.compose(world, facing, scale.set(s, s, s)).premultiply(toLocal);
+      this.nodes.setMatrixAt(i, m);
+      this.rims.setMatrixAt(i, m);
+    }
+    this.nodes.instanceMatrix.needsUpdate = true;
+    this.rims.instanceMatrix.needsUpdate = true;
+  }
+
+  override updateMatrixWorld(force?: boolean): void {
+    super.updateMatrixWorld(force);
+    if (!this.#disposed) this.layout();
   }
 
   /**
@@ -145,25 +217,28 @@ export class LatticeHelper extends Object3D {
     const points = lattice.points();
     const n = lattice.nodeCount;
     const dims = lattice.dims.join('x');
-    const g = this.nodes.geometry;
     if (dims !== this.#dims) {
       this.#dims = dims;
-      g.setAttribute('position', new BufferAttribute(new Float32Array(3 * n), 3));
-      g.setAttribute('color', new BufferAttribute(new Float32Array(3 * n), 3));
+      for (const m of [this.rims, this.nodes]) {
+        m.removeFromParent();
+        m.geometry.dispose();
+        m.material.dispose();
+        m.dispose();
+      }
+      [this.rims, this.nodes] = this.#discs(n);
+      this.#points = new Float32Array(3 * n);
       const e = this.edges.geometry;
-      e.setAttribute('position', g.getAttribute('position'));
+      e.setAttribute('position', new BufferAttribute(this.#points, 3));
       e.setIndex(new BufferAttribute(edgeIndex(lattice.dims), 1));
     }
-    const position = g.getAttribute('position') as BufferAttribute;
-    (position.array as Float32Array).set(points);
-    position.needsUpdate = true;
-    const colours = g.getAttribute('color') as BufferAttribute;
-    const c = colours.array as Float32Array;
-    for (let i = 0; i < n; i++) this.#color.toArray(c, 3 * i);
-    if (this.hovered >= 0 && this.hovered < n) this.#hover.toArray(c, 3 * this.hovered);
+    this.#points.set(points);
+    (this.edges.geometry.getAttribute('position') as BufferAttribute).needsUpdate = true;
+    for (let i = 0; i < n; i++) this.nodes.setColorAt(i, this.#color);
+    if (this.hovered >= 0 && this.hovered < n) this.nodes.setColorAt(this.hovered, this.#hover);
     // A selected node keeps the selection colour under the pointer (it is what a drag moves).
-    for (const i of lattice.selection) if (i < n) this.#selected.toArray(c, 3 * i);
-    colours.needsUpdate = true;
+    for (const i of lattice.selection) if (i < n) this.nodes.setColorAt(i, this.#selected);
+    if (this.nodes.instanceColor !== null) this.nodes.instanceColor.needsUpdate = true;
+    this.layout();
     this.#tintFolds();
   }
 
@@ -225,9 +300,11 @@ export class LatticeHelper extends Object3D {
     if (this.#disposed) return;
     this.#disposed = true;
     if (this.#tinted) this.#restoreColors();
-    this.nodes.geometry.dispose();
-    this.nodes.material.map?.dispose();
-    this.nodes.material.dispose();
+    for (const m of [this.rims, this.nodes]) {
+      m.geometry.dispose();
+      m.material.dispose();
+      m.dispose();
+    }
     this.edges.geometry.dispose();
     this.edges.material.dispose();
     this.removeFromParent();
@@ -247,6 +324,16 @@ function checkSize(px: unknown): number {
   if (typeof px !== 'number' || !(px > 0 && px <= 256)) throw invalidArgument('nodeSize', `must be a number of pixels in (0, 256], got ${String(px)}`);
   return px;
 }
+
+function checkCamera(camera: unknown): void {
+  const c = camera as { isPerspectiveCamera?: boolean; isOrthographicCamera?: boolean } | null;
+  if (c === null || typeof c !== 'object' || (c.isPerspectiveCamera !== true && c.isOrthographicCamera !== true)) {
+    throw invalidArgument('options.camera', 'must be a PerspectiveCamera or an OrthographicCamera');
+  }
+}
+
+/** The rim colour of the node discs. */
+const RIM = new Color(0x1a1c22);
 
 function color(c: ColorRepresentation, name: string): Color {
   if (c === null || c === undefined || (typeof c !== 'number' && typeof c !== 'string' && !(typeof c === 'object' && 'r' in c))) {
@@ -269,23 +356,4 @@ export function edgeIndex([nu, nv, nw]: readonly [number, number, number]): Uint
     }
   }
   return Uint32Array.from(pairs);
-}
-
-/** A white disc on transparent, so that points are round (alpha-tested at 0.5). */
-function disc(): DataTexture {
-  const s = 32;
-  const data = new Uint8Array(4 * s * s);
-  for (let y = 0; y < s; y++) {
-    for (let x = 0; x < s; x++) {
-      const r = Math.hypot(x + 0.5 - s / 2, y + 0.5 - s / 2) / (s / 2);
-      const o = 4 * (y * s + x);
-      // A darker rim, so nodes stay readable over a light mesh.
-      const shade = r > 0.78 ? 90 : 255;
-      data[o] = data[o + 1] = data[o + 2] = shade;
-      data[o + 3] = r <= 1 ? 255 : 0;
-    }
-  }
-  const t = new DataTexture(data, s, s);
-  t.needsUpdate = true;
-  return t;
 }

@@ -136,7 +136,7 @@ test('a node drag moves the node in the view plane, reports edit-end, and the vo
   const rel = Math.abs(geometryVolume(s.g) - s.rest) / s.rest;
   assert.ok(rel < 1e-5, `volume error ${rel}`);
   // The helper follows the lattice.
-  const hp = s.controls.helper.nodes.geometry.getAttribute('position');
+  const hp = s.controls.helper.edges.geometry.getAttribute('position');
   assert.ok(Math.abs(hp.getX(n) - after[3 * n]) < 1e-6);
   // Undo through edit-end's lattice.
   s.target.lattice.setPoints(end[0].before);
@@ -212,8 +212,8 @@ test('Ctrl-drag selects the nodes inside the box (projected here), Shift adds, S
   assert.equal(selects.length, 4);
   // The helper draws the selection in its colour.
   s.controls.select([3]);
-  const c = s.controls.helper.nodes.geometry.getAttribute('color');
-  assert.notDeepEqual([c.getX(3), c.getY(3), c.getZ(3)], [c.getX(4), c.getY(4), c.getZ(4)]);
+  const [c3, c4] = [3, 4].map((i) => s.controls.helper.nodes.getColorAt(i, new THREE.Color()).toArray());
+  assert.notDeepEqual(c3, c4);
   s.controls.dispose();
 });
 
@@ -337,7 +337,7 @@ test('bad input: camera, element, disposed deformer and disposed controls are ty
 test('the helper draws one point per node and one segment per neighbouring pair, and tints folded vertices', async () => {
   const s = await scene({ dims: 4 });
   const h = s.controls.helper;
-  assert.equal(h.nodes.geometry.getAttribute('position').count, 64);
+  assert.equal(h.nodes.count, 64);
   assert.equal(h.edges.geometry.index.count / 2, 3 * 4 * 4 * 3);
   const folds = new LatticeHelper(s.target, { showFolds: true });
   // Swap the two inner x slabs of nodes: the plain FFD turns inside out between them.
@@ -366,5 +366,52 @@ test('the helper draws one point per node and one segment per neighbouring pair,
   assert.ok(folded > 0, 'the lattice folds somewhere');
   folds.dispose();
   assert.equal(s.g.getAttribute('color'), undefined, 'dispose removes the tint it added');
+  s.controls.dispose();
+});
+
+test('node discs face the camera and are nodeSize CSS pixels wide at every depth, perspective and orthographic', async () => {
+  const s = await scene({ dims: 4 });
+  const h = s.controls.helper;
+  for (const camera of [s.camera, new THREE.OrthographicCamera(-3, 3, 2.25, -2.25, 0.1, 50)]) {
+    if (camera.isOrthographicCamera) {
+      camera.position.set(-2, 3, 5);
+      camera.lookAt(0.5, 0, 0);
+      camera.zoom = 0.5;
+      camera.updateProjectionMatrix();
+      s.controls.camera = camera;
+    }
+    s.mesh.updateMatrixWorld(true);
+    h.layout(H);
+    const m = new THREE.Matrix4();
+    const widths = [];
+    for (let n = 0; n < 64; n++) {
+      const at = s.controls.nodeClientPosition(n);
+      // Nodes on screen only (behind the camera there is nothing to size; far off screen, f32
+      // positions are magnified).
+      if (at === null || at.x - 10 < 0 || at.x - 10 > W || at.y - 20 < 0 || at.y - 20 > H) continue;
+      h.nodes.getMatrixAt(n, m);
+      m.premultiply(h.matrixWorld);
+      // The disc's centre and the ends of its radii along its local x and y, on screen.
+      const px = (v) => {
+        const p = v.applyMatrix4(m).project(camera);
+        return [((p.x + 1) / 2) * W, ((1 - p.y) / 2) * H];
+      };
+      const c = px(new THREE.Vector3(0, 0, 0));
+      for (const d of [[0.5, 0, 0], [0, 0.5, 0]]) {
+        const e = px(new THREE.Vector3(...d));
+        widths.push(2 * Math.hypot(e[0] - c[0], e[1] - c[1]));
+      }
+      // It faces the camera: its normal is the view direction.
+      const normal = new THREE.Vector3(0, 0, 1).transformDirection(m);
+      const view = camera.getWorldDirection(new THREE.Vector3());
+      assert.ok(Math.abs(normal.dot(view) + 1) < 1e-9, `node ${n} faces the camera (${normal.dot(view)})`);
+      // Drawn where the controls pick it.
+      assert.ok(Math.hypot(at.x - 10 - c[0], at.y - 20 - c[1]) < 1e-3, `node ${n} drawn where it is picked`);
+    }
+    assert.ok(widths.length >= 16, `${camera.type}: ${widths.length / 2} nodes on screen`);
+    const lo = Math.min(...widths), hi = Math.max(...widths);
+    // Perspective makes a disc's far edge a little smaller than its near one: within 2 %.
+    assert.ok(lo > h.nodeSize * 0.98 && hi < h.nodeSize * 1.02, `${camera.type}: widths ${lo}..${hi} px for nodeSize ${h.nodeSize}`);
+  }
   s.controls.dispose();
 });
