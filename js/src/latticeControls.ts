@@ -122,6 +122,8 @@ export class LatticeControls extends EventDispatcher<LatticeControlsEventMap> {
   #pointer = { x: 0, y: 0 };
   #pins: Array<[number, number, number]> = [];
   #queued = false;
+  /** A surface drag is being turned into a lattice edit: no new gesture until it is. */
+  #settling = false;
   #running: Promise<void> | null = null;
   #disposed = false;
 
@@ -292,7 +294,7 @@ export class LatticeControls extends EventDispatcher<LatticeControlsEventMap> {
   }
 
   #onPointerDown(e: PointerEvent): void {
-    if (!this.#live() || (this.#gesture !== null && this.#gesture.kind !== 'click') || e.button !== 0) return;
+    if (!this.#live() || this.#settling || (this.#gesture !== null && this.#gesture.kind !== 'click') || e.button !== 0) return;
     this.#pointer = { x: e.clientX, y: e.clientY };
     const shift = e.shiftKey;
     const box = e.ctrlKey || e.metaKey || shift || this.boxSelect;
@@ -523,15 +525,20 @@ export class LatticeControls extends EventDispatcher<LatticeControlsEventMap> {
 
   /** A surface drag becomes a lattice edit: the corrected lattice that met it is kept, the pins are re-made. */
   async #finishSurfaceDrag(before: Float64Array, keep: boolean): Promise<void> {
-    await this.update();
-    if (this.#disposed || this.target.deformer.disposed) return;
-    const lattice = this.target.lattice;
-    if (keep) lattice.setPoints(lattice.correctedPoints());
-    this.target.deformer.clearDrags();
-    for (const p of this.#pins) this.target.deformer.pin(p);
-    if (!keep) lattice.setPoints(before);
-    await this.update();
-    if (keep) this.dispatchEvent({ type: 'edit-end', kind: 'surface', before, after: lattice.points() });
+    this.#settling = true;
+    try {
+      await this.update();
+      if (this.#disposed || this.target.deformer.disposed) return;
+      const lattice = this.target.lattice;
+      if (keep) lattice.setPoints(lattice.correctedPoints());
+      this.target.deformer.clearDrags();
+      for (const p of this.#pins) this.target.deformer.pin(p);
+      if (!keep) lattice.setPoints(before);
+      await this.update();
+      if (keep) this.dispatchEvent({ type: 'edit-end', kind: 'surface', before, after: lattice.points() });
+    } finally {
+      this.#settling = false;
+    }
   }
 
   async #drain(): Promise<void> {
