@@ -6,7 +6,7 @@
 use std::time::Instant;
 
 use isovol::corrector::{Correction, Deformer, StageTimes};
-use isovol::gpu::{GpuDeformer, request_device};
+use isovol::gpu::GpuDeformer;
 use isovol::mesh::TriMesh;
 use isovol::{Error, Result};
 use serde::Serialize;
@@ -39,7 +39,7 @@ pub fn run(
     frames: usize,
     json: Option<&std::path::Path>,
 ) -> Result<()> {
-    let ctx = pollster::block_on(request_device())?;
+    let ctx = crate::gpu_process::open()?;
     let a = &ctx.adapter;
     println!(
         "isovol bench --backend gpu: {} ({:?}, {:?}) on {}; lattice {d}x{d}x{d} uniform cubic, squash 0.7 + twist 60 deg, full xyz correction, median of {f} frames",

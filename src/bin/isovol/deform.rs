@@ -277,8 +277,14 @@ fn run_gpu(
     lattice: &Lattice,
     correction: &Correction,
 ) -> Result<()> {
-    let ctx = pollster::block_on(isovol::gpu::request_device())?;
-    let mut gpu = isovol::gpu::GpuDeformer::new(&ctx.device, &ctx.queue, mesh, lattice)?;
+    let ctx = crate::gpu_process::open()?;
+    // Never dropped, as the device (see gpu_process).
+    let mut gpu = std::mem::ManuallyDrop::new(isovol::gpu::GpuDeformer::new(
+        &ctx.device,
+        &ctx.queue,
+        mesh,
+        lattice,
+    )?);
     // Testing hook (tests/cli.rs): `ISOVOL_TEST_GPU_FAULT=<vertex>:<offset>` perturbs the GPU's
     // update kernel, so that the refusal of an inaccurate frame can be checked end to end.
     if let Some((v, o)) = std::env::var("ISOVOL_TEST_GPU_FAULT")

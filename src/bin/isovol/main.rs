@@ -5,6 +5,7 @@ mod bench;
 mod bench_gpu;
 mod common;
 mod deform;
+mod gpu_process;
 mod info;
 mod parse;
 mod report;
@@ -67,8 +68,8 @@ fn main() -> ExitCode {
             (surface::run(a), json)
         }
     };
-    match result {
-        Ok(()) => ExitCode::SUCCESS,
+    let code = match result {
+        Ok(()) => 0,
         Err(e) => {
             if json {
                 let v = serde_json::json!({"error": {"code": e.code(), "message": e.to_string()}});
@@ -83,9 +84,10 @@ fn main() -> ExitCode {
                 };
                 eprintln!("error [{}]: {e}{hint}", e.code());
             }
-            ExitCode::from(2)
+            2
         }
-    }
+    };
+    gpu_process::exit(code)
 }
 
 /// On a machine without a desktop session, Mesa's Vulkan device-selection layer tries to reach
