@@ -408,21 +408,23 @@ fn tmp(name: &str) -> std::path::PathBuf {
 
 #[test]
 fn the_cli_holds_pins_given_by_patch_index_or_name() {
-    let bin = || std::process::Command::new(env!("CARGO_BIN_EXE_isovol"));
     let input = tmp("cube.surface.json");
     isovol::surface::json::write_surface(&cube(15, 3).unwrap(), &input).unwrap();
-    let output = tmp("pinned.surface.json");
-    let out = bin()
-        .args(["surface", "edit"])
-        .arg(&input)
-        .args([
+    // `surface edit` of the cube's top at (0.7, 0.8), the pins and the rest added by each run.
+    let edit = || {
+        let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_isovol"));
+        c.args(["surface", "edit"]).arg(&input).args([
             "--patch",
             "top",
             "--uv",
             "0.7,0.8",
             "--displace",
             "0.1,0,0.3",
-        ])
+        ]);
+        c
+    };
+    let output = tmp("pinned.surface.json");
+    let out = edit()
         .args([
             "--pin",
             "top,0.3,0.35",
@@ -462,17 +464,7 @@ fn the_cli_holds_pins_given_by_patch_index_or_name() {
         ("top,2,0.5", "pins[0]"),
         ("top,0.7,0.8", "pin 0 depends on the displaced point"),
     ] {
-        let out = bin()
-            .args(["surface", "edit"])
-            .arg(&input)
-            .args([
-                "--patch",
-                "top",
-                "--uv",
-                "0.7,0.8",
-                "--displace",
-                "0.1,0,0.3",
-            ])
+        let out = edit()
             .args(["--pin", pin, "-o"])
             .arg(tmp("bad.surface.json"))
             .output()

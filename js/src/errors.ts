@@ -124,3 +124,18 @@ export function checkAborted(): void {
     );
   }
 }
+
+/**
+ * Runs `f` on a binding's live wasm object: `disposed` once it is gone (`what` names the
+ * class), refused after a panic aborted the instance, and wasm errors as `IsovolError`s
+ * (`lastPanic`: the module's panic message, for `internal`).
+ */
+export function callLive<R, T>(raw: R | undefined, what: string, lastPanic: () => string | undefined, f: (raw: R) => T): T {
+  checkAborted();
+  if (raw === undefined) throw new IsovolError('disposed', `this ${what} was disposed`);
+  try {
+    return f(raw);
+  } catch (e) {
+    throw toIsovolError(e, lastPanic);
+  }
+}

@@ -16,7 +16,7 @@
 
 import { init, lastPanic, threads, wasm, type WasmDeformer } from './wasm.js';
 import { lendDevice } from './device.js';
-import { IsovolError, checkAborted, invalidArgument, toIsovolError } from './errors.js';
+import { IsovolError, callLive, checkAborted, invalidArgument, toIsovolError } from './errors.js';
 
 export { IsovolError } from './errors.js';
 export { gpuSupported, init, threads, threadsReason } from './wasm.js';
@@ -407,14 +407,7 @@ export class Deformer {
   }
 
   #call<T>(f: (raw: WasmDeformer) => T): T {
-    checkAborted();
-    const raw = this.#raw;
-    if (raw === undefined) throw new IsovolError('disposed', 'this Deformer was disposed');
-    try {
-      return f(raw);
-    } catch (e) {
-      throw toIsovolError(e, lastPanic);
-    }
+    return callLive(this.#raw, 'Deformer', lastPanic, f);
   }
 
   /** Threads the CPU corrector runs on (the same for every deformer; see {@link threads}). */

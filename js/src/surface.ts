@@ -14,7 +14,7 @@
  * @module
  */
 
-import { IsovolError, checkAborted, invalidArgument, toIsovolError } from './errors.js';
+import { IsovolError, callLive, checkAborted, invalidArgument, toIsovolError } from './errors.js';
 import type { MeshFormat, Vec3 } from './index.js';
 import type * as SurfaceGlue from './surface-wasm/isovol_surface.js';
 import { resolveSource, surfaceWasmSource } from './wasm.js';
@@ -205,14 +205,7 @@ export class Surface {
   }
 
   #call<T>(f: (raw: WasmSurface) => T): T {
-    checkAborted();
-    const raw = this.#raw;
-    if (raw === undefined) throw new IsovolError('disposed', 'this Surface was disposed');
-    try {
-      return f(raw);
-    } catch (e) {
-      throw toIsovolError(e, lastPanic);
-    }
+    return callLive(this.#raw, 'Surface', lastPanic, f);
   }
 
   /** The exact enclosed volume now. */

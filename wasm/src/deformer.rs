@@ -54,19 +54,6 @@ async fn create(mesh: TriMesh, options: &str) -> Result<WasmDeformer, Error> {
     })
 }
 
-fn to_f32(v: &[DVec3]) -> Float32Array {
-    let flat: Vec<f32> = v
-        .iter()
-        .flat_map(|p| [p.x as f32, p.y as f32, p.z as f32])
-        .collect();
-    Float32Array::from(&flat[..])
-}
-
-fn to_f64(v: &[DVec3]) -> Float64Array {
-    let flat: Vec<f64> = v.iter().flat_map(|p| p.to_array()).collect();
-    Float64Array::from(&flat[..])
-}
-
 /// Flat `x, y, z` triples, each finite.
 fn vec3s(flat: &[f64], field: &str) -> Result<Vec<DVec3>, Error> {
     if !flat.len().is_multiple_of(3) {
@@ -208,18 +195,18 @@ impl WasmDeformer {
 
     /// Deformed positions after the last `update()` (rest positions before).
     pub fn positions(&self) -> Float32Array {
-        to_f32(self.session.borrow().positions())
+        wire::f32_triples(self.session.borrow().positions())
     }
 
     /// Deformed positions in f64.
     #[wasm_bindgen(js_name = positions64)]
     pub fn positions64(&self) -> Float64Array {
-        to_f64(self.session.borrow().positions())
+        wire::f64_triples(self.session.borrow().positions())
     }
 
     /// Unit vertex normals of the deformed mesh.
     pub fn normals(&self) -> Float32Array {
-        to_f32(self.session.borrow().normals())
+        wire::f32_triples(self.session.borrow().normals())
     }
 
     /// Lattice dims `[nu, nv, nw]`.
@@ -232,19 +219,19 @@ impl WasmDeformer {
     /// The user's control points (x, y, z per node, index `i + nu*(j + nv*k)`).
     #[wasm_bindgen(js_name = latticePoints)]
     pub fn lattice_points(&self) -> Float64Array {
-        to_f64(self.session.borrow().lattice().points())
+        wire::f64_triples(self.session.borrow().lattice().points())
     }
 
     /// The rest control points.
     #[wasm_bindgen(js_name = latticeRestPoints)]
     pub fn lattice_rest_points(&self) -> Float64Array {
-        to_f64(self.session.borrow().lattice().rest_points())
+        wire::f64_triples(self.session.borrow().lattice().rest_points())
     }
 
     /// The corrected control points of the last `update()` (the user's before).
     #[wasm_bindgen(js_name = correctedPoints)]
     pub fn corrected_points(&self) -> Float64Array {
-        to_f64(self.session.borrow().corrected_lattice().points())
+        wire::f64_triples(self.session.borrow().corrected_lattice().points())
     }
 
     /// Replaces the user's control points.

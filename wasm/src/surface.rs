@@ -2,19 +2,18 @@
 //! Requests and reports cross as camelCase JSON of the session's types; meshes and nets as flat
 //! typed arrays.
 
-use glam::DVec3;
 use isovol::Error;
 use isovol::mesh::TriMesh;
 use isovol::mesh::io::{MeshFormat, write_mesh_bytes};
 use isovol::surface::examples::{VaseOptions, cube, sphere_cube, vase};
 use isovol::surface::json::{from_json, to_json};
 use isovol::surface::{Surface, SurfaceSession};
-use js_sys::{Float32Array, Float64Array, Object, Reflect, Uint8Array, Uint32Array};
+use js_sys::{Float64Array, Object, Reflect, Uint8Array, Uint32Array};
 use serde::{Deserialize, Serialize};
 use wasm_bindgen::prelude::*;
 
 use crate::errors::{arg, to_js};
-use crate::wire::json;
+use crate::wire::{f32_triples, f64_triples, json};
 
 /// Control points per side the examples accept (6 n² points in all).
 const MAX_EXAMPLE_SIDE: usize = 512;
@@ -42,14 +41,6 @@ struct PatchInfo {
 
 fn set(o: &Object, key: &str, value: &JsValue) {
     let _ = Reflect::set(o, &key.into(), value);
-}
-
-fn flat_f32(v: &[DVec3]) -> Float32Array {
-    let flat: Vec<f32> = v
-        .iter()
-        .flat_map(|p| [p.x as f32, p.y as f32, p.z as f32])
-        .collect();
-    Float32Array::from(&flat[..])
 }
 
 #[wasm_bindgen]
@@ -151,8 +142,8 @@ impl WasmSurface {
         let indices: Vec<u32> = triangles.iter().flatten().copied().collect();
         let uv: Vec<f64> = t.triangle_uv.iter().flatten().flatten().copied().collect();
         let o = Object::new();
-        set(&o, "positions", &flat_f32(positions));
-        set(&o, "normals", &flat_f32(&normals));
+        set(&o, "positions", &f32_triples(positions));
+        set(&o, "normals", &f32_triples(&normals));
         set(&o, "indices", &Uint32Array::from(&indices[..]));
         set(&o, "patch", &Uint32Array::from(&t.triangle_patch[..]));
         set(&o, "uv", &Float64Array::from(&uv[..]));
@@ -165,10 +156,9 @@ impl WasmSurface {
     pub fn control_net(&mut self, scale: &str) -> Result<Object, JsValue> {
         let scale = self.session.scale_from_json(scale).map_err(to_js)?;
         let net = self.session.control_net(&scale).map_err(to_js)?;
-        let points: Vec<f64> = net.points.iter().flat_map(|p| p.to_array()).collect();
         let edges: Vec<u32> = net.edges.iter().flatten().copied().collect();
         let o = Object::new();
-        set(&o, "points", &Float64Array::from(&points[..]));
+        set(&o, "points", &f64_triples(&net.points));
         set(&o, "edges", &Uint32Array::from(&edges[..]));
         set(&o, "exact", &net.exact.into());
         Ok(o)
@@ -193,14 +183,7 @@ impl WasmSurface {
 
     /// The fine control points, x, y, z per point.
     pub fn points(&self) -> Float64Array {
-        let flat: Vec<f64> = self
-            .session
-            .surface()
-            .points()
-            .iter()
-            .flat_map(|p| p.to_array())
-            .collect();
-        Float64Array::from(&flat[..])
+        f64_triples(self.session.surface().points())
     }
 
     /// `.surface.json` text of the surface now.
