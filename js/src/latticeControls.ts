@@ -222,20 +222,15 @@ export class LatticeControls extends EventDispatcher<LatticeControlsEventMap> {
   pickNode(clientX: number, clientY: number): number {
     this.#check();
     const { x, y } = this.#local(clientX, clientY);
-    const pts = this.target.lattice.points();
     const r = this.#pickRadius ?? this.helper.nodeSize / 2 + 4;
-    const m = this.#matrix();
-    const p = new Vector3();
     let best = -1;
     let depth = Infinity;
-    for (let n = 0; n < pts.length / 3; n++) {
-      const s = this.#toScreen(p.set(pts[3 * n] as number, pts[3 * n + 1] as number, pts[3 * n + 2] as number).applyMatrix4(m));
-      if (s === null) continue;
-      if (Math.hypot(s.x - x, s.y - y) <= r && s.z < depth) {
+    this.#nodesOnScreen().forEach((s, n) => {
+      if (s !== null && Math.hypot(s.x - x, s.y - y) <= r && s.z < depth) {
         best = n;
         depth = s.z;
       }
-    }
+    });
     return best;
   }
 
@@ -244,10 +239,9 @@ export class LatticeControls extends EventDispatcher<LatticeControlsEventMap> {
     this.#check();
     const pts = this.target.lattice.points();
     if (!Number.isInteger(n) || n < 0 || 3 * n >= pts.length) throw invalidArgument('n', `${n} is not a node index (lattice has ${pts.length / 3})`);
-    const s = this.#toScreen(new Vector3(pts[3 * n], pts[3 * n + 1], pts[3 * n + 2]).applyMatrix4(this.#matrix()));
-    if (s === null) return null;
-    const rect = this.domElement.getBoundingClientRect();
-    return { x: rect.left + s.x, y: rect.top + s.y };
+    const { project, rect } = this.#projector();
+    const s = project(pts[3 * n] as number, pts[3 * n + 1] as number, pts[3 * n + 2] as number);
+    return s === null ? null : { x: rect.left + s.x, y: rect.top + s.y };
   }
 
   /**
@@ -258,10 +252,10 @@ export class LatticeControls extends EventDispatcher<LatticeControlsEventMap> {
   pickSurface(clientX: number, clientY: number): { point: [number, number, number]; source: [number, number, number]; face: number } | null {
     this.#check();
     const ray = this.#ray(clientX, clientY).applyMatrix4(new Matrix4().copy(this.#matrix()).invert());
-    const hit = raycast(ray, this.target.deformer.positions(), this.target.deformer.indices());
+    const idx = this.target.deformer.indices();
+    const hit = raycast(ray, this.target.deformer.positions(), idx);
     if (hit === null) return null;
     const rest = this.target.restPositions;
-    const idx = this.target.deformer.indices();
     const w = [1 - hit.u - hit.v, hit.u, hit.v];
     const source: [number, number, number] = [0, 0, 0];
     for (let k = 0; k < 3; k++) {
@@ -452,13 +446,9 @@ export class LatticeControls extends EventDispatcher<LatticeControlsEventMap> {
       const { x, y } = this.#local(e.clientX, e.clientY);
       const [l, r, t, b] = [Math.min(g.x0, x), Math.max(g.x0, x), Math.min(g.y0, y), Math.max(g.y0, y)];
       const chosen = new Set(g.add ? this.target.lattice.selection : []);
-      const pts = this.target.lattice.points();
-      const m = this.#matrix();
-      const p = new Vector3();
-      for (let n = 0; n < pts.length / 3; n++) {
-        const s = this.#toScreen(p.set(pts[3 * n] as number, pts[3 * n + 1] as number, pts[3 * n + 2] as number).applyMatrix4(m));
+      this.#nodesOnScreen().forEach((s, n) => {
         if (s !== null && s.x >= l && s.x <= r && s.y >= t && s.y <= b) chosen.add(n);
-      }
+      });
       this.target.lattice.select(ascending(chosen));
       this.#endGesture(false);
       this.#selectionChanged();
@@ -568,7 +558,7 @@ export class LatticeControls extends EventDispatcher<LatticeControlsEventMap> {
   }
 
   #selectionChanged(): void {
-    this.helper.update();
+    this.helper.updateHighlights();
     this.dispatchEvent({ type: 'select', selection: this.target.lattice.selection });
     this.dispatchEvent({ type: 'change' });
   }
@@ -576,7 +566,7 @@ export class LatticeControls extends EventDispatcher<LatticeControlsEventMap> {
   #hover(n: number): void {
     if (this.#disposed || n === this.helper.hovered || this.target.deformer.disposed) return;
     this.helper.hovered = n;
-    this.helper.update();
+    this.helper.updateHighlights();
     this.dispatchEvent({ type: 'change' });
   }
 
@@ -631,15 +621,33 @@ export class LatticeControls extends EventDispatcher<LatticeControlsEventMap> {
     return caster.ray.clone();
   }
 
-  /** A world point in element pixels (x, y) and NDC depth (z); null behind the camera or past its far plane. */
-  #toScreen(p: Vector3): Vector3 | null {
+  /**
+   * Maps points in the geometry's coordinates to element pixels (x, y) and NDC depth (z); null
+   * behind the camera or past its far plane. The camera, the matrices and the element's rect
+   * (`rect`) are read once, for every point projected with it.
+   */
+  #projector(): { project: (x: number, y: number, z: number) => Vector3 | null; rect: DOMRect } {
+    const toWorld = this.#matrix();
     this.camera.updateMatrixWorld();
-    const view = p.clone().applyMatrix4(this.camera.matrixWorldInverse);
-    if ((this.camera as PerspectiveCamera).isPerspectiveCamera === true && view.z >= 0) return null;
-    const ndc = view.applyMatrix4(this.camera.projectionMatrix);
-    if (!(ndc.z >= -1 && ndc.z <= 1)) return null;
-    const r = this.domElement.getBoundingClientRect();
-    return new Vector3(((ndc.x + 1) / 2) * r.width, ((1 - ndc.y) / 2) * r.height, ndc.z);
+    const { matrixWorldInverse: toView, projectionMatrix: projection } = this.camera;
+    const perspective = (this.camera as PerspectiveCamera).isPerspectiveCamera === true;
+    const rect = this.domElement.getBoundingClientRect();
+    const v = new Vector3();
+    const project = (x: number, y: number, z: number): Vector3 | null => {
+      v.set(x, y, z).applyMatrix4(toWorld).applyMatrix4(toView);
+      if (perspective && v.z >= 0) return null;
+      v.applyMatrix4(projection);
+      if (!(v.z >= -1 && v.z <= 1)) return null;
+      return new Vector3(((v.x + 1) / 2) * rect.width, ((1 - v.y) / 2) * rect.height, v.z);
+    };
+    return { project, rect };
+  }
+
+  /** Every node of the lattice through one {@link LatticeControls.#projector}, in node order. */
+  #nodesOnScreen(): Array<Vector3 | null> {
+    const { project } = this.#projector();
+    const pts = this.target.lattice.points();
+    return Array.from({ length: pts.length / 3 }, (_, n) => project(pts[3 * n] as number, pts[3 * n + 1] as number, pts[3 * n + 2] as number));
   }
 
   #boxElement(): HTMLElement | null {

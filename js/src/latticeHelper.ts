@@ -233,13 +233,29 @@ export class LatticeHelper extends Object3D {
     }
     this.#points.set(points);
     (this.edges.geometry.getAttribute('position') as BufferAttribute).needsUpdate = true;
+    this.#highlight();
+    this.layout();
+    this.#tintFolds();
+  }
+
+  /**
+   * Re-reads only the selection and {@link LatticeHelper.hovered} (no lattice points, no fold
+   * check): what a click or a hover changes.
+   */
+  updateHighlights(): void {
+    if (this.#disposed) throw new IsovolError('disposed', 'the LatticeHelper was disposed');
+    checkTarget(this.target);
+    this.#highlight();
+  }
+
+  /** Node colours: the selection's, the hovered node's, the rest plain. */
+  #highlight(): void {
+    const n = this.nodes.count;
     for (let i = 0; i < n; i++) this.nodes.setColorAt(i, this.#color);
     if (this.hovered >= 0 && this.hovered < n) this.nodes.setColorAt(this.hovered, this.#hover);
     // A selected node keeps the selection colour under the pointer (it is what a drag moves).
-    for (const i of lattice.selection) if (i < n) this.nodes.setColorAt(i, this.#selected);
+    for (const i of this.target.lattice.selection) if (i < n) this.nodes.setColorAt(i, this.#selected);
     if (this.nodes.instanceColor !== null) this.nodes.instanceColor.needsUpdate = true;
-    this.layout();
-    this.#tintFolds();
   }
 
   /** Writes (or clears) the fold tint in the geometry's `color` attribute. */
