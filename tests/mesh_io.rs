@@ -656,3 +656,6 @@ fn gltf_malformed_documents_are_errors() {
         "{m}"
     );
 }
+
+#[path = "mesh_io/textured_scene.rs"]
+mod textured_scene;

@@ -3,6 +3,7 @@
 pub mod io;
 pub mod primitives;
 pub mod validate;
+pub mod weld;
 
 use glam::DVec3;
 

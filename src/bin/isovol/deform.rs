@@ -8,7 +8,7 @@ use isovol::corrector::{
 };
 use isovol::ffd::{Lattice, LatticeOptions, json, presets};
 use isovol::mesh::TriMesh;
-use isovol::mesh::io::{MeshFormat, read_mesh, read_mesh_bytes, write_mesh};
+use isovol::mesh::io::{Asset, MeshFormat, ReadOptions, read_asset, read_mesh_bytes, write_mesh};
 use isovol::spline::{BasisFamily, BasisKind, KnotKind};
 use isovol::{Axis, Error, Result};
 
@@ -20,9 +20,16 @@ use crate::report::print_text;
 pub struct DeformArgs {
     /// Input mesh (.glb .gltf .obj .stl .ply .off).
     pub input: PathBuf,
-    /// Output mesh; the format follows the extension.
+    /// Output mesh; the format follows the extension. A glTF input written as .glb/.gltf keeps
+    /// its whole document (nodes, materials, textures, UVs, skins, animations); other outputs
+    /// keep the input's vertex layout.
     #[arg(short, long)]
     pub output: PathBuf,
+    /// Weld tolerance for topology, relative to the bounding-box diagonal: vertices stored
+    /// apart only by their attributes (UV seams, hard normals) are one surface vertex. 0 welds
+    /// bitwise-equal positions only.
+    #[arg(long, default_value_t = 0.0)]
+    pub weld: f64,
     /// Start from this lattice (.lattice.json) instead of a fitted rest lattice.
     #[arg(long)]
     pub lattice: Option<PathBuf>,
@@ -131,10 +138,11 @@ pub fn run(args: DeformArgs) -> Result<()> {
 }
 
 fn deform(args: DeformArgs) -> Result<()> {
-    let mesh = read_mesh(&args.input)?;
+    let asset = read_asset(&args.input, &ReadOptions { weld: args.weld })?;
+    let mesh = asset.surface();
     let mut lattice = match &args.lattice {
         Some(path) => json::from_json(&read_file(path)?)?,
-        None => fitted_lattice(&mesh, &args)?,
+        None => fitted_lattice(mesh, &args)?,
     };
     let axis = axis_arg(&args.axis)?;
     for (flag, v) in [
@@ -171,8 +179,8 @@ fn deform(args: DeformArgs) -> Result<()> {
     let mut drag_sources = Vec::new();
     for text in &args.drag {
         let (from, to) = parse::drag(text)?;
-        let source = SurfacePoint::closest(&mesh, from)?;
-        drag_sources.push(source.position(&mesh, &mesh.positions)?);
+        let source = SurfacePoint::closest(mesh, from)?;
+        drag_sources.push(source.position(mesh, &mesh.positions)?);
         correction
             .constraints
             .push(PointConstraint { source, target: to });
@@ -205,11 +213,11 @@ fn deform(args: DeformArgs) -> Result<()> {
     }
 
     if args.backend == crate::Backend::Gpu {
-        return run_gpu(&args, &mesh, &lattice, &correction);
+        return run_gpu(&args, &asset, &lattice, &correction);
     }
-    let mut deformer = Deformer::new(&mesh, &lattice)?;
+    let mut deformer = Deformer::new(mesh, &lattice)?;
     let solution = deformer.solve(&lattice, &correction)?;
-    write_outputs(&args, &mesh, solution.positions, &solution.lattice)?;
+    write_outputs(&args, &asset, &solution.positions, &solution.lattice)?;
     let r = &solution.report;
     // Vertices where the corrected lattice folds (Jacobian determinant ≤ 0), per lattice cell.
     let folded = deformer.fold_check(&solution.lattice)?.folded.len();
@@ -217,6 +225,7 @@ fn deform(args: DeformArgs) -> Result<()> {
         let mut v = serde_json::to_value(r).unwrap_or_default();
         v["folded_vertices"] = folded.into();
         v["vertices"] = mesh.vertex_count().into();
+        v["stored_vertices"] = asset.stored().vertex_count().into();
         v["faces"] = mesh.face_count().into();
         v["output"] = args.output.display().to_string().into();
         v["drag_sources"] = drag_sources
@@ -246,20 +255,14 @@ fn deform(args: DeformArgs) -> Result<()> {
     Ok(())
 }
 
-/// Writes the deformed mesh to `-o`, and the corrected lattice to `--save-lattice` if given.
+/// Writes the deformed asset to `-o`, and the corrected lattice to `--save-lattice` if given.
 fn write_outputs(
     args: &DeformArgs,
-    mesh: &TriMesh,
-    positions: Vec<isovol::DVec3>,
+    asset: &Asset,
+    positions: &[isovol::DVec3],
     lattice: &Lattice,
 ) -> Result<()> {
-    write_mesh(
-        &TriMesh {
-            positions,
-            triangles: mesh.triangles.clone(),
-        },
-        &args.output,
-    )?;
+    asset.write(positions, &args.output)?;
     if let Some(path) = &args.save_lattice {
         std::fs::write(path, json::to_json(lattice)).map_err(|source| Error::Io {
             path: path.display().to_string(),
@@ -273,10 +276,11 @@ fn write_outputs(
 /// measured on the CPU in f64 from the read-back positions.
 fn run_gpu(
     args: &DeformArgs,
-    mesh: &TriMesh,
+    asset: &Asset,
     lattice: &Lattice,
     correction: &Correction,
 ) -> Result<()> {
+    let mesh = asset.surface();
     let ctx = crate::gpu_process::open()?;
     // Never dropped, as the device (see gpu_process).
     let mut gpu = std::mem::ManuallyDrop::new(isovol::gpu::GpuDeformer::new(
@@ -297,7 +301,7 @@ fn run_gpu(
     }
     // An inaccurate frame is an error (exit 2): nothing is written.
     let solution = pollster::block_on(gpu.solve(lattice, correction))?;
-    write_outputs(args, mesh, solution.positions, &solution.lattice)?;
+    write_outputs(args, asset, &solution.positions, &solution.lattice)?;
     let r = &solution.report;
     let folded = solution.lattice.fold_count(&mesh.positions);
     let adapter = format!(
@@ -310,6 +314,7 @@ fn run_gpu(
         v["folded_vertices"] = folded.into();
         v["adapter"] = adapter.into();
         v["vertices"] = mesh.vertex_count().into();
+        v["stored_vertices"] = asset.stored().vertex_count().into();
         v["faces"] = mesh.face_count().into();
         v["output"] = args.output.display().to_string().into();
         println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 use isovol::Result;
-use isovol::mesh::io::read_mesh;
+use isovol::mesh::io::{ReadOptions, read_asset};
 use isovol::mesh::{overlapping_shells, shells, validate};
 
 #[derive(Args)]
@@ -14,6 +14,10 @@ pub struct InfoArgs {
     /// Print JSON instead of text.
     #[arg(long)]
     pub json: bool,
+    /// Weld tolerance for topology, relative to the bounding-box diagonal (0: bitwise-equal
+    /// positions only), as `deform --weld`.
+    #[arg(long, default_value_t = 0.0)]
+    pub weld: f64,
 }
 
 /// Shells listed one by one in the text output (all of them in JSON).
@@ -22,15 +26,18 @@ const SHELLS_LISTED: usize = 8;
 const OVERLAPS_LISTED: usize = 16;
 
 pub fn run(args: InfoArgs) -> Result<()> {
-    let mesh = read_mesh(&args.mesh)?;
-    let v = validate(&mesh);
+    let asset = read_asset(&args.mesh, &ReadOptions { weld: args.weld })?;
+    let mesh = asset.surface();
+    let stored = asset.stored().vertex_count();
+    let v = validate(mesh);
     let bounds = mesh.bounds();
-    let shells = shells(&mesh);
+    let shells = shells(mesh);
     let overlaps = overlapping_shells(&shells, OVERLAPS_LISTED);
     let notes = notes(&v, &shells, overlaps.as_deref());
     if args.json {
         let mut value = serde_json::to_value(&v).unwrap_or_default();
         value["file"] = args.mesh.display().to_string().into();
+        value["stored_vertices"] = stored.into();
         if let Some((lo, hi)) = bounds {
             value["bounds"] = serde_json::json!({"min": lo.to_array(), "max": hi.to_array()});
         }
@@ -51,7 +58,15 @@ pub fn run(args: InfoArgs) -> Result<()> {
         return Ok(());
     }
     println!("{}", args.mesh.display());
-    println!("  vertices              {}", v.vertices);
+    if stored == v.vertices {
+        println!("  vertices              {}", v.vertices);
+    } else {
+        println!(
+            "  vertices              {} welded ({stored} as stored: split by UVs, normals or \
+             materials)",
+            v.vertices
+        );
+    }
     println!("  faces                 {}", v.faces);
     println!("  edges                 {}", v.edges);
     println!("  boundary edges        {}", v.boundary_edges);

@@ -28,32 +28,148 @@ use super::{
 use crate::mesh::TriMesh;
 use crate::{Error, Result};
 
-const FORMAT: &str = "glTF";
+pub(super) const FORMAT: &str = "glTF";
 
 /// Parses a `.gltf` or `.glb` document. `base` is the directory external buffers are read from;
 /// without it only embedded data is allowed.
 pub(super) fn read(bytes: &[u8], format: MeshFormat, base: Option<&Path>) -> Result<TriMesh> {
+    read_scene(bytes, format, base).map(|(mesh, _)| mesh)
+}
+
+/// [`read`], keeping the document: what [`super::gltf_scene::write`] needs to write it back.
+pub(super) fn read_scene(
+    bytes: &[u8],
+    format: MeshFormat,
+    base: Option<&Path>,
+) -> Result<(TriMesh, Scene)> {
     if bytes.is_empty() {
         return Err(Error::parse(FORMAT, "empty input (0 bytes)"));
     }
     if format == MeshFormat::Glb || bytes.starts_with(b"glTF") {
         check_glb_header(bytes)?;
     }
+    let json = raw_json(bytes)?;
+    refuse_compression(&json)?;
     let gltf = parse_and_validate(bytes)?;
     let buffers = load_buffers(&gltf.document, gltf.blob.as_deref(), base)?;
     let mut mesh = TriMesh::default();
+    let mut placed = Vec::new();
     if gltf.document.nodes().len() == 0 {
         // Nothing places the meshes (a bare geometry file): read each once, untransformed.
         for m in gltf.document.meshes() {
-            append_mesh(&mut mesh, &m, DMat4::IDENTITY, &buffers, bytes.len())?;
+            placed.push((None, m, DMat4::IDENTITY));
         }
     }
     for (node, world) in instances(&gltf.document)? {
         if let Some(m) = node.mesh() {
-            append_mesh(&mut mesh, &m, world, &buffers, bytes.len())?;
+            // The specification: a skinned mesh is drawn by its joints, its node's transform
+            // ignored; at the bind pose that is the mesh's own coordinates.
+            let world = if node.skin().is_some() {
+                DMat4::IDENTITY
+            } else {
+                world
+            };
+            placed.push((Some(node.index()), m, world));
         }
     }
-    Ok(mesh)
+    let mut instances = Vec::with_capacity(placed.len());
+    for (node, m, world) in placed {
+        let start = mesh.positions.len();
+        let primitives = append_mesh(&mut mesh, &m, world, &buffers, bytes.len())?;
+        instances.push(Instance {
+            node,
+            mesh: m.index(),
+            world,
+            vertices: start..mesh.positions.len(),
+            primitives,
+        });
+    }
+    let scene = Scene {
+        json,
+        document: gltf.document,
+        buffers,
+        instances,
+        base: base.map(Path::to_path_buf),
+        input_len: bytes.len(),
+    };
+    Ok((mesh, scene))
+}
+
+/// A glTF document as read, with where each mesh instance's vertices went in the flattened
+/// mesh: enough to write the deformed positions back into the document.
+pub(super) struct Scene {
+    /// The document's JSON as it is in the file, every extension and extra included.
+    pub json: serde_json::Value,
+    /// The same document, parsed and validated.
+    pub document: Document,
+    /// The bytes of every buffer.
+    pub buffers: Vec<Vec<u8>>,
+    /// Each drawn mesh instance, in the order its vertices were appended.
+    pub instances: Vec<Instance>,
+    /// The directory external files are read from (none: only embedded data).
+    pub base: Option<std::path::PathBuf>,
+    /// The size of the file read (bounds implicit accessors, as when reading).
+    pub input_len: usize,
+}
+
+/// One mesh drawn by one node (or by no node, in a file without nodes).
+pub(super) struct Instance {
+    /// The node, if any.
+    pub node: Option<usize>,
+    /// The mesh it draws.
+    pub mesh: usize,
+    /// Mesh coordinates to the flattened (world) coordinates.
+    pub world: DMat4,
+    /// Its vertices in the flattened mesh.
+    pub vertices: std::ops::Range<usize>,
+    /// Its triangle and point primitives (line primitives are not read).
+    pub primitives: Vec<PrimitiveSpan>,
+}
+
+/// Where one primitive went in the flattened mesh.
+pub(super) struct PrimitiveSpan {
+    /// Its index in the mesh.
+    pub index: usize,
+    /// Its vertices (the POSITION accessor's values, in order).
+    pub vertices: std::ops::Range<usize>,
+    /// Its triangles (flattened indices; winding flipped under a mirroring world matrix).
+    pub triangles: std::ops::Range<usize>,
+}
+
+/// The document's JSON text as a value: the whole file, or a GLB's JSON chunk.
+fn raw_json(bytes: &[u8]) -> Result<serde_json::Value> {
+    let json: Cow<'_, [u8]> = if bytes.starts_with(b"glTF") {
+        ::gltf::binary::Glb::from_slice(bytes)
+            .map_err(|e| Error::parse(FORMAT, e.to_string()))?
+            .json
+    } else {
+        Cow::Borrowed(bytes)
+    };
+    serde_json::from_slice(&json).map_err(|e| Error::parse(FORMAT, format!("JSON: {e}")))
+}
+
+/// Compressed geometry cannot be read here: its uncompressed fallback (if any) would be
+/// deformed while a viewer that decodes the extension draws the old shape, so it is refused.
+fn refuse_compression(json: &serde_json::Value) -> Result<()> {
+    const COMPRESSED: [&str; 3] = [
+        "KHR_draco_mesh_compression",
+        "EXT_meshopt_compression",
+        "KHR_meshopt_compression",
+    ];
+    for list in ["extensionsUsed", "extensionsRequired"] {
+        if let Some(names) = json.get(list).and_then(|v| v.as_array())
+            && let Some(name) = names
+                .iter()
+                .filter_map(|v| v.as_str())
+                .find(|n| COMPRESSED.contains(n))
+        {
+            return Err(Error::UnsupportedFormat(format!(
+                "glTF {list} names {name}: compressed geometry is not supported; decompress \
+                 the file first (e.g. `gltf-transform copy` without compression)"
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// `Gltf::from_slice`, except that the one index the `gltf-json` validator dereferences without
@@ -143,7 +259,7 @@ fn load_buffers(doc: &Document, blob: Option<&[u8]>, base: Option<&Path>) -> Res
                         ),
                     ));
                 };
-                read_external(base, uri, i)?
+                read_external(base, uri, &format!("buffer {i}"))?
             }
         };
         if data.len() < buffer.length() {
@@ -161,7 +277,8 @@ fn load_buffers(doc: &Document, blob: Option<&[u8]>, base: Option<&Path>) -> Res
     Ok(buffers)
 }
 
-fn read_external(base: &Path, uri: &str, i: usize) -> Result<Vec<u8>> {
+/// An external file of the document (`what`: `buffer 2`, `image 0`), only from below `base`.
+pub(super) fn read_external(base: &Path, uri: &str, what: &str) -> Result<Vec<u8>> {
     let relative = uri
         .strip_prefix("file://")
         .or_else(|| uri.strip_prefix("file:"))
@@ -169,13 +286,15 @@ fn read_external(base: &Path, uri: &str, i: usize) -> Result<Vec<u8>> {
     if relative.contains(':') && !relative.starts_with('/') {
         return Err(Error::parse(
             FORMAT,
-            format!("buffer {i}: unsupported URI scheme in {uri:?}"),
+            format!(
+                "{what}: unsupported URI scheme in {uri:?} (files are read from the glTF's directory only, never from the network)"
+            ),
         ));
     }
     let decoded = urlencoding::decode(relative).map_err(|e| {
         Error::parse(
             FORMAT,
-            format!("buffer {i}: URI {uri:?} is not valid percent-encoded UTF-8: {e}"),
+            format!("{what}: URI {uri:?} is not valid percent-encoded UTF-8: {e}"),
         )
     })?;
     // Untrusted documents must not read arbitrary files: only paths below the glTF file's
@@ -190,14 +309,14 @@ fn read_external(base: &Path, uri: &str, i: usize) -> Result<Vec<u8>> {
         return Err(Error::parse(
             FORMAT,
             format!(
-                "buffer {i}: external file {uri:?} is not inside the glTF file's directory \
+                "{what}: external file {uri:?} is not inside the glTF file's directory \
                  (absolute paths and `..` are refused)"
             ),
         ));
     }
     let path = base.join(relative_path);
     let io_err = |source| Error::Io {
-        path: format!("{} (buffer {i} of the glTF)", path.display()),
+        path: format!("{} ({what} of the glTF)", path.display()),
         source,
     };
     let size = std::fs::metadata(&path).map_err(io_err)?.len();
@@ -205,7 +324,7 @@ fn read_external(base: &Path, uri: &str, i: usize) -> Result<Vec<u8>> {
         return Err(Error::parse(
             FORMAT,
             format!(
-                "buffer {i} file {} is {size} bytes, larger than the limit of {} bytes",
+                "{what} file {} is {size} bytes, larger than the limit of {} bytes",
                 path.display(),
                 MAX_FILE_BYTES
             ),
@@ -296,8 +415,9 @@ fn append_mesh(
     world: DMat4,
     buffers: &[Vec<u8>],
     input_len: usize,
-) -> Result<()> {
+) -> Result<Vec<PrimitiveSpan>> {
     let flip = world.determinant() < 0.0;
+    let mut spans = Vec::new();
     for prim in m.primitives() {
         let at = |what: String| format!("mesh {} primitive {}: {what}", m.index(), prim.index());
         let mode = prim.mode();
@@ -355,6 +475,11 @@ fn append_mesh(
                 .map(|p| world.transform_point3(DVec3::from_array(p.map(f64::from)))),
         );
         if mode == Mode::Points {
+            spans.push(PrimitiveSpan {
+                index: prim.index(),
+                vertices: base as usize..out.positions.len(),
+                triangles: out.triangles.len()..out.triangles.len(),
+            });
             continue;
         }
 
@@ -435,13 +560,18 @@ fn append_mesh(
                 out.triangles.len() as u64,
             )?;
         }
+        spans.push(PrimitiveSpan {
+            index: prim.index(),
+            vertices: base as usize..out.positions.len(),
+            triangles: first..out.triangles.len(),
+        });
     }
-    Ok(())
+    Ok(spans)
 }
 
 /// Checks what the `gltf` crate's readers assume (they panic or misread otherwise): the element
 /// type, a non-zero sparse count, and strides of at least one element.
-fn check_accessor(
+pub(super) fn check_accessor(
     acc: &Accessor<'_>,
     what: &str,
     types: &[DataType],

@@ -11,7 +11,9 @@
 //! Limits: files larger than [`MAX_FILE_BYTES`] and headers that declare more than
 //! [`MAX_ELEMENTS`] vertices or faces are refused before anything is allocated for them.
 
+mod asset;
 mod gltf;
+mod gltf_scene;
 mod obj;
 mod off;
 mod ply;
@@ -23,6 +25,8 @@ use std::path::Path;
 use crate::{Error, Result};
 
 use super::TriMesh;
+
+pub use asset::{Asset, ReadOptions, read_asset, read_asset_bytes};
 
 /// Largest file (in bytes) a reader accepts: 2 GiB.
 pub const MAX_FILE_BYTES: u64 = 2 << 30;
@@ -189,6 +193,12 @@ fn sniff(bytes: &[u8]) -> Option<MeshFormat> {
 /// Reads a mesh file, choosing the format by content (then by extension). A glTF file's
 /// external buffers are read relative to the file's directory; images are never read.
 pub fn read_mesh(path: &Path) -> Result<TriMesh> {
+    let (bytes, format) = read_bytes_of(path)?;
+    read_with_base(&bytes, format, Some(path.parent().unwrap_or(Path::new(""))))
+}
+
+/// A file's bytes (size checked first) and its format.
+fn read_bytes_of(path: &Path) -> Result<(Vec<u8>, MeshFormat)> {
     let io_err = |source| Error::Io {
         path: path.display().to_string(),
         source,
@@ -199,7 +209,7 @@ pub fn read_mesh(path: &Path) -> Result<TriMesh> {
     let bytes = std::fs::read(path).map_err(io_err)?;
     let name = path.file_name().and_then(|n| n.to_str());
     let format = MeshFormat::detect(&bytes, name)?;
-    read_with_base(&bytes, format, Some(path.parent().unwrap_or(Path::new(""))))
+    Ok((bytes, format))
 }
 
 /// Reads a mesh from bytes in a known format (see [`MeshFormat::detect`]). A glTF document read
@@ -225,16 +235,21 @@ fn read_with_base(bytes: &[u8], format: MeshFormat, base: Option<&Path>) -> Resu
 /// Writes a mesh, choosing the format by the path's extension. A `.gltf` file is written
 /// self-contained, with its buffer embedded as a base64 data URI.
 pub fn write_mesh(mesh: &TriMesh, path: &Path) -> Result<()> {
-    let format = MeshFormat::from_path(path).ok_or_else(|| {
-        Error::UnsupportedFormat(format!(
-            "cannot choose an output format for {}: use .gltf, .glb, .obj, .stl, .ply or .off",
-            path.display()
-        ))
-    })?;
+    let format = output_format(path)?;
     let bytes = write_mesh_bytes(mesh, format)?;
     std::fs::write(path, bytes).map_err(|source| Error::Io {
         path: path.display().to_string(),
         source,
+    })
+}
+
+/// The format an output path's extension asks for.
+fn output_format(path: &Path) -> Result<MeshFormat> {
+    MeshFormat::from_path(path).ok_or_else(|| {
+        Error::UnsupportedFormat(format!(
+            "cannot choose an output format for {}: use .gltf, .glb, .obj, .stl, .ply or .off",
+            path.display()
+        ))
     })
 }
 

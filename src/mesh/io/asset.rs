@@ -1,0 +1,152 @@
+//! A mesh file as read ([`Asset`]): the surface the deformer works on, and what writing the
+//! file back needs (its own vertex layout, and for glTF the whole document).
+
+use std::path::Path;
+
+use glam::DVec3;
+
+use super::gltf::Scene;
+use super::{MeshFormat, check_file_size, gltf, read_bytes_of, write_mesh_bytes};
+use crate::mesh::TriMesh;
+use crate::mesh::weld::{Weld, weld};
+use crate::{Error, Result};
+
+/// How [`read_asset`] reads a file.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ReadOptions {
+    /// Weld tolerance, relative to the bounding-box diagonal (default `0`: only bitwise-equal
+    /// positions weld; at most [`crate::mesh::weld::MAX_WELD_TOLERANCE`]). See
+    /// [`crate::mesh::weld`].
+    pub weld: f64,
+}
+
+/// A mesh file as read: its vertices as stored, the welded surface the deformer sees, and (for
+/// glTF) the document, so that the deformed file can be written with everything else kept.
+pub struct Asset {
+    stored: TriMesh,
+    weld: Weld,
+    surface: TriMesh,
+    format: MeshFormat,
+    scene: Option<Scene>,
+}
+
+impl std::fmt::Debug for Asset {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Asset")
+            .field("format", &self.format)
+            .field("stored_vertices", &self.stored.positions.len())
+            .field("welded_vertices", &self.weld.welded)
+            .field("faces", &self.stored.triangles.len())
+            .field("scene", &self.scene.is_some())
+            .finish()
+    }
+}
+
+/// Reads a mesh file as an [`Asset`], choosing the format by content (then by extension). A
+/// glTF's external buffers (and, when writing, images) are read from the file's directory.
+pub fn read_asset(path: &Path, options: &ReadOptions) -> Result<Asset> {
+    let (bytes, format) = read_bytes_of(path)?;
+    read_with_base(
+        &bytes,
+        format,
+        Some(path.parent().unwrap_or(Path::new(""))),
+        options,
+    )
+}
+
+/// Reads an [`Asset`] from bytes in a known format; a glTF document may then only use
+/// embedded data (`data:` URIs or the GLB binary chunk).
+pub fn read_asset_bytes(bytes: &[u8], format: MeshFormat, options: &ReadOptions) -> Result<Asset> {
+    read_with_base(bytes, format, None, options)
+}
+
+fn read_with_base(
+    bytes: &[u8],
+    format: MeshFormat,
+    base: Option<&Path>,
+    options: &ReadOptions,
+) -> Result<Asset> {
+    check_file_size(format.name(), bytes.len() as u64)?;
+    let (stored, scene) = match format {
+        MeshFormat::Gltf | MeshFormat::Glb => {
+            let (mesh, scene) = gltf::read_scene(bytes, format, base)?;
+            (mesh, Some(scene))
+        }
+        _ => (super::read_with_base(bytes, format, base)?, None),
+    };
+    stored.check()?;
+    // glTF: each mesh instance welds on its own (objects that touch stay apart).
+    let groups: Vec<_> = scene
+        .as_ref()
+        .map(|s| s.instances.iter().map(|i| i.vertices.clone()).collect())
+        .unwrap_or_default();
+    let (surface, weld) = weld(&stored, &groups, options.weld)?;
+    Ok(Asset {
+        stored,
+        weld,
+        surface,
+        format,
+        scene,
+    })
+}
+
+impl Asset {
+    /// The welded surface: what volumes, closedness and the deformer see.
+    pub fn surface(&self) -> &TriMesh {
+        &self.surface
+    }
+
+    /// The mesh as the file stores it (every split vertex, all primitives flattened into one
+    /// mesh in world space).
+    pub fn stored(&self) -> &TriMesh {
+        &self.stored
+    }
+
+    /// Which stored vertex is which surface vertex.
+    pub fn weld(&self) -> &Weld {
+        &self.weld
+    }
+
+    /// The format read.
+    pub fn format(&self) -> MeshFormat {
+        self.format
+    }
+
+    /// Whether writing to glTF/GLB writes the whole document back (a glTF input) rather than
+    /// one bare mesh.
+    pub fn has_scene(&self) -> bool {
+        self.scene.is_some()
+    }
+
+    /// The stored mesh with its vertices moved to `positions` (one per surface vertex).
+    pub fn stored_mesh(&self, positions: &[DVec3]) -> Result<TriMesh> {
+        Ok(TriMesh {
+            positions: self.weld.expand(positions)?,
+            triangles: self.stored.triangles.clone(),
+        })
+    }
+
+    /// The file, deformed: `positions` are the surface's (one per welded vertex). A glTF
+    /// input written as glTF/GLB keeps its document ([`gltf_scene`](super::gltf_scene)); any
+    /// other combination writes the stored layout as one mesh of `format`.
+    pub fn write_bytes(&self, positions: &[DVec3], format: MeshFormat) -> Result<Vec<u8>> {
+        let mesh = self.stored_mesh(positions)?;
+        match (&self.scene, format) {
+            (Some(scene), MeshFormat::Gltf | MeshFormat::Glb) => {
+                mesh.check()?;
+                super::gltf_scene::write(scene, &mesh, &self.weld, format)
+            }
+            _ => write_mesh_bytes(&mesh, format),
+        }
+    }
+
+    /// [`Asset::write_bytes`] to a file, the format chosen by its extension.
+    pub fn write(&self, positions: &[DVec3], path: &Path) -> Result<()> {
+        let format = super::output_format(path)?;
+        let bytes = self.write_bytes(positions, format)?;
+        std::fs::write(path, bytes).map_err(|source| Error::Io {
+            path: path.display().to_string(),
+            source,
+        })
+    }
+}
