@@ -118,6 +118,13 @@ pub struct SessionOptions {
     /// `auto`.
     #[serde(default)]
     pub backend: Option<BackendChoice>,
+    /// Weld tolerance for a mesh read from file bytes, relative to its bounding-box diagonal
+    /// (see [`crate::mesh::weld`]); the session itself always gets the welded surface.
+    ///
+    /// # Default value
+    /// 0: bitwise-equal positions weld.
+    #[serde(default)]
+    pub weld: Option<f64>,
 }
 
 /// `n` or `[nu, nv, nw]` of positive integers.

@@ -1154,3 +1154,58 @@ fn a_point_cloud_report_prints_no_nan() {
     assert!(run.stdout.contains("plain FFD"), "{}", run.stdout);
     assert!(!run.stdout.contains("NaN"), "{}", run.stdout);
 }
+
+/// Every face with its own three vertices, as a flat-shaded or UV-seamed export writes them.
+fn face_split(mesh: &TriMesh) -> TriMesh {
+    TriMesh {
+        positions: mesh
+            .triangles
+            .iter()
+            .flat_map(|t| t.map(|i| mesh.positions[i as usize]))
+            .collect(),
+        triangles: (0..mesh.triangles.len() as u32)
+            .map(|f| [3 * f, 3 * f + 1, 3 * f + 2])
+            .collect(),
+    }
+}
+
+#[test]
+fn a_face_split_glb_is_welded_for_info_and_deform_and_written_in_its_own_layout() {
+    let env = Env::new("face-split");
+    let split = face_split(&icosphere(6, 1.0, DVec3::new(0.3, -0.2, 0.1)));
+    let input = env.p("split.glb");
+    write_mesh(&split, Path::new(&input)).unwrap();
+
+    let info = env.run(&["info", &input]).ok();
+    assert!(
+        info.stdout.contains("closed                yes"),
+        "{}",
+        info.stdout
+    );
+    assert!(
+        info.stdout
+            .contains(&format!("{} as stored", split.vertex_count())),
+        "{}",
+        info.stdout
+    );
+    let j = env.run(&["info", &input, "--json"]).ok().json();
+    assert_eq!(j["stored_vertices"], split.vertex_count());
+    assert!(j["vertices"].as_u64().unwrap() < split.vertex_count() as u64 / 4);
+
+    for ext in ["glb", "ply"] {
+        let out = env.p(&format!("split-out.{ext}"));
+        env.run(&["deform", &input, "-o", &out, "--twist", "60", "--dims", "6"])
+            .ok();
+        // Measured from the written file: its own (split) layout, a soup whose triangles
+        // enclose the deformed volume.
+        let written = read_mesh(Path::new(&out)).unwrap();
+        assert_eq!(written.vertex_count(), split.vertex_count(), "{ext}");
+        let stored = read_mesh(Path::new(&input)).unwrap();
+        let (before, after) = (stored.signed_volume(), written.signed_volume());
+        let bound = if ext == "glb" { 1e-6 } else { 1e-12 };
+        assert!(rel(after, before) < bound, "{ext}: {before} -> {after}");
+        assert!(written.positions != split.positions);
+    }
+    let bad = env.run(&["deform", &input, "-o", &env.p("x.glb"), "--weld", "0.5"]);
+    assert_error(&bad, "invalid_argument", &["weld", "0.5"]);
+}

@@ -94,6 +94,13 @@ export interface DeformerOptions extends LatticeOptions {
   /** A file name for bytes input, as a format hint (`bunny.stl`); the content is sniffed first. */
   name?: string;
   /**
+   * For bytes input: the weld tolerance, relative to the bounding-box diagonal. Vertices a file
+   * stores apart only because their attributes differ (UV seams, hard normals, material
+   * splits) are one vertex of the surface the deformer sees; exports keep the file's own
+   * vertices. Default `0`: bitwise-equal positions weld (per glTF mesh instance); at most 0.1.
+   */
+  weld?: number;
+  /**
    * The application's `GPUDevice` (e.g. three.js WebGPURenderer's) for the WebGPU pipeline, so
    * that compute and drawing share one device and {@link Deformer.gpu}'s buffers bind in the
    * application's pipelines. Without it the package requests a device of its own.
@@ -425,9 +432,14 @@ export class Deformer {
     return this.#call((r) => r.backendReason);
   }
 
-  /** Number of mesh vertices (after welding for STL). */
+  /** Number of surface vertices (after welding: see {@link DeformerOptions.weld}). */
   get vertexCount(): number {
     return this.#call((r) => r.vertexCount);
+  }
+
+  /** Number of vertices as the file stores them (before welding); `vertexCount` for arrays. */
+  get storedVertexCount(): number {
+    return this.#call((r) => r.storedVertexCount);
   }
 
   /** Number of triangles. */
@@ -630,7 +642,12 @@ export class Deformer {
     return this.#report === null ? null : { ...this.#report };
   }
 
-  /** The output mesh as a file: glb, gltf (embedded buffer), obj, stl, ply or off (obj, ply, off keep f64). */
+  /**
+   * The output mesh as a file: glb, gltf (embedded buffer), obj, stl, ply or off (obj, ply, off
+   * keep f64). A deformer made from file bytes writes the file's own vertex layout; from a glTF,
+   * as glb/gltf, the whole document with only positions, normals and tangents rewritten (nodes,
+   * materials, textures, UVs, colours, skins, animations and extensions kept).
+   */
   export(format: MeshFormat): Uint8Array {
     return this.#call((r) => {
       if (typeof format !== 'string') throw invalidArgument('format', 'must be glb, gltf, obj, stl, ply or off');

@@ -91,8 +91,12 @@ pub fn weld(mesh: &TriMesh, groups: &[Range<usize>], tolerance: f64) -> Result<(
         });
     }
     let n = mesh.positions.len();
-    let all = [0..n];
-    let groups = if groups.is_empty() { &all[..] } else { groups };
+    let everything = 0..n;
+    let groups = if groups.is_empty() {
+        std::slice::from_ref(&everything)
+    } else {
+        groups
+    };
     let mut expected = 0;
     for g in groups {
         if g.start != expected || g.end < g.start || g.end > n {

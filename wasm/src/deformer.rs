@@ -6,7 +6,7 @@ use std::rc::Rc;
 use glam::DVec3;
 use isovol::ffd::presets::Preset;
 use isovol::mesh::TriMesh;
-use isovol::mesh::io::{MeshFormat, read_mesh_bytes, write_mesh_bytes};
+use isovol::mesh::io::{Asset, MeshFormat, ReadOptions, read_asset_bytes, write_mesh_bytes};
 use isovol::session::{Falloff, Session, SessionOptions};
 use isovol::{Axis, Error};
 use js_sys::{Float32Array, Float64Array, Promise, Uint8Array, Uint32Array};
@@ -30,12 +30,19 @@ pub fn webgpu_exposed() -> bool {
 #[wasm_bindgen]
 pub struct WasmDeformer {
     session: Rc<RefCell<Session>>,
+    /// The file it was made from (its stored layout and, for glTF, its document), which
+    /// exports are written through.
+    asset: Option<Asset>,
 }
 
 /// Opens the session on the backend its options ask for: WebGPU needs `navigator.gpu` and an
 /// adapter; the session decides what a missing one means (`auto`: the CPU, `webgpu`: an error).
-async fn create(mesh: TriMesh, options: &str) -> Result<WasmDeformer, Error> {
-    let options = SessionOptions::from_json(options)?;
+async fn create(
+    mesh: TriMesh,
+    options: &SessionOptions,
+    asset: Option<Asset>,
+) -> Result<WasmDeformer, Error> {
+    let options = options.clone();
     let mut session = Session::new(mesh, &options)?;
     if session.wants_gpu() {
         let device = if webgpu_exposed() {
@@ -51,6 +58,7 @@ async fn create(mesh: TriMesh, options: &str) -> Result<WasmDeformer, Error> {
     }
     Ok(WasmDeformer {
         session: Rc::new(RefCell::new(session)),
+        asset,
     })
 }
 
@@ -96,7 +104,8 @@ impl WasmDeformer {
             .map(|c| [c[0], c[1], c[2]])
             .collect();
         let mesh = TriMesh::new(points, triangles).map_err(to_js)?;
-        create(mesh, options).await.map_err(to_js)
+        let options = SessionOptions::from_json(options).map_err(to_js)?;
+        create(mesh, &options, None).await.map_err(to_js)
     }
 
     /// [`WasmDeformer::from_bytes`] for Rust callers (the browser tests).
@@ -105,9 +114,23 @@ impl WasmDeformer {
         name: Option<&str>,
         options: &str,
     ) -> Result<WasmDeformer, JsValue> {
+        let options = SessionOptions::from_json(options).map_err(to_js)?;
         let format = MeshFormat::detect(bytes, name).map_err(to_js)?;
-        let mesh = read_mesh_bytes(bytes, format).map_err(to_js)?;
-        create(mesh, options).await.map_err(to_js)
+        let read = ReadOptions {
+            weld: options.weld.unwrap_or(0.0),
+        };
+        let asset = read_asset_bytes(bytes, format, &read).map_err(|e| match e {
+            // The reader's weld tolerance is the option's.
+            Error::InvalidArgument { name, message } if name == "weld" => Error::InvalidArgument {
+                name: "options.weld".into(),
+                message,
+            },
+            e => e,
+        });
+        let asset = asset.map_err(to_js)?;
+        create(asset.surface().clone(), &options, Some(asset))
+            .await
+            .map_err(to_js)
     }
 
     fn with<T>(&self, f: impl FnOnce(&mut Session) -> Result<T, Error>) -> Result<T, JsValue> {
@@ -174,6 +197,15 @@ impl WasmDeformer {
     #[wasm_bindgen(getter, js_name = vertexCount)]
     pub fn vertex_count(&self) -> u32 {
         self.session.borrow().mesh().vertex_count() as u32
+    }
+
+    /// Vertices as the file stores them (before welding); `vertexCount` for arrays input.
+    #[wasm_bindgen(getter, js_name = storedVertexCount)]
+    pub fn stored_vertex_count(&self) -> u32 {
+        match &self.asset {
+            Some(a) => a.stored().vertex_count() as u32,
+            None => self.vertex_count(),
+        }
     }
 
     #[wasm_bindgen(getter, js_name = faceCount)]
@@ -460,7 +492,9 @@ impl WasmDeformer {
         Float32Array::from(&d[..])
     }
 
-    /// The deformed mesh in a file format: `glb`, `gltf`, `obj`, `stl`, `ply`, `off`.
+    /// The deformed mesh in a file format: `glb`, `gltf`, `obj`, `stl`, `ply`, `off`. A deformer
+    /// made from file bytes writes the file's own vertex layout; from a glTF, as glb/gltf, its
+    /// whole document (nodes, materials, textures, UVs, skins, animations).
     #[wasm_bindgen(js_name = exportMesh)]
     pub fn export_mesh(&self, format: &str) -> Result<Uint8Array, JsValue> {
         let f = MeshFormat::from_extension(format).ok_or_else(|| {
@@ -468,8 +502,12 @@ impl WasmDeformer {
                 "`{format}`: use glb, gltf, obj, stl, ply or off"
             )))
         })?;
-        let bytes = write_mesh_bytes(&self.session.borrow().output_mesh(), f).map_err(to_js)?;
-        Ok(Uint8Array::from(&bytes[..]))
+        let session = self.session.borrow();
+        let bytes = match &self.asset {
+            Some(asset) => asset.write_bytes(session.positions(), f),
+            None => write_mesh_bytes(&session.output_mesh(), f),
+        };
+        Ok(Uint8Array::from(&bytes.map_err(to_js)?[..]))
     }
 }
 

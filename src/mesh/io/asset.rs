@@ -127,7 +127,7 @@ impl Asset {
     }
 
     /// The file, deformed: `positions` are the surface's (one per welded vertex). A glTF
-    /// input written as glTF/GLB keeps its document ([`gltf_scene`](super::gltf_scene)); any
+    /// input written as glTF/GLB keeps its document (docs/assets.md lists what is kept); any
     /// other combination writes the stored layout as one mesh of `format`.
     pub fn write_bytes(&self, positions: &[DVec3], format: MeshFormat) -> Result<Vec<u8>> {
         let mesh = self.stored_mesh(positions)?;
