@@ -25,7 +25,7 @@ if ! cargo +nightly fuzz --version >/dev/null 2>&1; then
   exit 0
 fi
 
-all=(gltf glb obj stl ply off detect lattice_json surface_json deform)
+all=(gltf glb scene obj stl ply off detect lattice_json surface_json deform)
 targets=("$@")
 ((${#targets[@]})) || targets=("${all[@]}")
 

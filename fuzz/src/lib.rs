@@ -586,3 +586,49 @@ pub fn deform(data: &[u8]) -> &'static str {
 pub fn deform_case(data: &[u8]) -> Option<DeformCase> {
     DeformCase::arbitrary(&mut Unstructured::new(data)).ok()
 }
+
+/// A glTF document as an asset: read (with its weld), moved by an affine map, written back as
+/// GLB with its document, and read again. The second read must succeed and agree: the same
+/// stored and welded vertex counts and triangles, positions within `f32` rounding of the
+/// moved ones.
+pub fn scene_round_trip(data: &[u8]) {
+    use isovol::mesh::io::{ReadOptions, read_asset_bytes};
+    let format = if data.starts_with(b"glTF") {
+        MeshFormat::Glb
+    } else {
+        MeshFormat::Gltf
+    };
+    let asset = match read_asset_bytes(data, format, &ReadOptions::default()) {
+        Ok(a) => a,
+        Err(Error::Internal(m)) => panic!("scene reader: internal error: {m}"),
+        Err(_) => return,
+    };
+    check_mesh(asset.surface());
+    let moved: Vec<DVec3> = asset
+        .surface()
+        .positions
+        .iter()
+        .map(|p| *p * DVec3::new(1.25, 0.8, 1.0) + DVec3::new(0.5, 0.0, -0.25))
+        .collect();
+    let bytes = match asset.write_bytes(&moved, MeshFormat::Glb) {
+        Ok(b) => b,
+        Err(Error::Internal(m)) => panic!("scene writer: internal error: {m}"),
+        // Coordinates beyond f32, singular node matrices, external images: typed refusals.
+        Err(_) => return,
+    };
+    let back = read_asset_bytes(&bytes, MeshFormat::Glb, &ReadOptions::default())
+        .unwrap_or_else(|e| panic!("a scene written by isovol does not read back: {e}"));
+    assert_eq!(back.stored().vertex_count(), asset.stored().vertex_count());
+    assert_eq!(back.stored().triangles, asset.stored().triangles);
+    let expected = asset.stored_mesh(&moved).unwrap().positions;
+    let scale = expected
+        .iter()
+        .fold(1.0f64, |m, p| m.max(p.abs().max_element()));
+    for (i, (a, b)) in back.stored().positions.iter().zip(&expected).enumerate() {
+        // f32 storage, and the node matrices applied in both directions.
+        assert!(
+            (*a - *b).abs().max_element() <= 1e-5 * scale,
+            "vertex {i}: {a} read back, {b} written"
+        );
+    }
+}

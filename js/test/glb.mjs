@@ -11,8 +11,8 @@ export const PNG = Uint8Array.from([
 ]);
 
 /** The scene as GLB bytes: a face-split icosphere in two primitives under a scaled, mirrored node. */
-export function seamSplitScene() {
-  const { positions, indices } = icosphere(2);
+export function seamSplitScene(subdivisions = 2) {
+  const { positions, indices } = icosphere(subdivisions);
   const chunks = [];
   let length = 0;
   const views = [];

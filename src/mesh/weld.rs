@@ -122,6 +122,20 @@ pub fn weld(mesh: &TriMesh, groups: &[Range<usize>], tolerance: f64) -> Result<(
         _ => (0.0, 0.0, DVec3::ZERO),
     };
 
+    if cell == 0.0 {
+        // Exact: one table of (group, coordinate bits); `+ 0.0` turns -0 into 0.
+        let group_of = group_index(groups, n);
+        let key = |v: usize| {
+            let p = mesh.positions[v] + DVec3::ZERO;
+            (group_of[v], p.to_array().map(f64::to_bits))
+        };
+        let (map, welded) = dedup(n, key);
+        let mut out = vec![DVec3::ZERO; welded];
+        for (v, &w) in map.iter().enumerate().rev() {
+            out[w as usize] = mesh.positions[v];
+        }
+        return Ok(finish(mesh, out, map));
+    }
     let mut map = vec![0u32; n];
     let mut out: Vec<DVec3> = Vec::new();
     // Key: (group, cell or exact bits) → surface vertices in that cell (a chain through `next`).
@@ -135,7 +149,7 @@ pub fn weld(mesh: &TriMesh, groups: &[Range<usize>], tolerance: f64) -> Result<(
             // `+ 0.0` turns -0 into 0, so both signs of zero weld.
             let p = mesh.positions[v] + DVec3::ZERO;
             let key = |c: [i64; 3]| c.map(|x| x as u64);
-            let found = if cell > 0.0 {
+            let found = {
                 let c = ((p - lo) / cell).floor();
                 let c = [c.x as i64, c.y as i64, c.z as i64];
                 let mut found = NONE;
@@ -159,16 +173,15 @@ pub fn weld(mesh: &TriMesh, groups: &[Range<usize>], tolerance: f64) -> Result<(
                     out.push(mesh.positions[v]);
                 }
                 found
-            } else {
-                let bits = p.to_array().map(f64::to_bits);
-                *head.entry((g, bits)).or_insert_with(|| {
-                    out.push(mesh.positions[v]);
-                    (out.len() - 1) as u32
-                })
             };
             map[v] = found;
         }
     }
+    Ok(finish(mesh, out, map))
+}
+
+/// The surface from its vertices and the map: triangles mapped, collapsed ones dropped.
+fn finish(mesh: &TriMesh, out: Vec<DVec3>, map: Vec<u32>) -> (TriMesh, Weld) {
     let triangles = mesh
         .triangles
         .iter()
@@ -176,13 +189,63 @@ pub fn weld(mesh: &TriMesh, groups: &[Range<usize>], tolerance: f64) -> Result<(
         .filter(|t| t[0] != t[1] && t[1] != t[2] && t[0] != t[2])
         .collect();
     let welded = out.len();
-    Ok((
+    (
         TriMesh {
             positions: out,
             triangles,
         },
         Weld { map, welded },
-    ))
+    )
+}
+
+/// The group index of every vertex.
+fn group_index(groups: &[Range<usize>], n: usize) -> Vec<u32> {
+    let mut out = vec![0u32; n];
+    for (g, r) in groups.iter().enumerate() {
+        out[r.clone()].fill(g as u32);
+    }
+    out
+}
+
+/// Numbers `n` items by their keys: items with equal keys get one id, ids in order of first
+/// occurrence. An open-addressing table of item indices (keys are recomputed, not stored), so
+/// a million items take one pass and 8 MB.
+pub(crate) fn dedup<K: Eq + std::hash::Hash>(
+    n: usize,
+    key: impl Fn(usize) -> K,
+) -> (Vec<u32>, usize) {
+    let capacity = (2 * n).next_power_of_two().max(16);
+    let mask = capacity - 1;
+    const EMPTY: u32 = u32::MAX;
+    // Each slot: the item that first had its key, and that key's id.
+    let mut slots = vec![(EMPTY, 0u32); capacity];
+    let mut ids = vec![0u32; n];
+    let mut count = 0u32;
+    for (i, id) in ids.iter_mut().enumerate() {
+        let k = key(i);
+        let mut h = {
+            let mut hasher = Fx::default();
+            k.hash(&mut hasher);
+            // Fold the high bits down: the multiply leaves the low ones poorly mixed.
+            let x = hasher.finish();
+            (x ^ (x >> 29) ^ (x >> 47)) as usize & mask
+        };
+        loop {
+            let (item, slot_id) = slots[h];
+            if item == EMPTY {
+                slots[h] = (i as u32, count);
+                *id = count;
+                count += 1;
+                break;
+            }
+            if key(item as usize) == k {
+                *id = slot_id;
+                break;
+            }
+            h = (h + 1) & mask;
+        }
+    }
+    (ids, count as usize)
 }
 
 /// Cell offsets: the vertex's own cell first (where duplicates are), then its 26 neighbours.

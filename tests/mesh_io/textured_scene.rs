@@ -30,7 +30,7 @@ struct Builder {
 
 impl Builder {
     fn view(&mut self, bytes: &[u8], target: Option<u32>) -> usize {
-        while !self.bin.len().is_multiple_of(4) {
+        while self.bin.len() % 4 != 0 {
             self.bin.push(0);
         }
         let mut v = json!({"buffer": 0, "byteOffset": self.bin.len(), "byteLength": bytes.len()});
@@ -410,13 +410,11 @@ fn a_face_split_textured_scene_welds_into_closed_objects_and_keeps_its_volume_ma
                     })
                     .fold(0.0, f64::max);
                 assert!(moved > 1e-3, "positions moved ({moved})");
-                for s in [gltf::Semantic::TexCoords(0)] {
-                    assert_eq!(
-                        a.attribute_bytes(&pa, s.clone()),
-                        b.attribute_bytes(&pb, s),
-                        "UVs bit-equal"
-                    );
-                }
+                assert_eq!(
+                    a.attribute_bytes(&pa, gltf::Semantic::TexCoords(0)),
+                    b.attribute_bytes(&pb, gltf::Semantic::TexCoords(0)),
+                    "UVs bit-equal"
+                );
                 if pa.get(&gltf::Semantic::Joints(0)).is_some() {
                     assert_eq!(
                         a.attribute_bytes(&pa, gltf::Semantic::Joints(0)),

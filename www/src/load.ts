@@ -48,7 +48,10 @@ export async function loadMesh(bytes: MeshSource, name: string): Promise<void> {
   app.viewer?.setMesh(app.rest, next.normals(), app.indices);
   frameAll();
   setText('mesh-name', name);
-  setText('counts', `${v.vertices.toLocaleString()} vertices · ${v.faces.toLocaleString()} faces · ${v.shells} shell${v.shells === 1 ? '' : 's'}`);
+  // A file that splits vertices at UV seams or hard edges is welded into one surface; say so.
+  const stored = next.storedVertexCount;
+  const welded = stored === v.vertices ? '' : ` (${stored.toLocaleString()} stored, welded at seams)`;
+  setText('counts', `${v.vertices.toLocaleString()} vertices${welded} · ${v.faces.toLocaleString()} faces · ${v.shells} shell${v.shells === 1 ? '' : 's'}`);
   const preserveBox = input('preserve');
   preserveBox.disabled = !app.closed;
   if (!app.closed) {

@@ -13,6 +13,7 @@ import { launch, openDemo, startServer } from './browser.mjs';
 import { serve } from '../scripts/serve.mjs';
 import { decodePng } from './png.mjs';
 import { uvSphere } from '../build/app/samples.js';
+import { readGlb, sceneVolume, seamSplitScene } from '../../js/test/glb.mjs';
 
 const here = (p) => fileURLToPath(new URL(p, import.meta.url));
 const artifacts = here('../test-artifacts/');
@@ -478,6 +479,30 @@ for (const mode of modes) {
       assert.ok(Math.abs(r.plainFfd - r.reference) / r.reference > 1e-5, `node ${n}: ${JSON.stringify(r)}`);
       assert.ok(r.relativeError <= bound, JSON.stringify(r));
       await shot('07b-torus');
+      await upload(page, 'bunny.stl', bunnyStl);
+    });
+
+    test('a seam-split textured glb: welded, closed, its volume kept, exported with its materials, textures, UVs and nodes', async () => {
+      const input = seamSplitScene();
+      await upload(page, 'textured.glb', Buffer.from(input));
+      assert.match(await page.textContent('#counts'), /162 vertices \(960 stored, welded at seams\) · 320 faces · 1 shell/);
+      assert.equal(await page.isDisabled('#preserve'), false, `closed: preservation available (${await page.textContent('#notice')})`);
+      await page.fill('#preset-amount', '60');
+      await idle(page);
+      const r = await report(page);
+      assert.ok(r.relativeError <= bound, JSON.stringify(r));
+      const glb = await download(page, '#export-glb');
+      const [a, b] = [readGlb(input), readGlb(new Uint8Array(glb.buffer))];
+      const [before, after] = [sceneVolume(a), sceneVolume(b)];
+      assert.ok(Math.abs(after - before) / Math.abs(before) < 1e-5, `exported volume ${before} -> ${after}`);
+      assert.deepEqual(b.json.materials, a.json.materials);
+      assert.deepEqual(b.json.nodes, a.json.nodes);
+      assert.equal(b.json.images.length, 2);
+      assert.deepEqual(
+        b.json.meshes[0].primitives.map((p) => b.json.accessors[p.attributes.TEXCOORD_0].count),
+        a.json.meshes[0].primitives.map((p) => a.json.accessors[p.attributes.TEXCOORD_0].count),
+      );
+      await shot('06b-textured-glb');
       await upload(page, 'bunny.stl', bunnyStl);
     });
 

@@ -3,6 +3,7 @@
 mod baseline;
 mod bench;
 mod bench_gpu;
+mod bench_io;
 mod common;
 mod deform;
 mod gpu_process;
@@ -45,6 +46,8 @@ enum Command {
     Demo(deform::DemoArgs),
     /// Benchmark the corrector against the paper's own scheme on icospheres and real meshes.
     Bench(bench::BenchArgs),
+    /// Benchmark reading and writing a seam-split textured glTF as an asset against a bare mesh.
+    BenchIo(bench_io::BenchIoArgs),
     /// Closed B-spline surfaces: examples, detail- and volume-preserving edits, bench.
     Surface(surface::SurfaceArgs),
 }
@@ -63,6 +66,7 @@ fn main() -> ExitCode {
         }
         Command::Demo(a) => (deform::demo(a), false),
         Command::Bench(a) => (bench::run(a), false),
+        Command::BenchIo(a) => (bench_io::run(a), false),
         Command::Surface(a) => {
             let json = a.report_json();
             (surface::run(a), json)

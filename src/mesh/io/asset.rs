@@ -28,6 +28,8 @@ pub struct Asset {
     surface: TriMesh,
     format: MeshFormat,
     scene: Option<Scene>,
+    /// An OBJ's own text, rewritten on output (`vt`, `vn`, materials and groups kept).
+    obj_source: Option<Vec<u8>>,
 }
 
 impl std::fmt::Debug for Asset {
@@ -87,6 +89,7 @@ fn read_with_base(
         surface,
         format,
         scene,
+        obj_source: (format == MeshFormat::Obj).then(|| bytes.to_vec()),
     })
 }
 
@@ -127,7 +130,8 @@ impl Asset {
     }
 
     /// The file, deformed: `positions` are the surface's (one per welded vertex). A glTF
-    /// input written as glTF/GLB keeps its document (docs/assets.md lists what is kept); any
+    /// input written as glTF/GLB keeps its document (docs/assets.md lists what is kept), an OBJ
+    /// written as OBJ its own text (`vt`, `vn` recomputed, `mtllib`, `usemtl`, groups); any
     /// other combination writes the stored layout as one mesh of `format`.
     pub fn write_bytes(&self, positions: &[DVec3], format: MeshFormat) -> Result<Vec<u8>> {
         let mesh = self.stored_mesh(positions)?;
@@ -135,6 +139,10 @@ impl Asset {
             (Some(scene), MeshFormat::Gltf | MeshFormat::Glb) => {
                 mesh.check()?;
                 super::gltf_scene::write(scene, &mesh, &self.weld, format)
+            }
+            (None, MeshFormat::Obj) if self.obj_source.is_some() => {
+                mesh.check()?;
+                super::obj::rewrite(self.obj_source.as_deref().unwrap_or_default(), &mesh)
             }
             _ => write_mesh_bytes(&mesh, format),
         }

@@ -51,7 +51,7 @@ pub(super) fn read_scene(
     let json = raw_json(bytes)?;
     refuse_compression(&json)?;
     let gltf = parse_and_validate(bytes)?;
-    let buffers = load_buffers(&gltf.document, gltf.blob.as_deref(), base)?;
+    let buffers = load_buffers(&gltf.document, gltf.blob, base)?;
     let mut mesh = TriMesh::default();
     let mut placed = Vec::new();
     if gltf.document.nodes().len() == 0 {
@@ -230,19 +230,22 @@ fn check_glb_header(bytes: &[u8]) -> Result<()> {
 /// The bytes of every buffer: the GLB binary chunk, base64 `data:` URIs, or files relative to
 /// `base`. Done here rather than with `gltf::import_buffers`, which panics on a relative URI
 /// that percent-decodes to invalid UTF-8, and whose errors do not name the buffer.
-fn load_buffers(doc: &Document, blob: Option<&[u8]>, base: Option<&Path>) -> Result<Vec<Vec<u8>>> {
+fn load_buffers(
+    doc: &Document,
+    mut blob: Option<Vec<u8>>,
+    base: Option<&Path>,
+) -> Result<Vec<Vec<u8>>> {
     let mut buffers = Vec::new();
     for buffer in doc.buffers() {
         let i = buffer.index();
         let data = match buffer.source() {
-            Source::Bin => blob
-                .ok_or_else(|| {
-                    Error::parse(
-                        FORMAT,
-                        format!("buffer {i} refers to the GLB binary chunk, but there is none"),
-                    )
-                })?
-                .to_vec(),
+            // Moved, not copied: only one buffer may be the binary chunk.
+            Source::Bin => blob.take().ok_or_else(|| {
+                Error::parse(
+                    FORMAT,
+                    format!("buffer {i} refers to the GLB binary chunk, but there is none (or a second buffer claims it)"),
+                )
+            })?,
             Source::Uri(uri) if uri.starts_with("data:") => {
                 ::gltf::buffer::Data::from_source(buffer.source(), None)
                     .map_err(|e| Error::parse(FORMAT, format!("buffer {i}: data URI: {e}")))?

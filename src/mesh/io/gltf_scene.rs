@@ -239,31 +239,25 @@ fn recompute_normals(
     welded: &[u32],
     triangles: impl Iterator<Item = [usize; 3]>,
 ) -> Vec<DVec3> {
-    let mut group = vec![usize::MAX; local.len()];
-    let mut keys: HashMap<(u32, [u32; 3]), usize> = HashMap::new();
-    for (v, n) in old.iter().enumerate() {
-        if let Some(n) = n {
-            let key = (welded[v], n.map(|c| (c + 0.0).to_bits()));
-            let next = keys.len();
-            group[v] = *keys.entry(key).or_insert(next);
-        }
-    }
-    let mut sums = vec![DVec3::ZERO; keys.len()];
+    // A vertex without an input normal is a group of its own (a key no other vertex has).
+    let (group, groups) = crate::mesh::weld::dedup(local.len(), |v| match old[v] {
+        Some(n) => (welded[v], n.map(|c| (c + 0.0).to_bits())),
+        None => (u32::MAX, [v as u32; 3]),
+    });
+    let mut sums = vec![DVec3::ZERO; groups];
     for t in triangles {
         let [a, b, c] = t.map(|i| local[i]);
         let f = (b - a).cross(c - a);
         for v in t {
-            if group[v] != usize::MAX {
-                sums[group[v]] += f;
-            }
+            sums[group[v] as usize] += f;
         }
     }
     (0..local.len())
         .map(|v| {
             let fallback = old[v].map_or(DVec3::Z, |n| DVec3::from_array(n.map(f64::from)));
-            match group[v] {
-                usize::MAX => fallback,
-                g => sums[g].try_normalize().unwrap_or(fallback),
+            match old[v] {
+                None => fallback,
+                Some(_) => sums[group[v] as usize].try_normalize().unwrap_or(fallback),
             }
         })
         .collect()
@@ -401,8 +395,12 @@ impl Output {
     /// The document with every buffer view copied into one buffer.
     fn new(scene: &Scene) -> Result<Output> {
         let mut json = scene.json.clone();
-        let mut bin = Vec::new();
         let views = scene.document.views().collect::<Vec<_>>();
+        // Room for every view and the rewritten positions, normals and tangents (40 bytes a
+        // vertex), so the buffer is not copied as it grows.
+        let vertices = scene.instances.last().map_or(0, |i| i.vertices.end);
+        let capacity = views.iter().map(|v| v.length() + 3).sum::<usize>() + 40 * vertices;
+        let mut bin = Vec::with_capacity(capacity.min(super::MAX_FILE_BYTES as usize));
         if let Some(list) = json.get_mut("bufferViews").and_then(Value::as_array_mut) {
             for (i, view) in list.iter_mut().enumerate() {
                 let v = &views[i];

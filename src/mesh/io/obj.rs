@@ -205,3 +205,152 @@ mod tests {
         assert_eq!((m.positions.len(), m.triangles.len()), (2, 0));
     }
 }
+
+/// The source file with its geometry deformed: every `v` statement's coordinates replaced by
+/// `mesh`'s (the file's vertices in order; a `w` or `r g b` after them kept), every `vn`
+/// recomputed as the normalised sum of the deformed face normals of the corners that use it
+/// (so hard edges, which use separate normals, stay hard; a normal no face uses is kept), and
+/// every other line — `vt`, `mtllib`, `usemtl`, `o`, `g`, `s`, comments — kept byte for byte.
+pub(super) fn rewrite(source: &[u8], mesh: &TriMesh) -> Result<Vec<u8>> {
+    let lines: Vec<&[u8]> = source.split(|&b| b == b'\n').collect();
+    let statement = |line: &[u8]| -> (String, String) {
+        let text = String::from_utf8_lossy(line.strip_suffix(b"\r").unwrap_or(line)).into_owned();
+        let t = text.trim_start();
+        let keyword = t.split_ascii_whitespace().next().unwrap_or("").to_owned();
+        (keyword, text)
+    };
+    // Pass 1: each `vn`'s deformed normal, from the faces that refer to it.
+    let mut sums: Vec<DVec3> = Vec::new();
+    let mut vertices = 0usize;
+    for line in &lines {
+        let (keyword, text) = statement(line);
+        match keyword.as_str() {
+            "v" => vertices += 1,
+            "vn" => sums.push(DVec3::ZERO),
+            "f" | "fo" => {
+                let corners: Vec<(Option<usize>, Option<usize>)> = text
+                    .split_ascii_whitespace()
+                    .skip(1)
+                    .map(|token| {
+                        let mut parts = token.split('/');
+                        let v = parts.next().and_then(|s| resolve(s, vertices));
+                        let vn = parts.nth(1).and_then(|s| resolve(s, sums.len()));
+                        (v, vn)
+                    })
+                    .collect();
+                for k in 1..corners.len().saturating_sub(1) {
+                    let tri = [corners[0], corners[k], corners[k + 1]];
+                    let Some(p) = tri
+                        .iter()
+                        .map(|c| c.0.and_then(|v| mesh.positions.get(v).copied()))
+                        .collect::<Option<Vec<_>>>()
+                    else {
+                        continue;
+                    };
+                    let normal = (p[1] - p[0]).cross(p[2] - p[0]);
+                    for (_, vn) in tri {
+                        if let Some(n) = vn.and_then(|vn| sums.get_mut(vn)) {
+                            *n += normal;
+                        }
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    if vertices != mesh.positions.len() {
+        return Err(Error::Internal(format!(
+            "OBJ rewrite: {} positions for a file of {vertices} vertices",
+            mesh.positions.len()
+        )));
+    }
+    // Pass 2: the file again, with `v` and `vn` rewritten.
+    let mut out = Vec::with_capacity(source.len() + source.len() / 4);
+    let (mut v, mut vn) = (0usize, 0usize);
+    for (i, line) in lines.iter().enumerate() {
+        let (keyword, text) = statement(line);
+        let cr = if line.ends_with(b"\r") { "\r" } else { "" };
+        let replaced = match keyword.as_str() {
+            "v" => {
+                let extra: Vec<&str> = text.split_ascii_whitespace().skip(4).collect();
+                v += 1;
+                Some(statement_line("v", mesh.positions[v - 1], &extra))
+            }
+            "vn" => {
+                vn += 1;
+                sums[vn - 1]
+                    .try_normalize()
+                    .map(|n| statement_line("vn", n, &[]))
+            }
+            _ => None,
+        };
+        match replaced {
+            Some(s) => {
+                out.extend_from_slice(s.as_bytes());
+                out.extend_from_slice(cr.as_bytes());
+            }
+            None => out.extend_from_slice(line),
+        }
+        if i + 1 < lines.len() {
+            out.push(b'\n');
+        }
+    }
+    Ok(out)
+}
+
+/// `keyword x y z [extra...]` with shortest round-trip numbers.
+fn statement_line(keyword: &str, p: DVec3, extra: &[&str]) -> String {
+    let mut s = String::with_capacity(64);
+    s.push_str(keyword);
+    for c in p.to_array() {
+        s.push(' ');
+        text::push_f64(&mut s, c);
+    }
+    for e in extra {
+        s.push(' ');
+        s.push_str(e);
+    }
+    s
+}
+
+/// A 1-based or negative OBJ reference among `n` defined so far, 0-based; `None` if empty or bad.
+fn resolve(token: &str, n: usize) -> Option<usize> {
+    let i: i64 = token.parse().ok()?;
+    let index = if i > 0 { i - 1 } else { n as i64 + i };
+    (0..n as i64).contains(&index).then_some(index as usize)
+}
+
+#[cfg(test)]
+mod rewrite_tests {
+    use super::*;
+
+    #[test]
+    fn rewriting_keeps_everything_but_positions_and_normals() {
+        let src = b"# cube corner\r\nmtllib a.mtl\r\no thing\r\nv 0 0 0\r\nv 1 0 0 0.5 0.5 0.5\r\nv 0 1 0\r\n\
+            vt 0 0\r\nvn 0 0 1\r\nvn 1 0 0\r\nusemtl red\r\ns off\r\nf 1/1/1 2/1/1 3/1/1\r\n";
+        let mut m = read(src).unwrap();
+        for p in &mut m.positions {
+            *p = DVec3::new(p.x * 2.0, p.y, 0.0 - p.y);
+        }
+        let out = String::from_utf8(rewrite(src, &m).unwrap()).unwrap();
+        let lines: Vec<&str> = out.split("\r\n").collect();
+        assert_eq!(lines[0..3], ["# cube corner", "mtllib a.mtl", "o thing"]);
+        assert_eq!(lines[3..6], ["v 0 0 0", "v 2 0 0 0.5 0.5 0.5", "v 0 1 -1"]);
+        assert_eq!(lines[6], "vt 0 0");
+        // The face's new normal: (2,0,0) × (0,1,-1) normalised; the unused normal is kept.
+        let n: Vec<f64> = lines[7]
+            .split(' ')
+            .skip(1)
+            .map(|t| t.parse().unwrap())
+            .collect();
+        let expected = DVec3::new(0.0, 2.0, 2.0).normalize();
+        assert!(
+            (DVec3::from_slice(&n) - expected).length() < 1e-15,
+            "{}",
+            lines[7]
+        );
+        assert_eq!(lines[8], "vn 1 0 0");
+        assert_eq!(lines[9..12], ["usemtl red", "s off", "f 1/1/1 2/1/1 3/1/1"]);
+        assert_eq!(read(out.as_bytes()).unwrap(), m);
+    }
+}
