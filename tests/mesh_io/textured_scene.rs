@@ -42,7 +42,12 @@ impl Builder {
         self.views.len() - 1
     }
 
+    /// Vertex data (a `target` of vertex attributes) unless `kind` is `MAT4` or `SCALAR`.
     fn floats(&mut self, values: &[f32], kind: &str, bounds: bool) -> usize {
+        self.floats_for(values, kind, bounds, true)
+    }
+
+    fn floats_for(&mut self, values: &[f32], kind: &str, bounds: bool, vertex: bool) -> usize {
         let n = match kind {
             "SCALAR" => 1,
             "VEC2" => 2,
@@ -51,7 +56,7 @@ impl Builder {
             _ => 16,
         };
         let bytes: Vec<u8> = values.iter().flat_map(|v| v.to_le_bytes()).collect();
-        let target = (n != 16 && n != 1).then_some(34962);
+        let target = (vertex && n != 16 && n != 1).then_some(34962);
         let view = self.view(&bytes, target);
         let mut a = json!({"bufferView": view, "componentType": 5126, "count": values.len() / n, "type": kind});
         if bounds {
@@ -153,7 +158,7 @@ fn textured_scene() -> (Vec<u8>, Value) {
     let mesh2 = b.split_mesh(&blob, &[(0..blob.triangles.len()).collect()], true, true);
     let ibm = b.floats(&DMat4::IDENTITY.as_mat4().to_cols_array(), "MAT4", false);
     let times = b.floats(&[0.0, 1.0], "SCALAR", true);
-    let moves = b.floats(&[0.0, 0.0, 0.0, 0.0, 0.5, 0.0], "VEC3", false);
+    let moves = b.floats_for(&[0.0, 0.0, 0.0, 0.0, 0.5, 0.0], "VEC3", false, false);
     let image0 = b.view(&PNG, None);
     let image1 = b.view(&PNG, None);
     let json = json!({
@@ -174,7 +179,7 @@ fn textured_scene() -> (Vec<u8>, Value) {
         "animations": [{"name": "Wobble", "channels": [{"sampler": 0, "target": {"node": 4, "path": "translation"}}],
                         "samplers": [{"input": times, "output": moves, "interpolation": "LINEAR"}]}],
         "materials": [
-            {"name": "Red", "pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}, "normalTexture": {"index": 1},
+            {"name": "Red", "pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}, "normalTexture": {"index": 1}, "emissiveFactor": [0.1, 0.0, 0.0],
              "extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": 2.0}}},
             {"name": "Blue", "pbrMetallicRoughness": {"baseColorTexture": {"index": 1}, "baseColorFactor": [0.2, 0.3, 1.0, 1.0]}},
         ],
@@ -326,6 +331,16 @@ fn a_face_split_textured_scene_welds_into_closed_objects_and_keeps_its_volume_ma
     let positions = twisted(asset.surface());
     for format in [MeshFormat::Glb, MeshFormat::Gltf] {
         let output = asset.write_bytes(&positions, format).unwrap();
+        if let Some(dir) = std::env::var_os("ISOVOL_TEST_ARTIFACTS") {
+            // For a look in other tools (and the glTF-Validator): the input and each output.
+            std::fs::write(
+                std::path::Path::new(&dir).join("textured-scene-in.glb"),
+                &input,
+            )
+            .unwrap();
+            let name = format!("textured-scene-out.{}", format.extension());
+            std::fs::write(std::path::Path::new(&dir).join(name), &output).unwrap();
+        }
         let (a, b) = (read(&input), read(&output));
         // Names, materials, textures, images, skins and animations as they were.
         let names = |r: &Read| {
