@@ -10,8 +10,11 @@ export const PNG = Uint8Array.from([
   12, 73, 68, 65, 84, 120, 156, 99, 56, 161, 161, 1, 0, 2, 212, 1, 25, 5, 80, 143, 164, 0, 0, 0, 0, 73, 69, 78, 68, 174, 66, 96, 130,
 ]);
 
-/** The scene as GLB bytes: a face-split icosphere in two primitives under a scaled, mirrored node. */
-export function seamSplitScene(subdivisions = 2) {
+/**
+ * The scene as GLB bytes: a face-split icosphere in two primitives under a scaled, mirrored
+ * node; `pngs` are the two materials' images.
+ */
+export function seamSplitScene(subdivisions = 2, pngs = [PNG, PNG]) {
   const { positions, indices } = icosphere(subdivisions);
   const chunks = [];
   let length = 0;
@@ -64,7 +67,7 @@ export function seamSplitScene(subdivisions = 2) {
       material,
     });
   }
-  const images = [PNG, PNG].map((png, i) => ({ bufferView: view(png), mimeType: 'image/png', name: `image${i}` }));
+  const images = pngs.map((png, i) => ({ bufferView: view(png), mimeType: 'image/png', name: `image${i}` }));
   const json = {
     asset: { version: '2.0', generator: 'isovol test' },
     scene: 0,
