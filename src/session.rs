@@ -24,7 +24,8 @@ use glam::DVec3;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 use crate::corrector::{
-    Correction, Deformer, NodeWeights, PointConstraint, StageTimes, SurfacePoint, parse_axes,
+    Correction, Deformer, NodeWeights, PointConstraint, StageTimes, SurfacePoint, VolumeScope,
+    parse_axes,
 };
 use crate::ffd::{Lattice, LatticeOptions, json, presets::Preset};
 #[cfg(feature = "gpu")]
@@ -118,6 +119,13 @@ pub struct SessionOptions {
     /// `auto`.
     #[serde(default)]
     pub backend: Option<BackendChoice>,
+    /// Whose volume is kept when the mesh has several objects: `total` or `each` (see
+    /// [`VolumeScope`]; `each` runs on the CPU when there are several objects).
+    ///
+    /// # Default value
+    /// `total`.
+    #[serde(default)]
+    pub volume: Option<VolumeScope>,
     /// Weld tolerance for a mesh read from file bytes, relative to its bounding-box diagonal
     /// (see [`crate::mesh::weld`]); the session itself always gets the welded surface.
     ///
@@ -187,6 +195,7 @@ impl SessionOptions {
         let extra = [
             ("preserve", self.preserve.is_some()),
             ("backend", self.backend.is_some()),
+            ("volume", self.volume.is_some()),
         ];
         match extra.iter().find(|(_, set)| *set) {
             Some((name, _)) => Err(Error::arg(
@@ -332,6 +341,9 @@ pub struct Session {
     choice: BackendChoice,
     reason: String,
     axes: Vec<Axis>,
+    volume: VolumeScope,
+    /// Objects of the mesh (vertex-connected components).
+    objects: usize,
     reference: Option<f64>,
     falloff: Option<Falloff>,
     fixed: Option<Vec<bool>>,
@@ -377,6 +389,7 @@ impl Session {
         };
         let positions = mesh.positions.clone();
         let normals = vertex_normals(&positions, &mesh.triangles);
+        let objects = cpu.object_count();
         Ok(Session {
             mesh,
             lattice,
@@ -388,6 +401,8 @@ impl Session {
             choice,
             reason: reason.into(),
             axes,
+            volume: options.volume.unwrap_or_default(),
+            objects,
             reference: None,
             falloff: None,
             fixed: None,
@@ -601,6 +616,21 @@ impl Session {
         Ok(())
     }
 
+    /// Sets whose volume is kept when the mesh has several objects.
+    pub fn set_volume_scope(&mut self, volume: VolumeScope) {
+        self.volume = volume;
+    }
+
+    /// Whose volume is kept.
+    pub fn volume_scope(&self) -> VolumeScope {
+        self.volume
+    }
+
+    /// Number of objects (vertex-connected components) of the mesh.
+    pub fn object_count(&self) -> usize {
+        self.objects
+    }
+
     /// Sets the volume to keep (`None`: the rest volume).
     pub fn set_reference_volume(&mut self, volume: Option<f64>) -> Result<()> {
         if let Some(v) = volume.filter(|v| !v.is_finite()) {
@@ -804,6 +834,7 @@ impl Session {
             reference_volume: self.reference,
             weights,
             constraints: self.drags.clone(),
+            volume: self.volume,
         })
     }
 
@@ -834,6 +865,19 @@ impl Session {
         }
         let started_ms = now_ms();
         let correction = self.correction()?;
+        // Each object's own volume is the CPU corrector's: such frames run there (`auto`).
+        let cpu_only =
+            self.volume == VolumeScope::Each && self.objects > 1 && !self.axes.is_empty();
+        if cpu_only && self.choice == BackendChoice::WebGpu {
+            return Err(Error::arg(
+                "volume",
+                format!(
+                    "`each` on a mesh of {} objects runs on the CPU corrector only; use volume \
+                     'total' with backend webgpu, or backend auto",
+                    self.objects
+                ),
+            ));
+        }
         self.in_flight = true;
         Ok(Frame {
             lattice: self.lattice.clone(),
@@ -841,7 +885,7 @@ impl Session {
             started_ms,
             readback,
             #[cfg(feature = "gpu")]
-            gpu: self.gpu.take(),
+            gpu: if cpu_only { None } else { self.gpu.take() },
             #[cfg(feature = "gpu")]
             gpu_result: None,
         })

@@ -1209,3 +1209,52 @@ fn a_face_split_glb_is_welded_for_info_and_deform_and_written_in_its_own_layout(
     let bad = env.run(&["deform", &input, "-o", &env.p("x.glb"), "--weld", "0.5"]);
     assert_error(&bad, "invalid_argument", &["weld", "0.5"]);
 }
+
+#[test]
+fn volume_each_keeps_each_sphere_and_the_gpu_refuses_it_by_name() {
+    let env = Env::new("volume-each");
+    let mut mesh = icosphere(5, 1.0, DVec3::new(-1.3, 0.0, 0.0));
+    let other = icosphere(4, 0.5, DVec3::new(1.0, 0.1, 0.0));
+    let (offset, faces_a) = (mesh.positions.len() as u32, mesh.triangles.len());
+    mesh.positions.extend(other.positions);
+    mesh.triangles
+        .extend(other.triangles.iter().map(|t| t.map(|i| i + offset)));
+    let input = env.p("two.off");
+    write_mesh(&mesh, Path::new(&input)).unwrap();
+    let out = env.p("two-out.off");
+    let volumes = |m: &TriMesh| {
+        let part = |faces: &[[u32; 3]]| TriMesh {
+            positions: m.positions.clone(),
+            triangles: faces.to_vec(),
+        };
+        [
+            part(&m.triangles[..faces_a]).signed_volume(),
+            part(&m.triangles[faces_a..]).signed_volume(),
+        ]
+    };
+    let rest = volumes(&mesh);
+    env.run(&[
+        "deform", &input, "-o", &out, "--taper", "1.8", "--axis", "x", "--volume", "each",
+    ])
+    .ok();
+    let after = volumes(&read_mesh(Path::new(&out)).unwrap());
+    for k in 0..2 {
+        assert!(
+            rel(after[k], rest[k]) < 1e-12,
+            "object {k}: {after:?} vs {rest:?}"
+        );
+    }
+    let gpu = env.run(&[
+        "deform",
+        &input,
+        "-o",
+        &out,
+        "--volume",
+        "each",
+        "--backend",
+        "gpu",
+    ]);
+    assert_error(&gpu, "invalid_argument", &["volume", "2 objects", "CPU"]);
+    let bad = env.run(&["deform", &input, "-o", &out, "--volume", "every"]);
+    assert_error(&bad, "invalid_argument", &["--volume", "every"]);
+}

@@ -669,3 +669,28 @@ fn the_gpu_fold_check_counts_the_vertices_a_folded_lattice_turns_inside_out() {
         assert!(near_zero > 0, "{e}");
     });
 }
+
+#[test]
+fn volume_each_on_several_objects_is_refused_by_the_gpu_naming_the_field() {
+    let Some(ctx) = context() else { return };
+    let mut mesh = icosphere(4, 1.0, DVec3::new(-1.2, 0.0, 0.0));
+    let other = icosphere(4, 0.5, DVec3::new(1.0, 0.0, 0.0));
+    let offset = mesh.positions.len() as u32;
+    mesh.positions.extend(other.positions);
+    mesh.triangles
+        .extend(other.triangles.iter().map(|t| t.map(|i| i + offset)));
+    let mut lattice = fit(&mesh, &LatticeOptions::default());
+    presets::twist(&mut lattice, Axis::W, 60.0);
+    let mut gpu = GpuDeformer::new(&ctx.device, &ctx.queue, &mesh, &lattice).unwrap();
+    let mut each = Correction::default();
+    each.volume = isovol::corrector::VolumeScope::Each;
+    match pollster::block_on(gpu.solve(&lattice, &each)) {
+        Err(Error::InvalidArgument { name, message }) => {
+            assert_eq!(name, "volume");
+            assert!(message.contains("2 objects"), "{message}");
+        }
+        other => panic!("{:?}", other.map(|s| s.report.relative_error)),
+    }
+    // The total runs there, and one object with `each` is the total.
+    assert!(pollster::block_on(gpu.solve(&lattice, &Correction::default())).is_ok());
+}

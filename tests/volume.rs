@@ -522,3 +522,124 @@ fn a_lattice_squashed_flat_is_degenerate_across_but_fine_along() {
     );
     assert!(s.report.plain_volume.abs() < 1e-12 * s.report.reference_volume);
 }
+
+/// Two spheres of different sizes side by side, as one mesh; the faces of the first come first.
+fn two_spheres() -> (TriMesh, usize) {
+    let a = icosphere(8, 1.0, DVec3::new(-1.3, 0.0, 0.0));
+    let b = icosphere(6, 0.6, DVec3::new(1.1, 0.2, 0.1));
+    let offset = a.positions.len() as u32;
+    let faces_a = a.triangles.len();
+    let mut mesh = a;
+    mesh.positions.extend(b.positions);
+    mesh.triangles
+        .extend(b.triangles.iter().map(|t| t.map(|i| i + offset)));
+    (mesh, faces_a)
+}
+
+/// Each object's volume, measured here from positions and its own faces.
+fn object_volumes(mesh: &TriMesh, positions: &[DVec3], faces_a: usize) -> [f64; 2] {
+    let vol = |faces: &[[u32; 3]]| {
+        faces
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|i| positions[i as usize]);
+                a.dot(b.cross(c))
+            })
+            .sum::<f64>()
+            / 6.0
+    };
+    [
+        vol(&mesh.triangles[..faces_a]),
+        vol(&mesh.triangles[faces_a..]),
+    ]
+}
+
+#[test]
+fn volume_each_keeps_every_objects_own_volume_where_total_lets_them_trade() {
+    use isovol::corrector::VolumeScope;
+    let (mesh, faces_a) = two_spheres();
+    let rest = object_volumes(&mesh, &mesh.positions, faces_a);
+    let mut lattice = fit(&mesh, &LatticeOptions::default());
+    // Squeeze the left end only: the big sphere loses volume under the plain FFD.
+    presets::taper(&mut lattice, Axis::U, 1.8);
+    let mut d = Deformer::new(&mesh, &lattice).unwrap();
+    assert_eq!(d.object_count(), 2);
+
+    let total = d.solve(&lattice, &Correction::default()).unwrap();
+    let t = object_volumes(&mesh, &total.positions, faces_a);
+    assert!(
+        ((t[0] + t[1]) - (rest[0] + rest[1])).abs() <= 1e-12 * (rest[0] + rest[1]),
+        "total kept"
+    );
+    assert!(
+        (t[0] - rest[0]).abs() > 1e-3 * rest[0],
+        "with total the objects trade volume: {t:?} vs {rest:?}"
+    );
+
+    let mut each = Correction::default();
+    each.volume = VolumeScope::Each;
+    let s = d.solve(&lattice, &each).unwrap();
+    let e = object_volumes(&mesh, &s.positions, faces_a);
+    for k in 0..2 {
+        assert!(
+            (e[k] - rest[k]).abs() <= 1e-12 * rest[k],
+            "object {k}: {} vs {}",
+            e[k],
+            rest[k]
+        );
+    }
+    assert!(s.report.relative_error <= 1e-12);
+
+    // With a drag as well: the drag is met and both volumes still hold.
+    let source = SurfacePoint::closest(&mesh, DVec3::new(-1.3, 1.0, 0.0)).unwrap();
+    let target = DVec3::new(-1.2, 1.25, 0.1);
+    each.constraints.push(PointConstraint { source, target });
+    let s = d.solve(&lattice, &each).unwrap();
+    let e = object_volumes(&mesh, &s.positions, faces_a);
+    for k in 0..2 {
+        assert!(
+            (e[k] - rest[k]).abs() <= 1e-12 * rest[k],
+            "object {k} with a drag"
+        );
+    }
+    let reached = source.position(&mesh, &s.positions).unwrap();
+    assert!(reached.distance(target) < 1e-10, "{reached} vs {target}");
+
+    // A reference volume scales every object's target alike.
+    each.constraints.clear();
+    each.reference_volume = Some(1.1 * (rest[0] + rest[1]));
+    let s = d.solve(&lattice, &each).unwrap();
+    let e = object_volumes(&mesh, &s.positions, faces_a);
+    for k in 0..2 {
+        assert!(
+            (e[k] - 1.1 * rest[k]).abs() <= 1e-12 * rest[k],
+            "object {k} scaled"
+        );
+    }
+}
+
+#[test]
+fn volume_each_leaves_an_object_outside_the_lattice_alone_and_keeps_the_one_inside() {
+    use isovol::corrector::VolumeScope;
+    let (mesh, faces_a) = two_spheres();
+    let rest = object_volumes(&mesh, &mesh.positions, faces_a);
+    // A box around the left sphere only.
+    let left = icosphere(8, 1.0, DVec3::new(-1.3, 0.0, 0.0));
+    let mut lattice = fit(&left, &LatticeOptions::default());
+    presets::twist(&mut lattice, Axis::W, 90.0);
+    presets::squash(&mut lattice, Axis::W, 0.7);
+    let mut each = Correction::default();
+    each.volume = VolumeScope::Each;
+    let s = Deformer::new(&mesh, &lattice)
+        .unwrap()
+        .solve(&lattice, &each)
+        .unwrap();
+    let e = object_volumes(&mesh, &s.positions, faces_a);
+    assert!((e[0] - rest[0]).abs() <= 1e-12 * rest[0]);
+    assert_eq!(e[1], rest[1]);
+    let moved_right = mesh.positions[left.positions.len()..]
+        .iter()
+        .zip(&s.positions[left.positions.len()..])
+        .any(|(a, b)| a != b);
+    assert!(!moved_right, "the sphere outside the box did not move");
+}

@@ -53,6 +53,9 @@ export type BackendChoice = 'auto' | Backend;
  * Axes of the volume correction, in pass order (any order and subset of x, y, z), or `none`
  * for a plain FFD.
  */
+/** Whose volume is kept: the total, or each object's own. */
+export type VolumeScope = 'total' | 'each';
+
 export type PreserveAxes =
   | 'none'
   | 'x' | 'y' | 'z'
@@ -91,6 +94,13 @@ export interface DeformerOptions extends LatticeOptions {
   preserve?: PreserveAxes;
   /** Default `auto`. `webgpu` throws `gpu_unavailable` where there is no adapter. */
   backend?: BackendChoice;
+  /**
+   * Whose volume is kept when the mesh has several objects (vertex-connected components):
+   * `total` (default: the sum; objects may trade volume; every backend) or `each` (every object
+   * its own; those frames run on the CPU, and with `backend: 'webgpu'` an update throws
+   * `invalid_argument` naming `volume`).
+   */
+  volume?: VolumeScope;
   /** A file name for bytes input, as a format hint (`bunny.stl`); the content is sniffed first. */
   name?: string;
   /**
@@ -522,6 +532,23 @@ export class Deformer {
       if (typeof axes !== 'string') throw invalidArgument('preserve', 'must be a string such as "xyz" or "none"');
       r.setPreserve(axes);
     });
+  }
+
+  /** Whose volume is kept when the mesh has several objects (see {@link DeformerOptions.volume}). */
+  get volume(): VolumeScope {
+    return this.#call((r) => r.volumeScope as VolumeScope);
+  }
+
+  set volume(scope: VolumeScope) {
+    this.#call((r) => {
+      if (scope !== 'total' && scope !== 'each') throw invalidArgument('volume', `must be 'total' or 'each', got ${String(scope)}`);
+      r.setVolumeScope(scope);
+    });
+  }
+
+  /** Objects of the mesh (vertex-connected components): what `volume: 'each'` keeps one by one. */
+  get objectCount(): number {
+    return this.#call((r) => r.objectCount);
   }
 
   /** The volume to keep; `undefined` (default) keeps the rest volume. */

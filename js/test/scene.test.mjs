@@ -53,3 +53,41 @@ test('a seam-split textured glb keeps its volume, materials, textures, UVs and n
 test('a bad weld tolerance names options.weld', async () => {
   await rejectsCode(Deformer.create(seamSplitScene(), { weld: 0.5 }), 'invalid_argument', /options\.weld/);
 });
+
+test("volume: 'each' keeps every object's own volume (measured here per object); 'total' lets them trade", async () => {
+  const { icosphere } = await import('./helpers.mjs');
+  const a = icosphere(3);
+  const b = icosphere(2);
+  const positions = Float64Array.from([...Array.from(a.positions, (x, i) => x + (i % 3 === 0 ? -1.3 : 0)), ...Array.from(b.positions, (x, i) => 0.5 * x + (i % 3 === 0 ? 1.1 : 0))]);
+  const offset = a.positions.length / 3;
+  const indices = Uint32Array.from([...a.indices, ...Array.from(b.indices, (i) => i + offset)]);
+  const split = a.indices.length;
+  const volumes = (p) => {
+    const v = [0, 0];
+    for (let t = 0; t < indices.length; t += 3) {
+      const [i, j, k] = [indices[t], indices[t + 1], indices[t + 2]].map((n) => [p[3 * n], p[3 * n + 1], p[3 * n + 2]]);
+      v[t < split ? 0 : 1] += (i[0] * (j[1] * k[2] - j[2] * k[1]) - i[1] * (j[0] * k[2] - j[2] * k[0]) + i[2] * (j[0] * k[1] - j[1] * k[0])) / 6;
+    }
+    return v;
+  };
+  const rest = volumes(positions);
+  const d = await Deformer.create({ positions, indices }, { dims: 6, volume: 'each', backend: 'cpu' });
+  try {
+    assert.equal(d.objectCount, 2);
+    assert.equal(d.volume, 'each');
+    d.lattice.preset('taper', 'x', 1.8);
+    await d.update();
+    const each = volumes(d.positions64());
+    for (const k of [0, 1]) assert.ok(Math.abs(each[k] - rest[k]) <= 1e-12 * rest[k], `object ${k}: ${each[k]} vs ${rest[k]}`);
+    d.volume = 'total';
+    await d.update();
+    const total = volumes(d.positions64());
+    assert.ok(Math.abs(total[0] + total[1] - rest[0] - rest[1]) <= 1e-12 * (rest[0] + rest[1]));
+    assert.ok(Math.abs(total[0] - rest[0]) > 1e-4 * rest[0], `total lets them trade: ${total} vs ${rest}`);
+    assert.throws(() => {
+      d.volume = 'every';
+    }, /volume/);
+  } finally {
+    d.dispose();
+  }
+});

@@ -20,6 +20,7 @@ use glam::{DMat3, DVec3};
 
 use super::constraint::PointConstraint;
 use super::gram::solve_gram;
+use super::objects::Objects;
 use super::report::{PassReport, PassTimes, Report, Solution, Timings, relative_error};
 use super::weights::NodeWeights;
 use crate::ffd::{Embedding, Frame, Lattice};
@@ -58,6 +59,36 @@ pub struct Correction {
     /// # Default value
     /// none.
     pub constraints: Vec<PointConstraint>,
+    /// Whose volume is kept when the mesh has several objects (vertex-connected components).
+    ///
+    /// # Default value
+    /// [`VolumeScope::Total`].
+    pub volume: VolumeScope,
+}
+
+/// Whose volume a correction keeps when the mesh has several objects.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum VolumeScope {
+    /// The total enclosed volume (the paper's one constraint per pass): one object may shrink
+    /// while another swells. What every backend runs.
+    #[default]
+    Total,
+    /// Every object (vertex-connected component) keeps its own volume: one constraint per
+    /// object per pass, solved with the drags (CPU only; the same as `Total` for one object).
+    /// A given reference volume scales every object's target by `reference / rest`.
+    Each,
+}
+
+impl VolumeScope {
+    /// `each` or `total` (any case), naming `field` in the error.
+    pub fn parse(text: &str, field: &str) -> Result<VolumeScope> {
+        match text.trim().to_ascii_lowercase().as_str() {
+            "each" => Ok(VolumeScope::Each),
+            "total" => Ok(VolumeScope::Total),
+            _ => Err(Error::arg(field, format!("`{text}` is not each or total"))),
+        }
+    }
 }
 
 impl Default for Correction {
@@ -67,6 +98,7 @@ impl Default for Correction {
             reference_volume: None,
             weights: None,
             constraints: Vec::new(),
+            volume: VolumeScope::Total,
         }
     }
 }
@@ -186,6 +218,8 @@ pub struct Deformer {
     /// use: 44 bytes per vertex that one thread never needs).
     pub(crate) faces_around: Option<FacesAround>,
     pub(crate) alpha: Vec<f64>,
+    /// The objects, for [`VolumeScope::Each`] (built on first use).
+    pub(crate) objects: Option<Objects>,
 }
 
 impl Deformer {
@@ -247,6 +281,7 @@ impl Deformer {
             },
             g: vec![0.0; mesh.vertex_count()],
             alpha: vec![0.0; lattice.node_count()],
+            objects: None,
         };
         d.rest_volume = d.orientation * volume_of(&d.triangles, &d.rest);
         Ok(d)
@@ -265,6 +300,15 @@ impl Deformer {
     /// Volume of the rest mesh.
     pub fn rest_volume(&self) -> f64 {
         self.rest_volume
+    }
+
+    /// Number of objects (vertex-connected components of the faces): what
+    /// [`VolumeScope::Each`] keeps the volume of one by one.
+    pub fn object_count(&self) -> usize {
+        match &self.objects {
+            Some(o) => o.count,
+            None => Objects::new(&self.triangles, self.rank.len()).count,
+        }
     }
 
     /// The set-up in working order, for the GPU pipeline.
@@ -583,6 +627,9 @@ impl Deformer {
         };
         times.measure_ms = now_ms() - t;
         let mut area_scale = None;
+        // `each` with several objects: one volume row per object that has a vertex inside the
+        // lattice (the others cannot change), each aiming at its own rest volume, scaled.
+        let each = self.each_targets(correction, &inputs)?;
         for &(axis, is_volume) in &inputs.passes {
             let a = axis.index();
             let mut pt = PassTimes::default();
@@ -598,9 +645,13 @@ impl Deformer {
             pt.gradient_ms = now_ms() - t;
 
             let t = now_ms();
-            if is_volume {
+            if is_volume && each.is_none() {
                 self.pass_alpha();
             }
+            let object_rows = match (&each, is_volume) {
+                (Some(targets), true) => self.object_rows(a, targets, volume_passes_left),
+                _ => Vec::new(),
+            };
             pt.alpha_ms = now_ms() - t;
 
             let t = now_ms();
@@ -611,8 +662,14 @@ impl Deformer {
             } else {
                 None
             };
+            let volume_rows: Vec<(&[f64], f64)> = match (target_change, each.is_some()) {
+                (Some(_), true) => object_rows.iter().map(|(r, c)| (&r[..], *c)).collect(),
+                // α is the gradient of the local-coordinate volume.
+                (Some(change), false) => vec![(&self.alpha[..], self.orientation * change)],
+                (None, _) => Vec::new(),
+            };
             let (lambda, sum_alpha2) =
-                self.pass_offsets(axis, &inputs, target_change, &mut delta)?;
+                self.pass_offsets(axis, &inputs, &volume_rows, &mut delta)?;
             let offset_norm = delta.iter().map(|d| d * d).sum::<f64>().sqrt();
             for (o, d) in offsets.iter_mut().zip(&delta) {
                 o[a] += d;
@@ -650,7 +707,16 @@ impl Deformer {
         times.total_ms = now_ms() - t_start;
 
         let reference = inputs.reference;
-        let relative_error = relative_error(corrected_volume, reference);
+        let relative_error = match (&each, &self.objects) {
+            // The worst object's.
+            (Some(targets), Some(objects)) => objects
+                .volumes(&self.triangles, &self.x)
+                .iter()
+                .zip(targets)
+                .filter_map(|(v, t)| t.map(|t| relative_error(self.orientation * v, t)))
+                .fold(0.0, f64::max),
+            _ => relative_error(corrected_volume, reference),
+        };
         // The passes are exact up to rounding; a result this far off means the system was
         // numerically singular in a way the checks above did not catch. Never return it.
         if let Some(&axis) = correction.axes.last()
@@ -710,23 +776,23 @@ impl Deformer {
     }
 
     /// Stage 3: the minimal weighted-norm offsets `δ = ω⁻¹ Cᵀ λ` along `axis` meeting the volume
-    /// row (when `volume_change` is given) and every drag row; returns `λ` and `Σ α²/ω` (0
-    /// without the volume row).
+    /// rows (`(row, local volume change)`: α for the total, or one per object) and every drag
+    /// row; returns `λ` and the first volume row's `Σ α²/ω` (0 without volume rows).
     fn pass_offsets(
         &self,
         axis: Axis,
         inputs: &SolveInputs,
-        volume_change: Option<f64>,
+        volume_rows: &[(&[f64], f64)],
         delta: &mut [f64],
     ) -> Result<(Vec<f64>, f64)> {
         let a = axis.index();
         let inv_w = &inputs.inv_w;
-        let mut constraint_rows: Vec<&[f64]> = Vec::with_capacity(inputs.rows.len() + 1);
-        let mut rhs = Vec::with_capacity(inputs.rows.len() + 1);
-        if let Some(change) = volume_change {
-            constraint_rows.push(&self.alpha);
-            // α is the gradient of the local-coordinate volume.
-            rhs.push(self.orientation * change);
+        let mut constraint_rows: Vec<&[f64]> =
+            Vec::with_capacity(inputs.rows.len() + volume_rows.len());
+        let mut rhs = Vec::with_capacity(inputs.rows.len() + volume_rows.len());
+        for &(row, change) in volume_rows {
+            constraint_rows.push(row);
+            rhs.push(change);
         }
         for (k, row) in inputs.rows.iter().enumerate() {
             let current: f64 = inputs.sources[k]
@@ -750,9 +816,8 @@ impl Deformer {
                 gram[j * kdim + i] = s;
             }
         }
-        let is_volume = volume_change.is_some();
-        let lambda =
-            solve_gram(&gram, &rhs, is_volume).map_err(|kind| Error::Degenerate { axis, kind })?;
+        let lambda = solve_gram(&gram, &rhs, volume_rows.len())
+            .map_err(|kind| Error::Degenerate { axis, kind })?;
         for (n, d) in delta.iter_mut().enumerate() {
             let s: f64 = constraint_rows
                 .iter()
@@ -767,7 +832,83 @@ impl Deformer {
                 kind: DegenerateKind::NonFinite { what: "offsets" },
             });
         }
-        Ok((lambda, if is_volume { gram[0] } else { 0.0 }))
+        Ok((lambda, if volume_rows.is_empty() { 0.0 } else { gram[0] }))
+    }
+
+    /// For [`VolumeScope::Each`] on a mesh of several objects: each object's target volume
+    /// (world), `None` for an object with no vertex inside the lattice (nothing can move it).
+    /// `None` overall for `Total`, without volume passes, or with a single object.
+    fn each_targets(
+        &mut self,
+        correction: &Correction,
+        inputs: &SolveInputs,
+    ) -> Result<Option<Vec<Option<f64>>>> {
+        if correction.volume != VolumeScope::Each || correction.axes.is_empty() {
+            return Ok(None);
+        }
+        let objects = self
+            .objects
+            .get_or_insert_with(|| Objects::new(&self.triangles, self.rank.len()));
+        if objects.count <= 1 {
+            return Ok(None);
+        }
+        let mut reachable = vec![false; objects.count];
+        for w in 0..self.embedding.inside().len() {
+            if let Some(r) = reachable.get_mut(objects.vertex[w] as usize) {
+                *r = true;
+            }
+        }
+        let rows = reachable.iter().filter(|&&r| r).count();
+        if rows + inputs.rows.len() > MAX_CONSTRAINTS {
+            return Err(Error::LimitExceeded {
+                what: "objects keeping their own volume (volume: each) plus drags".into(),
+                value: (rows + inputs.rows.len()) as u64,
+                limit: MAX_CONSTRAINTS as u64,
+            });
+        }
+        let rest = objects.volumes(&self.triangles, &self.rest);
+        // A reference volume other than the rest volume scales every object alike.
+        let scale = match correction.reference_volume {
+            Some(r) if self.rest_volume != 0.0 => r / self.rest_volume,
+            _ => 1.0,
+        };
+        let _ = inputs;
+        Ok(Some(
+            rest.iter()
+                .zip(&reachable)
+                .map(|(&v, &r)| r.then_some(self.orientation * v * scale))
+                .collect(),
+        ))
+    }
+
+    /// One volume row per reachable object for a pass along axis `a` (after its gradient):
+    /// `α_k = Bᵀ g⁽ᵏ⁾ / 6` and the local volume change asked of it.
+    fn object_rows(
+        &self,
+        a: usize,
+        targets: &[Option<f64>],
+        passes_left: usize,
+    ) -> Vec<(Vec<f64>, f64)> {
+        let Some(objects) = &self.objects else {
+            return Vec::new();
+        };
+        let volumes = objects.pass_volumes(&self.x[a], &self.g);
+        let mut rows = Vec::new();
+        let mut masked = vec![0.0; self.g.len()];
+        for (k, target) in targets.iter().enumerate() {
+            let Some(target) = *target else { continue };
+            for ((m, g), &o) in masked.iter_mut().zip(&self.g).zip(&objects.vertex) {
+                *m = if o == k as u32 { *g } else { 0.0 };
+            }
+            let mut alpha = vec![0.0; self.alpha.len()];
+            self.embedding.scatter(&masked, &mut alpha);
+            for al in &mut alpha {
+                *al /= 6.0;
+            }
+            let change = (target - self.orientation * volumes[k]) / passes_left as f64;
+            rows.push((alpha, self.orientation * change));
+        }
+        rows
     }
 
     /// The world-space positions and the corrected lattice (`lattice` plus the local

@@ -9,11 +9,12 @@ const DEPENDENCE_TOLERANCE: f64 = 1e-12;
 
 /// Solves `G λ = rhs` for symmetric positive semi-definite `G` (row-major `k×k`) by Cholesky in
 /// the given row order, so that a dependency is reported at the first row that causes it.
-/// `volume_row` says whether row 0 is the volume gradient (for naming the failure).
+/// The first `volume_rows` rows are volume gradients (the total's, or one per object), the rest
+/// drags (for naming the failure).
 pub(crate) fn solve_gram(
     g: &[f64],
     rhs: &[f64],
-    volume_row: bool,
+    volume_rows: usize,
 ) -> Result<Vec<f64>, DegenerateKind> {
     let k = rhs.len();
     let mut l = vec![0.0; k * k];
@@ -25,11 +26,11 @@ pub(crate) fn solve_gram(
             });
         }
         if gii.is_nan() || gii <= 0.0 {
-            return Err(if volume_row && i == 0 {
+            return Err(if i < volume_rows {
                 DegenerateKind::ZeroVolumeGradient
             } else {
                 DegenerateKind::UnreachableConstraint {
-                    constraint: i - usize::from(volume_row),
+                    constraint: i - volume_rows,
                 }
             });
         }
@@ -40,8 +41,13 @@ pub(crate) fn solve_gram(
             }
             if i == j {
                 if s <= DEPENDENCE_TOLERANCE * gii {
+                    // 0: a volume row; k: drag k - 1.
                     return Err(DegenerateKind::DependentConstraints {
-                        row: i + usize::from(!volume_row),
+                        row: if i < volume_rows {
+                            0
+                        } else {
+                            i - volume_rows + 1
+                        },
                     });
                 }
                 l[i * k + i] = s.sqrt();

@@ -4,11 +4,12 @@ mod constraint;
 mod deformer;
 mod folds;
 mod gram;
+mod objects;
 mod report;
 mod weights;
 
 pub use constraint::{PointConstraint, SurfacePoint, closest_on_triangle};
-pub use deformer::{Correction, Deformer, MAX_CONSTRAINTS, parse_axes};
+pub use deformer::{Correction, Deformer, MAX_CONSTRAINTS, VolumeScope, parse_axes};
 #[cfg(feature = "gpu")]
 pub(crate) use deformer::{SolveInputs, WorkingMesh};
 pub use folds::FoldCheck;

@@ -4,6 +4,7 @@ use std::cell::RefCell;
 use std::rc::Rc;
 
 use glam::DVec3;
+use isovol::corrector::VolumeScope;
 use isovol::ffd::presets::Preset;
 use isovol::mesh::TriMesh;
 use isovol::mesh::io::{Asset, MeshFormat, ReadOptions, read_asset_bytes, write_mesh_bytes};
@@ -142,7 +143,7 @@ impl WasmDeformer {
 impl WasmDeformer {
     /// From file bytes (glb, gltf with embedded buffers, obj, stl, ply, off), the format sniffed
     /// from the content (`name` helps, e.g. `bunny.stl`). `options` is the JSON of
-    /// `SessionOptions`: `{dims, basis, degree, knots, margin, preserve, backend}`.
+    /// `SessionOptions`: `{dims, basis, degree, knots, margin, preserve, backend, volume, weld}`.
     #[wasm_bindgen(js_name = fromBytes)]
     pub fn from_bytes(bytes: Vec<u8>, name: Option<String>, options: String) -> Promise {
         wasm_bindgen_futures::future_to_promise(async move {
@@ -339,6 +340,29 @@ impl WasmDeformer {
             .map(|a| a.to_string())
             .collect();
         if axes.is_empty() { "none".into() } else { axes }
+    }
+
+    /// Whose volume is kept when the mesh has several objects: `total` or `each`.
+    #[wasm_bindgen(js_name = setVolumeScope)]
+    pub fn set_volume_scope(&self, scope: &str) -> Result<(), JsValue> {
+        let scope = VolumeScope::parse(scope, "volume").map_err(to_js)?;
+        self.session.borrow_mut().set_volume_scope(scope);
+        Ok(())
+    }
+
+    /// `total` or `each`.
+    #[wasm_bindgen(getter, js_name = volumeScope)]
+    pub fn volume_scope(&self) -> String {
+        match self.session.borrow().volume_scope() {
+            VolumeScope::Each => "each".into(),
+            _ => "total".into(),
+        }
+    }
+
+    /// Objects of the mesh (vertex-connected components).
+    #[wasm_bindgen(getter, js_name = objectCount)]
+    pub fn object_count(&self) -> u32 {
+        self.session.borrow().object_count() as u32
     }
 
     /// The volume to keep (`undefined`: the rest volume).

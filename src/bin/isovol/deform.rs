@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 use isovol::corrector::{
-    Correction, Deformer, NodeWeights, PointConstraint, SurfacePoint, parse_axes,
+    Correction, Deformer, NodeWeights, PointConstraint, SurfacePoint, VolumeScope, parse_axes,
 };
 use isovol::ffd::{Lattice, LatticeOptions, json, presets};
 use isovol::mesh::TriMesh;
@@ -78,6 +78,11 @@ pub struct DeformArgs {
     /// bottom layers). Repeatable.
     #[arg(long)]
     pub fix: Vec<String>,
+    /// Whose volume is kept when the mesh has several objects (vertex-connected components):
+    /// `total` (the sum: objects may trade volume; every backend) or `each` (every object its
+    /// own; CPU only).
+    #[arg(long, default_value = "total")]
+    pub volume: String,
     /// Volume to keep (default: the input mesh's volume).
     #[arg(long)]
     pub reference_volume: Option<f64>,
@@ -176,6 +181,7 @@ fn deform(args: DeformArgs) -> Result<()> {
     let mut correction = Correction::default();
     correction.axes = parse_axes(&args.preserve)?;
     correction.reference_volume = args.reference_volume;
+    correction.volume = VolumeScope::parse(&args.volume, "--volume")?;
     let mut drag_sources = Vec::new();
     for text in &args.drag {
         let (from, to) = parse::drag(text)?;
