@@ -25,7 +25,8 @@ export function surfaceMode(): boolean {
 
 /** The preservation controls as one string, e.g. `on:xz` (a snapshot field). */
 export function preserveState(): string {
-  return `${input('preserve').checked ? 'on' : 'off'}:${['x', 'y', 'z'].filter((a) => input(`axis-${a}`).checked).join('')}`;
+  const scope = input('volume-each').checked ? 'each' : 'total';
+  return `${input('preserve').checked ? 'on' : 'off'}:${['x', 'y', 'z'].filter((a) => input(`axis-${a}`).checked).join('')}:${scope}`;
 }
 
 /** Preservation on/off and its axes, from the controls (off on a mesh that is not closed). */
@@ -35,6 +36,7 @@ export function applyPreserve(): void {
   const axes = ['x', 'y', 'z'].filter((a) => input(`axis-${a}`).checked).join('');
   try {
     app.deformer.preserve = (on && axes !== '' ? axes : 'none') as never;
+    app.deformer.volume = input('volume-each').checked ? 'each' : 'total';
   } catch (e) {
     notice(describeError(e), 'error');
   }

@@ -52,6 +52,10 @@ export async function loadMesh(bytes: MeshSource, name: string): Promise<void> {
   const stored = next.storedVertexCount;
   const welded = stored === v.vertices ? '' : ` (${stored.toLocaleString()} stored, welded at seams)`;
   setText('counts', `${v.vertices.toLocaleString()} vertices${welded} · ${v.faces.toLocaleString()} faces · ${v.shells} shell${v.shells === 1 ? '' : 's'}`);
+  // Each object its own volume: only a choice when there are several; a new mesh starts on total.
+  const eachBox = input('volume-each');
+  eachBox.disabled = next.objectCount < 2;
+  eachBox.checked = false;
   const preserveBox = input('preserve');
   preserveBox.disabled = !app.closed;
   if (!app.closed) {

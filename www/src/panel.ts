@@ -42,7 +42,7 @@ export function wirePanel(): void {
     // A mesh or lattice file is for the mesh mode: the page goes back to it first.
     void setSurfaceMode(false).then(() => (f.name.endsWith('.lattice.json') ? loadLatticeFile(f) : loadFile(f)));
   });
-  for (const id of ['preserve', 'axis-x', 'axis-y', 'axis-z']) input(id).addEventListener('change', () => {
+  for (const id of ['preserve', 'axis-x', 'axis-y', 'axis-z', 'volume-each']) input(id).addEventListener('change', () => {
     applyPreserve();
     commit();
   });

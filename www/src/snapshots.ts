@@ -45,8 +45,9 @@ async function restoreNow(s: Snapshot | null): Promise<void> {
   if (app.deformer.lattice.dims.join('x') !== before) app.selection.clear();
   app.pins = s.pins.map((p) => ({ source: [...p.source] as V3, vertex: p.vertex }));
   reapplyPins();
-  const [on, axes] = s.preserve.split(':') as [string, string];
+  const [on, axes, scope] = s.preserve.split(':') as [string, string, string | undefined];
   input('preserve').checked = on === 'on' && app.closed;
+  input('volume-each').checked = scope === 'each';
   for (const a of ['x', 'y', 'z']) input(`axis-${a}`).checked = axes.includes(a);
   applyPreserve();
   input('falloff').value = s.falloff;

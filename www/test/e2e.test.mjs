@@ -14,6 +14,35 @@ import { serve } from '../scripts/serve.mjs';
 import { decodePng } from './png.mjs';
 import { uvSphere } from '../build/app/samples.js';
 import { readGlb, sceneVolume, seamSplitScene } from '../../js/test/glb.mjs';
+import { icosphere } from '../../js/test/helpers.mjs';
+
+/** Two spheres of different sizes as one OBJ, and the face count of the first. */
+function twoSpheresObj() {
+  const a = icosphere(3);
+  const b = icosphere(2);
+  let s = '# two objects\n';
+  for (let i = 0; i < a.positions.length; i += 3) s += `v ${a.positions[i] - 1.3} ${a.positions[i + 1]} ${a.positions[i + 2]}\n`;
+  for (let i = 0; i < b.positions.length; i += 3) s += `v ${0.5 * b.positions[i] + 1.1} ${0.5 * b.positions[i + 1]} ${0.5 * b.positions[i + 2]}\n`;
+  const offset = a.positions.length / 3 + 1;
+  for (let f = 0; f < a.indices.length; f += 3) s += `f ${a.indices[f] + 1} ${a.indices[f + 1] + 1} ${a.indices[f + 2] + 1}\n`;
+  for (let f = 0; f < b.indices.length; f += 3) s += `f ${b.indices[f] + offset} ${b.indices[f + 1] + offset} ${b.indices[f + 2] + offset}\n`;
+  return { buffer: Buffer.from(s), split: a.indices.length / 3 };
+}
+
+/** Each object's volume in OBJ text (faces before `split` are the first object's). */
+function objVolumes(text, split) {
+  const v = [];
+  const out = [0, 0];
+  let f = 0;
+  for (const line of text.split('\n')) {
+    const t = line.trim().split(/\s+/);
+    if (t[0] === 'v') v.push(t.slice(1, 4).map(Number));
+    if (t[0] !== 'f') continue;
+    const [a, b, c] = t.slice(1, 4).map((x) => v[Number(x.split('/')[0]) - 1]);
+    out[f++ < split ? 0 : 1] += (a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) + a[2] * (b[0] * c[1] - b[1] * c[0])) / 6;
+  }
+  return out;
+}
 
 const here = (p) => fileURLToPath(new URL(p, import.meta.url));
 const artifacts = here('../test-artifacts/');
@@ -504,6 +533,28 @@ for (const mode of modes) {
       );
       await shot('06b-textured-glb');
       await upload(page, 'bunny.stl', bunnyStl);
+    });
+
+    test('two objects: "each object keeps its own volume" keeps both, measured from the exported OBJ', async () => {
+      const { buffer, split } = twoSpheresObj();
+      const rest = objVolumes(buffer.toString(), split);
+      await upload(page, 'two-spheres.obj', buffer);
+      assert.match(await page.textContent('#counts'), / · 2 shells/);
+      assert.equal(await page.isDisabled('#volume-each'), false);
+      await page.check('#volume-each');
+      await page.selectOption('#preset', 'taper');
+      await page.selectOption('#preset-axis', 'x');
+      await page.fill('#preset-amount', '1.8');
+      await idle(page);
+      const r = await report(page);
+      assert.equal(r.backend, 'cpu', 'each object on the CPU corrector');
+      const obj = await download(page, '#export-obj');
+      const each = objVolumes(obj.buffer.toString(), split);
+      for (const k of [0, 1]) assert.ok(Math.abs(each[k] - rest[k]) <= 1e-9 * rest[k], `object ${k}: ${each[k]} vs ${rest[k]}`);
+      await page.selectOption('#preset', 'twist');
+      await page.selectOption('#preset-axis', 'y');
+      await upload(page, 'bunny.stl', bunnyStl);
+      assert.equal(await page.isDisabled('#volume-each'), true, 'one object: no choice to make');
     });
 
     test('a broken file is refused by name and the mesh stays', async () => {

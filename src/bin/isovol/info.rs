@@ -140,7 +140,8 @@ fn notes(
             ));
         }
         notes.push(
-            "volume preservation keeps the total signed volume of all shells, not each shell's"
+            "volume preservation keeps the total signed volume of all shells by default; \
+             `deform --volume each` keeps each object's own"
                 .to_owned(),
         );
     }
