@@ -535,18 +535,18 @@ export class Deformer {
   }
 
   /** Whose volume is kept when the mesh has several objects (see {@link DeformerOptions.volume}). */
-  get volume(): VolumeScope {
+  get volumeScope(): VolumeScope {
     return this.#call((r) => r.volumeScope as VolumeScope);
   }
 
-  set volume(scope: VolumeScope) {
+  set volumeScope(scope: VolumeScope) {
     this.#call((r) => {
-      if (scope !== 'total' && scope !== 'each') throw invalidArgument('volume', `must be 'total' or 'each', got ${String(scope)}`);
+      if (scope !== 'total' && scope !== 'each') throw invalidArgument('volumeScope', `must be 'total' or 'each', got ${String(scope)}`);
       r.setVolumeScope(scope);
     });
   }
 
-  /** Objects of the mesh (vertex-connected components): what `volume: 'each'` keeps one by one. */
+  /** Objects of the mesh (vertex-connected components): what `volumeScope: 'each'` keeps one by one. */
   get objectCount(): number {
     return this.#call((r) => r.objectCount);
   }

@@ -74,19 +74,19 @@ test("volume: 'each' keeps every object's own volume (measured here per object);
   const d = await Deformer.create({ positions, indices }, { dims: 6, volume: 'each', backend: 'cpu' });
   try {
     assert.equal(d.objectCount, 2);
-    assert.equal(d.volume, 'each');
+    assert.equal(d.volumeScope, 'each');
     d.lattice.preset('taper', 'x', 1.8);
     await d.update();
     const each = volumes(d.positions64());
     for (const k of [0, 1]) assert.ok(Math.abs(each[k] - rest[k]) <= 1e-12 * rest[k], `object ${k}: ${each[k]} vs ${rest[k]}`);
-    d.volume = 'total';
+    d.volumeScope = 'total';
     await d.update();
     const total = volumes(d.positions64());
     assert.ok(Math.abs(total[0] + total[1] - rest[0] - rest[1]) <= 1e-12 * (rest[0] + rest[1]));
     assert.ok(Math.abs(total[0] - rest[0]) > 1e-4 * rest[0], `total lets them trade: ${total} vs ${rest}`);
     assert.throws(() => {
-      d.volume = 'every';
-    }, /volume/);
+      d.volumeScope = 'every';
+    }, /volumeScope/);
   } finally {
     d.dispose();
   }

@@ -36,7 +36,7 @@ export function applyPreserve(): void {
   const axes = ['x', 'y', 'z'].filter((a) => input(`axis-${a}`).checked).join('');
   try {
     app.deformer.preserve = (on && axes !== '' ? axes : 'none') as never;
-    app.deformer.volume = input('volume-each').checked ? 'each' : 'total';
+    app.deformer.volumeScope = input('volume-each').checked ? 'each' : 'total';
   } catch (e) {
     notice(describeError(e), 'error');
   }

@@ -657,13 +657,12 @@ pub(super) fn check_accessor(
     Ok(())
 }
 
-/// Writes a single mesh, node and scene: `f32` POSITION (with the `min`/`max` the specification
-/// requires) and `u32` indices (a `POINTS` primitive for a point cloud). `.gltf` embeds the
-/// buffer as a base64 data URI.
-pub(super) fn write(mesh: &TriMesh, format: MeshFormat) -> Result<Vec<u8>> {
-    let mut bin = Vec::with_capacity(12 * (mesh.positions.len() + mesh.triangles.len()));
+/// Appends `values` as little-endian `f32` triples and returns their `(min, max)`; a value
+/// beyond the `f32` range is refused by vertex.
+pub(super) fn push_f32_vec3(out: &mut Vec<u8>, values: &[DVec3]) -> Result<([f32; 3], [f32; 3])> {
     let (mut min, mut max) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
-    for (i, p) in mesh.positions.iter().enumerate() {
+    out.reserve(12 * values.len());
+    for (i, p) in values.iter().enumerate() {
         let v = p.as_vec3().to_array();
         if !v.iter().all(|c| c.is_finite()) {
             return Err(Error::InvalidMesh(format!(
@@ -674,9 +673,18 @@ pub(super) fn write(mesh: &TriMesh, format: MeshFormat) -> Result<Vec<u8>> {
         for k in 0..3 {
             min[k] = min[k].min(v[k]);
             max[k] = max[k].max(v[k]);
-            bin.extend_from_slice(&v[k].to_le_bytes());
+            out.extend_from_slice(&v[k].to_le_bytes());
         }
     }
+    Ok((min, max))
+}
+
+/// Writes a single mesh, node and scene: `f32` POSITION (with the `min`/`max` the specification
+/// requires) and `u32` indices (a `POINTS` primitive for a point cloud). `.gltf` embeds the
+/// buffer as a base64 data URI.
+pub(super) fn write(mesh: &TriMesh, format: MeshFormat) -> Result<Vec<u8>> {
+    let mut bin = Vec::with_capacity(12 * (mesh.positions.len() + mesh.triangles.len()));
+    let (min, max) = push_f32_vec3(&mut bin, &mesh.positions)?;
     let positions_len = bin.len();
     for i in mesh.triangles.iter().flatten() {
         bin.extend_from_slice(&i.to_le_bytes());

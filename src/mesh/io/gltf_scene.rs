@@ -29,7 +29,7 @@ use glam::{DMat4, DVec3};
 use serde_json::{Value, json};
 
 use super::MeshFormat;
-use super::gltf::{FORMAT, Scene, check_accessor, read_external};
+use super::gltf::{FORMAT, Scene, check_accessor, push_f32_vec3, read_external};
 use crate::mesh::TriMesh;
 use crate::mesh::weld::Weld;
 use crate::{Error, Result};
@@ -239,11 +239,7 @@ fn recompute_normals(
     welded: &[u32],
     triangles: impl Iterator<Item = [usize; 3]>,
 ) -> Vec<DVec3> {
-    // A vertex without an input normal is a group of its own (a key no other vertex has).
-    let (group, groups) = crate::mesh::weld::dedup(local.len(), |v| match old[v] {
-        Some(n) => (welded[v], n.map(|c| (c + 0.0).to_bits())),
-        None => (u32::MAX, [v as u32; 3]),
-    });
+    let (group, groups) = normal_groups(old, welded);
     let mut sums = vec![DVec3::ZERO; groups];
     for t in triangles {
         let [a, b, c] = t.map(|i| local[i]);
@@ -261,6 +257,76 @@ fn recompute_normals(
             }
         })
         .collect()
+}
+
+/// Numbers the vertices by (surface vertex, input normal bits), ids in order of first
+/// occurrence; a vertex without an input normal is a group of its own. The vertices of one
+/// instance map to a contiguous range of surface ids (each instance welds as one group, in
+/// order), so they are bucketed by surface id with a counting sort and each bucket is split by
+/// normal: no hash table over a million vertices.
+fn normal_groups(old: &[Option<[f32; 3]>], welded: &[u32]) -> (Vec<u32>, usize) {
+    let n = welded.len();
+    let lo = welded.iter().copied().min().unwrap_or(0);
+    let span = welded
+        .iter()
+        .map(|&w| (w - lo) as usize + 1)
+        .max()
+        .unwrap_or(0);
+    let mut start = vec![0u32; span + 1];
+    for &w in welded {
+        start[(w - lo) as usize + 1] += 1;
+    }
+    for i in 0..span {
+        start[i + 1] += start[i];
+    }
+    let mut fill = start.clone();
+    let mut members = vec![0u32; n];
+    for (v, &w) in welded.iter().enumerate() {
+        let slot = &mut fill[(w - lo) as usize];
+        members[*slot as usize] = v as u32;
+        *slot += 1;
+    }
+    const NONE: u32 = u32::MAX;
+    let bits = |v: usize| old[v].map(|n| n.map(|c| (c + 0.0).to_bits()));
+    let mut group = vec![NONE; n];
+    let mut count = 0u32;
+    // The first vertex of a bucket numbers the whole bucket: a linear scan when it is small, a
+    // sort when it is large (a cone's apex with thousands of flat faces).
+    for v in 0..n {
+        if group[v] != NONE {
+            continue;
+        }
+        let b = (welded[v] - lo) as usize;
+        let bucket = &members[start[b] as usize..start[b + 1] as usize];
+        if bucket.len() <= 32 {
+            for (i, &m) in bucket.iter().enumerate() {
+                let m = m as usize;
+                if group[m] != NONE {
+                    continue;
+                }
+                group[m] = count;
+                if let Some(key) = bits(m) {
+                    for &o in &bucket[i + 1..] {
+                        if group[o as usize] == NONE && bits(o as usize) == Some(key) {
+                            group[o as usize] = count;
+                        }
+                    }
+                }
+                count += 1;
+            }
+        } else {
+            let mut sorted: Vec<(Option<[u32; 3]>, u32)> =
+                bucket.iter().map(|&m| (bits(m as usize), m)).collect();
+            sorted.sort_unstable();
+            for run in sorted.chunk_by(|a, b| a.0.is_some() && a.0 == b.0) {
+                for &(_, m) in run {
+                    group[m as usize] = count;
+                }
+                count += 1;
+            }
+        }
+    }
+    (group, count as usize)
 }
 
 /// MikkTSpace tangents of one primitive, or `None` when it has no UVs or normals to build them
@@ -488,22 +554,8 @@ impl Output {
 
     /// Appends an `f32` VEC3 vertex accessor (with `min`/`max` when `bounds`) and returns its index.
     fn push_vec3(&mut self, values: &[DVec3], bounds: bool) -> Result<usize> {
-        let mut bytes = Vec::with_capacity(12 * values.len());
-        let (mut min, mut max) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
-        for (i, p) in values.iter().enumerate() {
-            let v = p.as_vec3().to_array();
-            if !v.iter().all(|c| c.is_finite()) {
-                return Err(Error::InvalidMesh(format!(
-                    "vertex {i} ({:?}) is outside the f32 range glTF stores",
-                    p.to_array()
-                )));
-            }
-            for k in 0..3 {
-                min[k] = min[k].min(v[k]);
-                max[k] = max[k].max(v[k]);
-                bytes.extend_from_slice(&v[k].to_le_bytes());
-            }
-        }
+        let mut bytes = Vec::new();
+        let (min, max) = push_f32_vec3(&mut bytes, values)?;
         let view = self.push_view(&bytes, Some(34962))?;
         let mut accessor = json!({
             "bufferView": view, "componentType": 5126, "count": values.len(), "type": "VEC3",
@@ -617,4 +669,38 @@ fn image_mime(bytes: &[u8], uri: &str) -> Option<&'static str> {
     .into_iter()
     .find(|(ext, _)| lower.ends_with(ext))
     .map(|(_, mime)| mime)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::normal_groups;
+
+    #[test]
+    fn normal_groups_split_each_surface_vertex_by_its_input_normal_small_or_large() {
+        for copies in [6u32, 200] {
+            // Surface vertex 0 stored `copies` times with two normals alternating, then vertex
+            // 1 once, then one copy of vertex 0 with no normal.
+            let mut welded: Vec<u32> = vec![0; copies as usize];
+            let mut old: Vec<Option<[f32; 3]>> = (0..copies)
+                .map(|i| {
+                    Some(if i % 2 == 0 {
+                        [0.0, 0.0, 1.0]
+                    } else {
+                        [-0.0, 1.0, 0.0]
+                    })
+                })
+                .collect();
+            welded.push(1);
+            old.push(Some([0.0, 0.0, 1.0]));
+            welded.push(0);
+            old.push(None);
+            let (group, count) = normal_groups(&old, &welded);
+            assert_eq!(count, 4, "{copies}");
+            let n = copies as usize;
+            assert!((0..n).all(|i| group[i] == group[i % 2]));
+            assert_ne!(group[0], group[1]);
+            assert_ne!(group[n], group[0], "another surface vertex, same normal");
+            assert!(group[n + 1] != group[0] && group[n + 1] != group[1]);
+        }
+    }
 }
