@@ -12,7 +12,7 @@ use isovol::DVec3;
 use isovol::corrector::SurfacePoint;
 use isovol::mesh::TriMesh;
 use isovol::mesh::io::{read_mesh, write_mesh};
-use isovol::mesh::primitives::icosphere;
+use isovol::mesh::primitives::{icosphere, split_faces};
 use isovol::mesh::validate;
 use serde_json::Value;
 
@@ -1155,24 +1155,10 @@ fn a_point_cloud_report_prints_no_nan() {
     assert!(!run.stdout.contains("NaN"), "{}", run.stdout);
 }
 
-/// Every face with its own three vertices, as a flat-shaded or UV-seamed export writes them.
-fn face_split(mesh: &TriMesh) -> TriMesh {
-    TriMesh {
-        positions: mesh
-            .triangles
-            .iter()
-            .flat_map(|t| t.map(|i| mesh.positions[i as usize]))
-            .collect(),
-        triangles: (0..mesh.triangles.len() as u32)
-            .map(|f| [3 * f, 3 * f + 1, 3 * f + 2])
-            .collect(),
-    }
-}
-
 #[test]
 fn a_face_split_glb_is_welded_for_info_and_deform_and_written_in_its_own_layout() {
     let env = Env::new("face-split");
-    let split = face_split(&icosphere(6, 1.0, DVec3::new(0.3, -0.2, 0.1)));
+    let split = split_faces(&icosphere(6, 1.0, DVec3::new(0.3, -0.2, 0.1)));
     let input = env.p("split.glb");
     write_mesh(&split, Path::new(&input)).unwrap();
 

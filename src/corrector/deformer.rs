@@ -872,7 +872,6 @@ impl Deformer {
             Some(r) if self.rest_volume != 0.0 => r / self.rest_volume,
             _ => 1.0,
         };
-        let _ = inputs;
         Ok(Some(
             rest.iter()
                 .zip(&reachable)

@@ -724,17 +724,19 @@ impl GpuDeformer {
     ) -> Result<(Vec<&'static str>, PassPlan)> {
         self.check_lost()?;
         let prepared = self.cpu.prepare(lattice, correction)?;
-        if correction.volume == crate::corrector::VolumeScope::Each
-            && !correction.axes.is_empty()
-            && self.cpu.object_count() > 1
-        {
+        let objects = match correction.volume {
+            crate::corrector::VolumeScope::Each if !correction.axes.is_empty() => {
+                self.cpu.object_count()
+            }
+            _ => 1,
+        };
+        if objects > 1 {
             // The kernels carry one volume row per pass; refused, never the total instead.
             return Err(Error::arg(
                 "volume",
                 format!(
-                    "`each` on a mesh of {} objects runs on the CPU corrector only (the GPU \
-                     pipeline keeps the total volume)",
-                    self.cpu.object_count()
+                    "`each` on a mesh of {objects} objects runs on the CPU corrector only (the \
+                     GPU pipeline keeps the total volume)"
                 ),
             ));
         }

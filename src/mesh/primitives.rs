@@ -167,6 +167,21 @@ pub fn cuboid(min: DVec3, max: DVec3) -> TriMesh {
     }
 }
 
+/// `mesh` with every face given its own three vertices, as a flat-shaded or UV-seamed export
+/// stores it (the weld's input in tests and benchmarks): an open soup with the same surface.
+pub fn split_faces(mesh: &TriMesh) -> TriMesh {
+    TriMesh {
+        positions: mesh
+            .triangles
+            .iter()
+            .flat_map(|t| t.map(|i| mesh.positions[i as usize]))
+            .collect(),
+        triangles: (0..mesh.triangles.len() as u32)
+            .map(|f| [3 * f, 3 * f + 1, 3 * f + 2])
+            .collect(),
+    }
+}
+
 /// The unit cube `[0,1]³`.
 pub fn unit_cube() -> TriMesh {
     cuboid(DVec3::ZERO, DVec3::ONE)

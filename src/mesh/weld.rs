@@ -112,8 +112,10 @@ pub fn weld(mesh: &TriMesh, groups: &[Range<usize>], tolerance: f64) -> Result<(
         )));
     }
 
-    let (tol, cell, lo) = match mesh.bounds() {
-        Some((lo, hi)) if tolerance > 0.0 => {
+    // The bounds are a pass over the vertices: only a tolerance needs them.
+    let bounds = if tolerance > 0.0 { mesh.bounds() } else { None };
+    let (tol, cell, lo) = match bounds {
+        Some((lo, hi)) => {
             let diagonal = (hi - lo).length();
             let tol = tolerance * diagonal;
             // Cells at least `tol` wide, and coarse enough that cell coordinates stay small.
@@ -294,24 +296,8 @@ impl Hasher for Fx {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mesh::primitives::unit_cube;
+    use crate::mesh::primitives::{split_faces as split, unit_cube};
     use crate::mesh::validate;
-
-    /// Every face with its own three vertices, as a flat-shaded export writes them.
-    fn split(mesh: &TriMesh) -> TriMesh {
-        let positions = mesh
-            .triangles
-            .iter()
-            .flat_map(|t| t.map(|i| mesh.positions[i as usize]))
-            .collect();
-        let triangles = (0..mesh.triangles.len() as u32)
-            .map(|f| [3 * f, 3 * f + 1, 3 * f + 2])
-            .collect();
-        TriMesh {
-            positions,
-            triangles,
-        }
-    }
 
     #[test]
     fn a_face_split_cube_welds_back_into_a_closed_surface() {

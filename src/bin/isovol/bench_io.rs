@@ -11,7 +11,7 @@ use isovol::mesh::TriMesh;
 use isovol::mesh::io::{
     MeshFormat, ReadOptions, read_asset_bytes, read_mesh_bytes, write_mesh_bytes,
 };
-use isovol::mesh::primitives::icosphere;
+use isovol::mesh::primitives::{icosphere, split_faces};
 use isovol::{DVec3, Error, Result};
 use serde_json::json;
 
@@ -89,17 +89,7 @@ pub fn run(args: BenchIoArgs) -> Result<()> {
 fn split_sphere(vertices: usize) -> TriMesh {
     // An icosphere of frequency f has 20 f² faces: 60 f² split vertices.
     let f = ((vertices as f64 / 60.0).sqrt().round() as u32).max(1);
-    let sphere = icosphere(f, 1.0, DVec3::new(0.1, -0.2, 0.3));
-    TriMesh {
-        positions: sphere
-            .triangles
-            .iter()
-            .flat_map(|t| t.map(|i| sphere.positions[i as usize]))
-            .collect(),
-        triangles: (0..sphere.triangles.len() as u32)
-            .map(|f| [3 * f, 3 * f + 1, 3 * f + 2])
-            .collect(),
-    }
+    split_faces(&icosphere(f, 1.0, DVec3::new(0.1, -0.2, 0.3)))
 }
 
 /// The split sphere as an exporter writes it: flat normals, a UV island per face, a textured

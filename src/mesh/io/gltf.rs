@@ -737,7 +737,16 @@ pub(super) fn write(mesh: &TriMesh, format: MeshFormat) -> Result<Vec<u8>> {
         root["bufferViews"] = views.into();
         root["buffers"] = serde_json::json!([buffer]);
     }
-    let json = serde_json::to_vec(&root).map_err(|e| Error::Internal(format!("glTF JSON: {e}")))?;
+    container(&root, (!mesh.positions.is_empty()).then_some(bin), format)
+}
+
+/// The file: `root` as `.gltf` JSON, or as GLB with `bin` as its binary chunk.
+pub(super) fn container(
+    root: &serde_json::Value,
+    bin: Option<Vec<u8>>,
+    format: MeshFormat,
+) -> Result<Vec<u8>> {
+    let json = serde_json::to_vec(root).map_err(|e| Error::Internal(format!("glTF JSON: {e}")))?;
     if format == MeshFormat::Gltf {
         return Ok(json);
     }
@@ -749,7 +758,7 @@ pub(super) fn write(mesh: &TriMesh, format: MeshFormat) -> Result<Vec<u8>> {
             length: 0,
         },
         json: Cow::Owned(json),
-        bin: (!mesh.positions.is_empty()).then_some(Cow::Owned(bin)),
+        bin: bin.map(Cow::Owned),
     };
     glb.to_vec()
         .map_err(|e| Error::Internal(format!("GLB container: {e}")))

@@ -20,7 +20,6 @@
 //! - **Not deformed**: line primitives (not read), and `EXT_mesh_gpu_instancing` copies (the
 //!   base mesh is deformed; the per-copy transforms are kept).
 
-use std::borrow::Cow;
 use std::collections::{HashMap, HashSet};
 
 use ::gltf::Semantic;
@@ -29,7 +28,7 @@ use glam::{DMat4, DVec3};
 use serde_json::{Value, json};
 
 use super::MeshFormat;
-use super::gltf::{FORMAT, Scene, check_accessor, push_f32_vec3, read_external};
+use super::gltf::{FORMAT, Scene, check_accessor, container, push_f32_vec3, read_external};
 use crate::mesh::TriMesh;
 use crate::mesh::weld::Weld;
 use crate::{Error, Result};
@@ -608,22 +607,7 @@ impl Output {
         } else if let Some(root) = self.json.as_object_mut() {
             root.remove("buffers");
         }
-        let json = serde_json::to_vec(&self.json)
-            .map_err(|e| Error::Internal(format!("glTF JSON: {e}")))?;
-        if format == MeshFormat::Gltf {
-            return Ok(json);
-        }
-        let glb = ::gltf::binary::Glb {
-            header: ::gltf::binary::Header {
-                magic: *b"glTF",
-                version: 2,
-                length: 0,
-            },
-            json: Cow::Owned(json),
-            bin: has_data.then_some(Cow::Owned(self.bin)),
-        };
-        glb.to_vec()
-            .map_err(|e| Error::Internal(format!("GLB container: {e}")))
+        container(&self.json, has_data.then_some(self.bin), format)
     }
 }
 
