@@ -43,8 +43,7 @@ async fn create(
     options: &SessionOptions,
     asset: Option<Asset>,
 ) -> Result<WasmDeformer, Error> {
-    let options = options.clone();
-    let mut session = Session::new(mesh, &options)?;
+    let mut session = Session::new(mesh, options)?;
     if session.wants_gpu() {
         let device = if webgpu_exposed() {
             isovol::gpu::request_device()
