@@ -18,8 +18,12 @@
  */
 
 import type { BufferAttribute, BufferGeometry, InterleavedBufferAttribute } from 'three';
-import { Deformer, type DeformerOptions, type GpuOutputs, type Lattice } from './index.js';
-import { IsovolError, invalidArgument } from './errors.js';
+import { Deformer, type DeformerOptions, type Lattice } from './index.js';
+import { invalidArgument } from './errors.js';
+import { GeometryBinding, type NormalsMode } from './geometryBinding.js';
+
+export { GeometryBinding, type NormalsMode } from './geometryBinding.js';
+export { IsovolScene, type SceneBindOptions } from './sceneBinding.js';
 
 export { LatticeHelper, type LatticeHelperOptions } from './latticeHelper.js';
 export {
@@ -39,7 +43,7 @@ export interface GeometryDeformerOptions extends Omit<DeformerOptions, 'name'> {
    * missing), `compute` calls `geometry.computeVertexNormals()` (keeps hard edges of split
    * vertices), `none` leaves it alone.
    */
-  normals?: 'deformer' | 'compute' | 'none';
+  normals?: NormalsMode;
   /**
    * Vertices closer than this fraction of the bounding-box diagonal are welded into one
    * (default 1e-9: identical positions up to rounding, which closes the trigonometric seams of
@@ -65,15 +69,16 @@ export class IsovolGeometry {
   readonly vertexMap: Uint32Array;
   /** The welded rest positions (x, y, z per deformer vertex, f64): where drags are measured from. */
   readonly restPositions: Float64Array;
-  readonly #normals: 'deformer' | 'compute' | 'none';
-  #gpu: GatherPass | undefined;
+  readonly #normals: NormalsMode;
+  readonly #binding: GeometryBinding;
 
-  private constructor(geometry: BufferGeometry, deformer: Deformer, map: Uint32Array, rest: Float64Array, normals: 'deformer' | 'compute' | 'none') {
+  private constructor(geometry: BufferGeometry, deformer: Deformer, map: Uint32Array, rest: Float64Array, normals: NormalsMode) {
     this.geometry = geometry;
     this.deformer = deformer;
     this.vertexMap = map;
     this.restPositions = rest;
     this.#normals = normals;
+    this.#binding = new GeometryBinding(geometry, deformer, map);
   }
 
   /** Same as {@link createDeformer}. */
@@ -116,61 +121,19 @@ export class IsovolGeometry {
    * interleaved or non-f32 attributes, `normals: 'compute'`) it reads back as without one.
    */
   async update(options: GeometryUpdateOptions = {}): Promise<void> {
-    const targets = options.renderer === undefined ? null : this.#gpuTargets(options.renderer);
-    if (targets === null) {
+    const renderer = options.renderer;
+    const onGpu = renderer !== undefined && this.#normals !== 'compute' && this.#binding.gpuReady(renderer, this.#normals === 'deformer');
+    if (!onGpu) {
       await this.deformer.update();
       this.apply();
       return;
     }
     await this.deformer.update({ readback: false });
     // A frame redone on the CPU (fallback) has its positions on the CPU.
-    if (this.deformer.report?.exact !== false) {
+    if (this.deformer.report?.exact !== false || !this.#binding.applyOnGpu(renderer, this.#normals === 'deformer')) {
+      if (!this.deformer.positionsCurrent) await this.deformer.measure();
       this.apply();
-      return;
     }
-    this.#gather(targets);
-  }
-
-  /** The renderer's GPU buffers of `position` (and `normal`) when the GPU path applies. */
-  #gpuTargets(renderer: unknown): GpuTargets | null {
-    const backend = (renderer as { backend?: ThreeBackend } | null)?.backend;
-    const out = this.deformer.gpu as GpuOutputs<GpuDevice, GpuBuffer> | null;
-    if (backend === undefined || out === null || backend.device !== out.device || this.#normals === 'compute') return null;
-    const buffer = (name: string): GpuBuffer | null => {
-      const a = this.geometry.getAttribute(name) as Attribute | undefined;
-      if (a === undefined || a === null || a.itemSize !== 3 || a.count !== this.vertexMap.length) return null;
-      const plain = a as BufferAttribute;
-      if (('isInterleavedBufferAttribute' in a && a.isInterleavedBufferAttribute) || !(plain.array instanceof Float32Array) || plain.normalized) return null;
-      return backend.get(backend.getBufferAttribute?.(a) ?? a)?.buffer ?? null;
-    };
-    const positions = buffer('position');
-    const normals = this.#normals === 'deformer' ? buffer('normal') : null;
-    if (positions === null || (this.#normals === 'deformer' && normals === null)) return null;
-    return { out, positions, normals };
-  }
-
-  /** Gathers the deformer's output buffers into the geometry's vertex order, on the GPU. */
-  #gather({ out, positions, normals }: GpuTargets): void {
-    const device = out.device;
-    const n = this.vertexMap.length;
-    if (this.#gpu === undefined || this.#gpu.device !== device || this.#gpu.source !== out.positions) {
-      this.#gpu = gatherPass(device, out, this.vertexMap);
-    }
-    const g = this.#gpu;
-    const groups = Math.ceil(n / 64);
-    const encoder = device.createCommandEncoder();
-    const pass = encoder.beginComputePass();
-    pass.setPipeline(g.pipeline);
-    pass.setBindGroup(0, g.positions);
-    pass.dispatchWorkgroups(Math.min(groups, 65535), Math.ceil(groups / 65535));
-    if (normals !== null) {
-      pass.setBindGroup(0, g.normals);
-      pass.dispatchWorkgroups(Math.min(groups, 65535), Math.ceil(groups / 65535));
-    }
-    pass.end();
-    encoder.copyBufferToBuffer(g.positionsOut, 0, positions, 0, 12 * n);
-    if (normals !== null) encoder.copyBufferToBuffer(g.normalsOut, 0, normals, 0, 12 * n);
-    device.queue.submit([encoder.finish()]);
   }
 
   /**
@@ -179,26 +142,12 @@ export class IsovolGeometry {
    * geometry had them.
    */
   apply(): void {
-    const g = this.geometry;
-    const map = this.vertexMap;
-    const position = g.getAttribute('position') as Attribute;
-    scatter(position, this.deformer.positions(), map);
-    if (this.#normals === 'deformer') {
-      let normal = g.getAttribute('normal') as Attribute | undefined;
-      if (normal === undefined || normal === null || normal.itemSize !== 3 || normal.count !== position.count) {
-        g.computeVertexNormals(); // creates a normal attribute of the geometry's own three
-        normal = g.getAttribute('normal') as Attribute;
-      }
-      scatter(normal, this.deformer.normals(), map);
-    } else if (this.#normals === 'compute') {
-      g.computeVertexNormals();
-    }
-    if (g.boundingBox !== null) g.computeBoundingBox();
-    if (g.boundingSphere !== null) g.computeBoundingSphere();
+    this.#binding.apply(this.#normals);
   }
 
-  /** Frees the deformer (the geometry stays as it is, and is the caller's to dispose). */
+  /** Frees the deformer and the GPU gather pass (the geometry stays as it is, and is the caller's to dispose). */
   dispose(): void {
+    this.#binding.dispose();
     this.deformer.dispose();
   }
 }
@@ -207,96 +156,6 @@ export class IsovolGeometry {
 export interface GeometryUpdateOptions {
   /** A three.js `WebGPURenderer` drawing this geometry on the deformer's device: the frame goes to its buffers on the GPU. */
   renderer?: unknown;
-}
-
-// The few WebGPU and three.js WebGPU-backend members the GPU path uses (no @webgpu/types).
-type GpuBuffer = object;
-type GpuBindGroup = object;
-interface GpuDevice {
-  createBuffer(d: { size: number; usage: number; mappedAtCreation?: boolean }): GpuBuffer & { getMappedRange(): ArrayBuffer; unmap(): void };
-  createShaderModule(d: { code: string }): object;
-  createComputePipeline(d: { layout: 'auto'; compute: { module: object; entryPoint: string } }): { getBindGroupLayout(i: number): object };
-  createBindGroup(d: { layout: object; entries: Array<{ binding: number; resource: { buffer: GpuBuffer } }> }): GpuBindGroup;
-  createCommandEncoder(): {
-    beginComputePass(): {
-      setPipeline(p: object): void;
-      setBindGroup(i: number, g: GpuBindGroup): void;
-      dispatchWorkgroups(x: number, y?: number): void;
-      end(): void;
-    };
-    copyBufferToBuffer(src: GpuBuffer, srcOffset: number, dst: GpuBuffer, dstOffset: number, size: number): void;
-    finish(): object;
-  };
-  queue: { submit(b: object[]): void };
-}
-interface ThreeBackend {
-  device?: unknown;
-  get(o: object): { buffer?: GpuBuffer } | undefined;
-  getBufferAttribute?(a: object): object;
-}
-interface GpuTargets {
-  out: GpuOutputs<GpuDevice, GpuBuffer>;
-  positions: GpuBuffer;
-  normals: GpuBuffer | null;
-}
-interface GatherPass {
-  device: GpuDevice;
-  source: GpuBuffer;
-  pipeline: object;
-  positions: GpuBindGroup;
-  normals: GpuBindGroup;
-  positionsOut: GpuBuffer;
-  normalsOut: GpuBuffer;
-}
-
-/** Geometry vertex `v` takes welded vertex `map[v]`'s three floats. */
-const GATHER_WGSL = `
-@group(0) @binding(0) var<storage, read> src: array<f32>;
-@group(0) @binding(1) var<storage, read> map: array<u32>;
-@group(0) @binding(2) var<storage, read_write> dst: array<f32>;
-@compute @workgroup_size(64)
-fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(num_workgroups) n: vec3<u32>) {
-  let v = id.x + id.y * n.x * 64u;
-  if (v >= arrayLength(&map)) { return; }
-  let w = map[v];
-  dst[3u * v] = src[3u * w];
-  dst[3u * v + 1u] = src[3u * w + 1u];
-  dst[3u * v + 2u] = src[3u * w + 2u];
-}`;
-
-// GPUBufferUsage STORAGE | COPY_SRC and STORAGE | COPY_DST as numbers, so that this module
-// loads where WebGPU is missing.
-const STORAGE_COPY_SRC = 0x80 | 0x04;
-const STORAGE_COPY_DST = 0x80 | 0x08;
-
-/** The gather pipeline and its buffers for one deformer output (rebuilt when the outputs change). */
-function gatherPass(device: GpuDevice, out: GpuOutputs<GpuDevice, GpuBuffer>, vertexMap: Uint32Array): GatherPass {
-  const module = device.createShaderModule({ code: GATHER_WGSL });
-  const pipeline = device.createComputePipeline({ layout: 'auto', compute: { module, entryPoint: 'main' } });
-  const map = device.createBuffer({ size: Math.max(4, vertexMap.byteLength), usage: STORAGE_COPY_DST, mappedAtCreation: true });
-  new Uint32Array(map.getMappedRange()).set(vertexMap);
-  map.unmap();
-  const size = Math.max(16, 12 * vertexMap.length);
-  const positionsOut = device.createBuffer({ size, usage: STORAGE_COPY_SRC });
-  const normalsOut = device.createBuffer({ size, usage: STORAGE_COPY_SRC });
-  const group = (src: GpuBuffer, dst: GpuBuffer): GpuBindGroup =>
-    device.createBindGroup({
-      layout: pipeline.getBindGroupLayout(0),
-      entries: [
-        { binding: 0, resource: { buffer: src } },
-        { binding: 1, resource: { buffer: map } },
-        { binding: 2, resource: { buffer: dst } },
-      ],
-    });
-  return {
-    device,
-    source: out.positions,
-    pipeline,
-    positions: group(out.positions, positionsOut),
-    normals: group(out.normals, normalsOut),
-    positionsOut,
-    normalsOut,
-  };
 }
 
 /**
@@ -426,28 +285,4 @@ function triangles(g: BufferGeometry, count: number, map: Uint32Array): Uint32Ar
     out[t++] = C;
   }
   return out.subarray(0, t);
-}
-
-/** Writes welded per-vertex vectors to every geometry vertex. */
-function scatter(attr: Attribute, values: Float32Array, map: Uint32Array): void {
-  const n = map.length;
-  if (attr.count !== n) {
-    throw invalidArgument('geometry', `its vertex count changed (${attr.count}, was ${n})`);
-  }
-  const plain = attr as BufferAttribute;
-  if (!('isInterleavedBufferAttribute' in attr && attr.isInterleavedBufferAttribute) && plain.array instanceof Float32Array && !plain.normalized) {
-    const a = plain.array;
-    for (let v = 0; v < n; v++) {
-      const w = 3 * (map[v] as number);
-      a[3 * v] = values[w] as number;
-      a[3 * v + 1] = values[w + 1] as number;
-      a[3 * v + 2] = values[w + 2] as number;
-    }
-  } else {
-    for (let v = 0; v < n; v++) {
-      const w = 3 * (map[v] as number);
-      attr.setXYZ(v, values[w] as number, values[w + 1] as number, values[w + 2] as number);
-    }
-  }
-  attr.needsUpdate = true;
 }
