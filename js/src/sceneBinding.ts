@@ -115,10 +115,13 @@ export class IsovolScene {
     return new IsovolScene(deformer, root, meshes, bindings, normals);
   }
 
-  /** Writes the deformer's current frame into every mesh on the CPU (one read of the positions). */
-  apply(): void {
+  /**
+   * Writes the deformer's current frame into every mesh on the CPU (one read of the positions;
+   * pass `positions` when they were just read).
+   */
+  apply(positions?: Float32Array): void {
     this.#check();
-    const positions = this.deformer.positions();
+    positions ??= this.deformer.positions();
     const normals = this.#normals === 'deformer' ? this.deformer.normals() : undefined;
     for (const b of this.bindings) b.apply(this.#normals, positions, normals);
   }

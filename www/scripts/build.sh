@@ -1,26 +1,34 @@
 #!/usr/bin/env bash
-# Builds the demo page into www/build/: the npm package (js/dist, copied to build/lib), the
-# viewer's wasm (wgpu with WebGPU + WebGL2; wasm-bindgen --target web, npm binaryen wasm-opt),
-# the page's TypeScript (tsc --strict), the HTML/CSS and the default mesh. Idempotent; needs the
+# Builds the demo page into www/build/: the npm package (js/dist, copied to build/lib), three.js
+# (its ES modules and the loaders the page uses, copied from the package's devDependency), the
+# page's TypeScript (tsc --strict), the HTML/CSS and the default mesh. Idempotent; needs the
 # wasm32 target and wasm-bindgen-cli 0.2.130 (scripts/setup.sh installs them).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 root=$(cd .. && pwd)
-target=${CARGO_TARGET_DIR:-$root/target}
 
-bash "$root/js/scripts/build.sh" >/dev/null
+# ISOVOL_JS_BUILT=1: js/dist is already built (CI builds and tests it just before).
+if [[ "${ISOVOL_JS_BUILT:-}" != 1 || ! -f "$root/js/dist/index.js" ]]; then
+  echo "building the npm package (js/scripts/build.sh: three wasm builds, 2-7 min cold)"
+  bash "$root/js/scripts/build.sh"
+fi
 [[ -d node_modules/playwright-core && -e node_modules/isovol ]] || npm install --no-audit --no-fund --silent
 
-cargo build --manifest-path "$root/Cargo.toml" -p isovol-viewer --target wasm32-unknown-unknown \
-  --profile wasm-release --quiet
-rm -rf build && mkdir -p build/viewer build/lib build/assets
-wasm-bindgen --target web --out-dir build/viewer --out-name isovol_viewer \
-  "$target/wasm32-unknown-unknown/wasm-release/isovol_viewer.wasm"
-node "$root/js/node_modules/binaryen/bin/wasm-opt" -Oz --enable-bulk-memory \
-  --enable-nontrapping-float-to-int --enable-sign-ext --enable-mutable-globals \
-  build/viewer/isovol_viewer_bg.wasm -o build/viewer/isovol_viewer_bg.wasm
+echo "building the page (tsc --strict) into www/build"
+rm -rf build && mkdir -p build/lib build/assets build/three/addons/loaders build/three/addons/utils
 node node_modules/typescript/bin/tsc -p tsconfig.json
 cp -r "$root/js/dist/." build/lib/
+three="$root/js/node_modules/three"
+cp "$three"/build/three.{core,module,webgpu,tsl}.js build/three/
+cp "$three"/examples/jsm/loaders/{GLTFLoader,OBJLoader,MTLLoader,PLYLoader}.js build/three/addons/loaders/
+cp "$three"/examples/jsm/utils/{BufferGeometryUtils,SkeletonUtils}.js build/three/addons/utils/
 cp index.html style.css build/
 cp "$root/assets/bunny.off" build/assets/
-echo "demo built: www/build ($(du -sh build | cut -f1); viewer wasm $(gzip -9 -c build/viewer/isovol_viewer_bg.wasm | wc -c) bytes gzip -9)"
+gz() { cat "$@" | gzip -9 | wc -c; }
+lib=$(( $(gz build/lib/index.js build/lib/wasm.js build/lib/errors.js build/lib/device.js build/lib/surface.js build/lib/three.js build/lib/geometryBinding.js build/lib/sceneBinding.js) ))
+page=$(gz build/app/*.js build/index.html build/style.css)
+core=$(gz build/three/three.core.js)
+loaders=$(gz build/three/addons/loaders/*.js build/three/addons/utils/*.js)
+echo "demo built: www/build ($(du -sh build | cut -f1)); gzip -9 bytes: page $page, isovol JS $lib," \
+  "wasm $(gz build/lib/wasm/isovol_bg.wasm) (threaded $(gz build/lib/wasm-threads/isovol_bg.wasm)), three core $core," \
+  "WebGPU renderer $(gz build/three/three.webgpu.js build/three/three.tsl.js), WebGL renderer $(gz build/three/three.module.js), loaders $loaders"

@@ -1,6 +1,6 @@
 // Orbit camera and the little linear algebra the page needs (column-major 4×4, f64).
-// Conventions: world y up, right-handed, WebGPU clip z in 0..1 (the viewer's shader uses the
-// same matrix on WebGL2: wgpu's GL backend remaps depth).
+// Conventions: world y up, right-handed, clip z in 0..1 (the page's own picking; the viewer
+// hands the same eye, target, field of view and planes to three.js).
 
 export type V3 = [number, number, number];
 export type M4 = Float64Array; // column-major: m[col * 4 + row]
@@ -119,9 +119,13 @@ export class OrbitCamera {
     ]);
   }
 
+  /** Near and far planes: around what is framed. */
+  planes(): [number, number] {
+    return [Math.max(this.distance - 4 * this.radius, this.distance * 0.01, 1e-6), this.distance + 4 * this.radius];
+  }
+
   projection(): M4 {
-    const near = Math.max(this.distance - 4 * this.radius, this.distance * 0.01, 1e-6);
-    const far = this.distance + 4 * this.radius;
+    const [near, far] = this.planes();
     const f = 1 / Math.tan(this.fovY / 2);
     const aspect = this.width / Math.max(this.height, 1);
     const a = far / (near - far);

@@ -1,11 +1,11 @@
 // The isovol demo page: upload a mesh, deform it with a lattice gizmo, keep its volume.
 // A second mode edits closed B-spline surfaces directly (surfaceMode.ts).
 // Volume math: the `isovol` npm package (WebGPU compute or the f64 CPU corrector in wasm).
-// Drawing: `isovol-viewer` (wgpu on WebGPU, or on WebGL2 where WebGPU is missing).
+// Drawing: three.js (WebGPURenderer on the deformer's device, or WebGLRenderer where WebGPU is
+// missing); the asset's meshes are bound to the deformer by `isovol/three`.
 // The page's state is one object (state.ts); this module wires the parts and starts the page.
 
 import { init } from 'isovol';
-import initViewer from 'isovol-viewer';
 import { describeError, notice, params, statusEl } from './dom.js';
 import { onKey } from './keys.js';
 import { fetchBytes, loadMesh } from './load.js';
@@ -28,7 +28,7 @@ async function main(): Promise<void> {
     // `?threads=N` picks the CPU corrector's threads; by default the package takes every core
     // where this page is cross-origin isolated (the demo server sends COOP/COEP), one otherwise.
     const threads = params.has('threads') ? Number(params.get('threads')) : 'auto';
-    await Promise.all([init({ threads }), initViewer()]);
+    await init({ threads });
     app.viewer = await openViewer();
     resizeCanvas();
     const url = params.get('mesh') ?? 'assets/bunny.off';

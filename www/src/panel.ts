@@ -6,7 +6,7 @@ import type { V3 } from './camera.js';
 import { $, describeError, fileInput, input, latticeInput, notice, select, viewport } from './dom.js';
 import { download, exportMesh, loadLatticeFile } from './files.js';
 import { applyFalloff, applyPreserve, latticeOptionsFromForm } from './form.js';
-import { loadFile, loadSample } from './load.js';
+import { loadFile, loadSample, meshFile } from './load.js';
 import { selectionCenter } from './picking.js';
 import { onPresetChange, onPresetInput, onPresetKind } from './presets.js';
 import { commit, restore } from './snapshots.js';
@@ -16,8 +16,9 @@ import { openSurfaceFile } from './surfacePanel.js';
 
 export function wirePanel(): void {
   fileInput.addEventListener('change', () => {
-    const f = fileInput.files?.[0];
-    if (f !== undefined) void loadFile(f);
+    const files = [...(fileInput.files ?? [])];
+    const f = meshFile(files);
+    if (f !== undefined) void loadFile(f, files);
     fileInput.value = '';
   });
   latticeInput.addEventListener('change', () => {
@@ -33,14 +34,15 @@ export function wirePanel(): void {
   viewport.addEventListener('drop', (e) => {
     e.preventDefault();
     viewport.classList.remove('dropping');
-    const f = e.dataTransfer?.files[0];
+    const files = [...(e.dataTransfer?.files ?? [])];
+    const f = meshFile(files);
     if (f === undefined) return;
     if (f.name.endsWith('.surface.json')) {
       void openSurfaceFile(f);
       return;
     }
     // A mesh or lattice file is for the mesh mode: the page goes back to it first.
-    void setSurfaceMode(false).then(() => (f.name.endsWith('.lattice.json') ? loadLatticeFile(f) : loadFile(f)));
+    void setSurfaceMode(false).then(() => (f.name.endsWith('.lattice.json') ? loadLatticeFile(f) : loadFile(f, files)));
   });
   for (const id of ['preserve', 'axis-x', 'axis-y', 'axis-z', 'volume-each']) input(id).addEventListener('change', () => {
     applyPreserve();

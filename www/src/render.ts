@@ -1,14 +1,14 @@
 // Drawing a frame: the overlay (lattice, handles, move widget, pin and drag markers) handed to
 // the viewer with the camera, then the viewer's pass; a renderer that lost its device is reopened.
 
-import type { WasmViewer } from 'isovol-viewer';
 import { input, notice, noticeEl } from './dom.js';
 import { surfaceMode, syncNumeric } from './form.js';
 import { COLORS, Lines, Points, handleSize, latticeEdges, moveWidget, node } from './overlay.js';
 import { selectionCenter, widgetLength } from './picking.js';
 import { app } from './state.js';
 import { drawSurfaceOverlay, showSurfaceMesh, surf } from './surfaceMode.js';
-import { openViewer } from './view.js';
+import { openViewer, showDeformerView } from './view.js';
+import type { Viewer } from './viewer.js';
 
 /** The overlay's line segments and points, as the viewer takes them. */
 function drawOverlay(): void {
@@ -41,12 +41,11 @@ function drawOverlay(): void {
 }
 
 /** Draws on `viewer` (the current one): called when the view or the overlay changed. */
-export async function draw(viewer: WasmViewer): Promise<void> {
+export async function draw(viewer: Viewer): Promise<void> {
   app.redraw = false;
   const t0 = performance.now();
   drawOverlay();
-  const vp = app.camera.viewProj();
-  viewer.setCamera(Float32Array.from(vp), Float32Array.from(app.camera.eye()));
+  viewer.setCamera(app.camera);
   try {
     if (viewer.lost) throw new Error('lost');
     if (!viewer.render()) app.redraw = true;
@@ -56,9 +55,10 @@ export async function draw(viewer: WasmViewer): Promise<void> {
     const text = noticeEl.textContent ?? '';
     notice(/continues on the CPU/.test(text) ? `${text} The renderer lost the same device and reopens.` : 'The renderer lost its GPU device; reopening it.', 'warn');
     app.viewer = null;
+    viewer.dispose();
     app.viewer = await openViewer();
     if (surf.active) showSurfaceMesh(true);
-    else if (app.deformer !== null) app.viewer.setMesh(app.shown, app.deformer.normals(), app.indices);
+    else showDeformerView();
     app.redraw = true;
   }
   app.timing.render = performance.now() - t0;

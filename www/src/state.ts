@@ -3,10 +3,11 @@
 // B-spline surface mode keeps its session beside it (`surf`, surfaceMode.ts).
 
 import type { Deformer, Report } from 'isovol';
-import type { WasmViewer } from 'isovol-viewer';
+import type { IsovolScene } from 'isovol/three';
 import { OrbitCamera, type V3 } from './camera.js';
 import { $ } from './dom.js';
 import { History } from './history.js';
+import type { Viewer } from './viewer.js';
 
 /** A pinned rest-surface point and the rest vertex nearest to it (where its marker is drawn). */
 export interface Pin {
@@ -35,8 +36,10 @@ export class AppState {
   readonly camera = new OrbitCamera();
   /** Replaced whenever a renderer is (re)opened: a canvas keeps its first kind of context. */
   canvas: HTMLCanvasElement;
-  viewer: WasmViewer | null = null;
+  viewer: Viewer | null = null;
   deformer: Deformer | null = null;
+  /** What the viewer draws of the deformer: the loaded asset's meshes (or its own mesh), bound to its frames. */
+  view: IsovolScene | null = null;
 
   // The mesh.
   meshName = 'bunny';

@@ -10,7 +10,7 @@ import { $, describeError, input, notice, select, setText } from './dom.js';
 import { History } from './history.js';
 import { COLORS, Lines, Points } from './overlay.js';
 import { app } from './state.js';
-import { bounds, frameAll } from './view.js';
+import { bounds, frameAll, showDeformerView } from './view.js';
 
 /** A point of the surface by its parameters (what edits and pins take). */
 export interface SurfacePoint {
@@ -74,7 +74,7 @@ export async function setSurfaceMode(on: boolean): Promise<void> {
   if (!on) {
     showModeUi(false);
     if (app.deformer !== null) {
-      app.viewer?.setMesh(app.shown, app.deformer.normals(), app.indices);
+      showDeformerView();
       frameAll();
       app.dirty = true; // one update brings back the fold flags and read-outs
     }

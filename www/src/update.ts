@@ -7,40 +7,19 @@ import { showReadouts } from './readouts.js';
 import { draw } from './render.js';
 import { app } from './state.js';
 import { surf } from './surfaceMode.js';
-import type { Deformer, GpuOutputs } from 'isovol';
+import type { Deformer } from 'isovol';
 
 /**
- * The viewer's vertex buffers when this frame can stay on the GPU: WebGPU compute on the
- * viewer's own device, during a gesture or the bounce (nothing then needs the positions on the
- * CPU; when it ends, a read-back frame brings them, the exact volume and the fold flags).
+ * Whether this frame can stay on the GPU: WebGPU compute on the viewer's own device, during a
+ * gesture or the bounce (nothing then needs the positions on the CPU; when it ends, a read-back
+ * frame brings them, the exact volume and the fold flags), with the drawn meshes uploaded.
  */
-function residentTarget(d: Deformer): { positions: GPUBufferLike; normals: GPUBufferLike } | null {
+function staysOnGpu(d: Deformer): boolean {
   const viewer = app.viewer;
   const animating = app.gesture !== null || app.bouncing || app.keepOnGpu;
-  if (viewer === null || d.backend !== 'webgpu' || !animating) return null;
+  if (viewer === null || app.view === null || d.backend !== 'webgpu' || !animating) return false;
   const out = d.gpu;
-  if (out === null || out.device !== viewer.gpuDevice()) return null;
-  return (viewer.meshBuffers() as { positions: GPUBufferLike; normals: GPUBufferLike } | undefined) ?? null;
-}
-
-/** The few WebGPU calls the page makes itself (the copy of a frame into the viewer's buffers). */
-type GPUBufferLike = object;
-interface GPUDeviceLike {
-  createCommandEncoder(): {
-    copyBufferToBuffer(src: GPUBufferLike, srcOffset: number, dst: GPUBufferLike, dstOffset: number, size: number): void;
-    finish(): unknown;
-  };
-  queue: { submit(buffers: unknown[]): void };
-}
-
-/** Copies the deformer's output buffers into the viewer's vertex buffers, on the GPU. */
-function copyToViewer(d: Deformer, target: { positions: GPUBufferLike; normals: GPUBufferLike }): void {
-  const out = d.gpu as GpuOutputs<GPUDeviceLike, GPUBufferLike>;
-  const bytes = 12 * out.vertexCount;
-  const encoder = out.device.createCommandEncoder();
-  encoder.copyBufferToBuffer(out.positions, 0, target.positions, 0, bytes);
-  encoder.copyBufferToBuffer(out.normals, 0, target.normals, 0, bytes);
-  out.device.queue.submit([encoder.finish()]);
+  return out !== null && out.device === viewer.gpuDevice() && app.view.gpuReady(viewer.renderer);
 }
 
 /** One update: deformed positions to the viewer, the report, the fold check, the read-outs. */
@@ -49,9 +28,9 @@ async function runUpdate(): Promise<void> {
   const d = app.deformer;
   const before = d.backend;
   const t0 = performance.now();
-  const target = residentTarget(d);
+  const onGpu = staysOnGpu(d);
   try {
-    await d.update({ readback: target === null });
+    await d.update({ readback: !onGpu });
   } catch (e) {
     notice(`Update failed: ${describeError(e)}. The last good frame is shown; undo to go back.`, 'error');
     return;
@@ -59,12 +38,14 @@ async function runUpdate(): Promise<void> {
   if (d !== app.deformer) return; // a new mesh was loaded meanwhile
   const t1 = performance.now();
   app.timing.update = t1 - t0;
-  const resident = target !== null && d.report?.exact === false;
-  if (resident) {
-    copyToViewer(d, target);
-  } else {
+  // The drawn meshes take the frame through isovol/three: a gather pass into the renderer's
+  // vertex buffers on the GPU, or the positions read back and written on the CPU.
+  const resident = onGpu && d.report?.exact === false && app.view !== null && app.viewer !== null && app.view.applyOnGpu(app.viewer.renderer);
+  if (!resident) {
+    if (!d.positionsCurrent) await d.measure();
+    if (d !== app.deformer) return;
     app.shown = d.positions();
-    app.viewer?.updateMesh(app.shown, d.normals());
+    app.view?.apply(app.shown);
   }
   app.residentShown = resident;
   const t2 = performance.now();

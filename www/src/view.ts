@@ -1,15 +1,17 @@
 // The view: the renderer on the canvas (WebGPU, else WebGL2; `?render=` or `?backend=cpu`
-// choose), the canvas's size, and framing the camera on the mesh and lattice.
+// choose), the canvas's size, the deformer's drawn meshes, and framing the camera on the mesh
+// and lattice.
 
 import { gpuSupported } from 'isovol';
-import { WasmViewer } from 'isovol-viewer';
+import type { IsovolScene } from 'isovol/three';
+import { Viewer, type DrawnPart } from './viewer.js';
 import type { V3 } from './camera.js';
 import { describeError, params, viewport } from './dom.js';
 import { attachPointer } from './pointer.js';
 import { app } from './state.js';
 
 /** Opens a renderer on a fresh canvas (the first backend in order that works). */
-export async function openViewer(): Promise<WasmViewer> {
+export async function openViewer(): Promise<Viewer> {
   const wanted = params.get('render') ?? (params.get('backend') === 'cpu' ? 'webgl2' : 'auto');
   const order = wanted === 'webgl2' ? ['webgl2'] : wanted === 'webgpu' ? ['webgpu'] : (await gpuSupported()) ? ['webgpu', 'webgl2'] : ['webgl2'];
   let last: unknown = null;
@@ -20,7 +22,8 @@ export async function openViewer(): Promise<WasmViewer> {
     app.canvas = fresh;
     resizeCanvas();
     try {
-      const opened = await WasmViewer.create(app.canvas, backend);
+      const opened = await Viewer.create(app.canvas, backend as 'webgpu' | 'webgl2');
+      opened.resize(app.canvas.width, app.canvas.height);
       attachPointer();
       return opened;
     } catch (e) {
@@ -28,6 +31,17 @@ export async function openViewer(): Promise<WasmViewer> {
     }
   }
   throw new Error(`no renderer: ${describeError(last)}`);
+}
+
+/** The drawn meshes of a bound asset, with the deformer vertex each vertex shows (fold flags). */
+export function drawnParts(view: IsovolScene): DrawnPart[] {
+  return view.meshes.map((mesh, i) => ({ mesh, map: view.bindings[i]!.vertexMap }));
+}
+
+/** Hands the deformer's drawn meshes to the viewer (after a load, the surface mode, a new viewer). */
+export function showDeformerView(): void {
+  if (app.viewer !== null && app.view !== null) app.viewer.setContent(app.view.root, drawnParts(app.view));
+  app.redraw = true;
 }
 
 /** Fits the canvas (device pixels, at most 2× CSS) and the camera to the viewport. */

@@ -8,6 +8,7 @@ import { after, before, describe, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
+import { deflateSync } from 'node:zlib';
 import { Deformer, init } from 'isovol';
 import { launch, openDemo, startServer } from './browser.mjs';
 import { serve } from '../scripts/serve.mjs';
@@ -80,6 +81,31 @@ function sphereOff(rings, segments) {
 
 // ---- helpers ---------------------------------------------------------------------------------
 
+/** A 1×1 PNG of one colour (zlib from Node, CRC-32 here). */
+function solidPng(r, g, b) {
+  const crcTable = Array.from({ length: 256 }, (_, n) => {
+    let c = n;
+    for (let k = 0; k < 8; k++) c = c & 1 ? 0xedb88320 ^ (c >>> 1) : c >>> 1;
+    return c >>> 0;
+  });
+  const crc = (bytes) => {
+    let c = 0xffffffff;
+    for (const x of bytes) c = crcTable[(c ^ x) & 0xff] ^ (c >>> 8);
+    return (c ^ 0xffffffff) >>> 0;
+  };
+  const chunk = (type, data) => {
+    const out = Buffer.alloc(12 + data.length);
+    out.writeUInt32BE(data.length, 0);
+    out.write(type, 4, 'latin1');
+    data.copy(out, 8);
+    out.writeUInt32BE(crc(out.subarray(4, 8 + data.length)), 8 + data.length);
+    return out;
+  };
+  const ihdr = Buffer.from([0, 0, 0, 1, 0, 0, 0, 1, 8, 2, 0, 0, 0]);
+  const idat = deflateSync(Buffer.from([0, r, g, b]));
+  return new Uint8Array(Buffer.concat([Buffer.from([137, 80, 78, 71, 13, 10, 26, 10]), chunk('IHDR', ihdr), chunk('IDAT', idat), chunk('IEND', Buffer.alloc(0))]));
+}
+
 const BACKGROUND = [27, 29, 34]; // renderer BACKGROUND (0.105, 0.115, 0.135) in 8 bits
 
 async function canvasPixels(page, name) {
@@ -87,13 +113,17 @@ async function canvasPixels(page, name) {
   const img = decodePng(png);
   let drawn = 0;
   let grey = 0;
+  let red = 0;
+  let blue = 0;
   for (let i = 0; i < img.data.length; i += 4) {
     const [r, g, b] = [img.data[i], img.data[i + 1], img.data[i + 2]];
     if (Math.abs(r - BACKGROUND[0]) + Math.abs(g - BACKGROUND[1]) + Math.abs(b - BACKGROUND[2]) > 24) drawn++;
     if (r > 110 && g > 110 && b > 110 && Math.abs(r - b) < 45) grey++;
+    if (r > 60 && r > 2 * g && r > 2 * b) red++;
+    if (b > 60 && b > 1.6 * g && b > 2 * r) blue++;
   }
   const n = img.width * img.height;
-  return { drawn: drawn / n, grey: grey / n, width: img.width, height: img.height };
+  return { drawn: drawn / n, grey: grey / n, red: red / n, blue: blue / n, width: img.width, height: img.height };
 }
 
 const idle = (page) => page.evaluate(() => window.isovolDemo.whenIdle());
@@ -511,9 +541,13 @@ for (const mode of modes) {
       await upload(page, 'bunny.stl', bunnyStl);
     });
 
-    test('a seam-split textured glb: welded, closed, its volume kept, exported with its materials, textures, UVs and nodes', async () => {
-      const input = seamSplitScene();
+    test('a seam-split textured glb: drawn with its two textures, welded, closed, its volume kept, exported with its materials, textures, UVs and nodes', async () => {
+      const input = seamSplitScene(2, [solidPng(230, 40, 40), solidPng(40, 70, 230)]);
       await upload(page, 'textured.glb', Buffer.from(input));
+      // three's GLTFLoader draws the materials' textures: both colours are on screen, and no grey.
+      const px = await canvasPixels(page, `${mode}-06a-textured-glb-canvas`);
+      assert.ok(px.red > 0.01 && px.blue > 0.01, `red ${px.red}, blue ${px.blue} of the canvas`);
+      assert.ok(px.grey < 0.002, `grey ${px.grey}: drawn with its own materials, not the plain one`);
       assert.match(await page.textContent('#counts'), /162 vertices \(960 stored, welded at seams\) · 320 faces · 1 shell/);
       assert.equal(await page.isDisabled('#preserve'), false, `closed: preservation available (${await page.textContent('#notice')})`);
       await page.fill('#preset-amount', '60');
