@@ -281,6 +281,27 @@ pub enum Error {
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
 impl Error {
+    /// Every [`Error::code`], in declaration order: what the JS bindings export
+    /// (`errorCodes()`), so the npm package's tests fail when a code has no TypeScript
+    /// counterpart. A new variant adds its code here and an example to this module's tests.
+    pub const CODES: &'static [&'static str] = &[
+        "io",
+        "parse",
+        "unsupported_format",
+        "invalid_mesh",
+        "limit_exceeded",
+        "not_closed",
+        "invalid_lattice",
+        "invalid_argument",
+        "degenerate",
+        "gpu_unavailable",
+        "gpu_limit",
+        "device_lost",
+        "gpu_inaccurate",
+        "busy",
+        "internal",
+    ];
+
     /// A short, stable, machine-readable code for the error kind (used by the CLI's JSON output
     /// and the JS bindings).
     pub fn code(&self) -> &'static str {
@@ -397,6 +418,64 @@ fn one_line(text: &str, max: usize) -> String {
 
 #[cfg(test)]
 mod tests {
+    use super::{Axis, DegenerateKind, Error};
+
+    #[test]
+    fn every_error_kind_has_its_code_listed_once() {
+        let examples = [
+            Error::Io {
+                path: "f".into(),
+                source: std::io::Error::other("x"),
+            },
+            Error::parse("OBJ", "x"),
+            Error::UnsupportedFormat("x".into()),
+            Error::InvalidMesh("x".into()),
+            Error::LimitExceeded {
+                what: "x".into(),
+                value: 2,
+                limit: 1,
+            },
+            Error::NotClosed {
+                boundary_edges: 1,
+                non_manifold_edges: 0,
+                inconsistent_edges: 0,
+                hint: String::new(),
+            },
+            Error::Lattice {
+                field: "dims".into(),
+                message: "x".into(),
+            },
+            Error::InvalidArgument {
+                name: "x".into(),
+                message: "x".into(),
+            },
+            Error::Degenerate {
+                axis: Axis::U,
+                kind: DegenerateKind::ZeroVolumeGradient,
+            },
+            Error::GpuUnavailable("x".into()),
+            Error::GpuLimit {
+                what: "x".into(),
+                needed: 2,
+                limit: 1,
+            },
+            Error::DeviceLost("x".into()),
+            Error::GpuInaccurate {
+                what: "x".into(),
+                measured: 1.0,
+                bound: 0.5,
+            },
+            Error::Busy { call: "x".into() },
+            Error::Internal("x".into()),
+        ];
+        let codes: Vec<&str> = examples.iter().map(Error::code).collect();
+        assert_eq!(
+            codes,
+            Error::CODES,
+            "one example per variant, in declaration order"
+        );
+    }
+
     #[test]
     fn parse_messages_are_one_short_line() {
         let e = super::Error::parse("PLY", format!("bad\n\tline {}", "x".repeat(10_000)));

@@ -1,13 +1,14 @@
 /**
  * Typed errors. Every error the package throws is an {@link IsovolError} with a stable
- * {@link IsovolErrorCode}; the codes from `io` to `internal` are the Rust crate's
- * (`isovol::Error::code()`), `disposed`, `busy` and `threads_unavailable` are the TypeScript layer's.
+ * {@link IsovolErrorCode}: the Rust crate's codes (`isovol::Error::CODES`, which the wasm module
+ * exports as `errorCodes()`; a test fails when one is missing here) and the TypeScript layer's
+ * `disposed` and `threads_unavailable` (`busy` comes from both).
  *
  * @module
  */
 
 /**
- * Stable, machine-readable error codes.
+ * Every error code, the one list the type and the wasm error mapping are made from.
  *
  * | code | meaning |
  * |---|---|
@@ -15,6 +16,7 @@
  * | `parse` | a mesh or `.lattice.json` could not be parsed (the message names the format and where) |
  * | `unsupported_format` | the bytes (or the export format name) match no supported format |
  * | `invalid_mesh` | inconsistent mesh data (index out of range, no vertices, ...) |
+ * | `limit_exceeded` | an input is larger than a documented limit (names the quantity, its value and the limit: e.g. more than 64 drags and pins) |
  * | `not_closed` | volume preservation asked for a mesh that is not closed and consistently oriented (the message counts the bad edges; use `preserve: 'none'`) |
  * | `invalid_lattice` | a lattice description is invalid (names the field, e.g. `dims[1]`) |
  * | `invalid_argument` | an argument is invalid (names it, e.g. `positions`, `options.dims`) |
@@ -23,28 +25,35 @@
  * | `gpu_limit` | the mesh or lattice exceeds the adapter's limits |
  * | `device_lost` | the WebGPU device was lost (with `backend: 'auto'`/`'webgpu'`, `update()` falls back to the CPU instead of throwing this) |
  * | `gpu_inaccurate` | a WebGPU frame failed its own check (volume or drag, measured in f64 from its positions, past the f32 bound) and was refused; with `backend: 'auto'`, `update()` redoes it on the CPU instead of throwing this |
+ * | `busy` | a structural change (`configure`, `load`) was attempted while an `update()` is in flight |
  * | `internal` | a bug in isovol (a Rust panic: the wasm instance is unusable afterwards) |
  * | `disposed` | the `Deformer` was disposed |
- * | `busy` | a structural lattice change (`configure`, `load`) was attempted while an `update()` is in flight |
  * | `threads_unavailable` | `init({ threads: n })` with `n ≥ 2` where the threaded build cannot run (not cross-origin isolated, no Web Workers, or its workers failed to start) |
  */
-export type IsovolErrorCode =
-  | 'io'
-  | 'parse'
-  | 'unsupported_format'
-  | 'invalid_mesh'
-  | 'not_closed'
-  | 'invalid_lattice'
-  | 'invalid_argument'
-  | 'degenerate'
-  | 'gpu_unavailable'
-  | 'gpu_limit'
-  | 'device_lost'
-  | 'gpu_inaccurate'
-  | 'internal'
-  | 'disposed'
-  | 'busy'
-  | 'threads_unavailable';
+export const ERROR_CODES = [
+  'io',
+  'parse',
+  'unsupported_format',
+  'invalid_mesh',
+  'limit_exceeded',
+  'not_closed',
+  'invalid_lattice',
+  'invalid_argument',
+  'degenerate',
+  'gpu_unavailable',
+  'gpu_limit',
+  'device_lost',
+  'gpu_inaccurate',
+  'busy',
+  'internal',
+  'disposed',
+  'threads_unavailable',
+] as const;
+
+/** Stable, machine-readable error codes (see {@link ERROR_CODES}). */
+export type IsovolErrorCode = (typeof ERROR_CODES)[number];
+
+const CODES: ReadonlySet<string> = new Set(ERROR_CODES);
 
 /** The one error class of the package: `code` tells what went wrong, `message` names the cause. */
 export class IsovolError extends Error {
@@ -62,22 +71,6 @@ export class IsovolError extends Error {
 export function invalidArgument(name: string, message: string): IsovolError {
   return new IsovolError('invalid_argument', `invalid argument \`${name}\`: ${message}`);
 }
-
-const RUST_CODES: ReadonlySet<string> = new Set([
-  'io',
-  'parse',
-  'unsupported_format',
-  'invalid_mesh',
-  'not_closed',
-  'invalid_lattice',
-  'invalid_argument',
-  'degenerate',
-  'gpu_unavailable',
-  'gpu_limit',
-  'device_lost',
-  'gpu_inaccurate',
-  'internal',
-]);
 
 /** Set once a Rust panic has aborted the wasm instance: every later call is refused. */
 let aborted: string | undefined;
@@ -106,7 +99,7 @@ export function toIsovolError(e: unknown, lastPanic?: () => string | undefined):
   }
   if (e instanceof Error) {
     const code = (e as Error & { code?: unknown }).code;
-    if (typeof code === 'string' && RUST_CODES.has(code)) {
+    if (typeof code === 'string' && CODES.has(code)) {
       return new IsovolError(code as IsovolErrorCode, e.message, { cause: e });
     }
     return new IsovolError('internal', `unexpected ${e.name}: ${e.message}`, { cause: e });

@@ -18,7 +18,7 @@ import { init, lastPanic, threads, wasm, type WasmDeformer } from './wasm.js';
 import { lendDevice } from './device.js';
 import { IsovolError, callLive, checkAborted, invalidArgument, toIsovolError } from './errors.js';
 
-export { IsovolError } from './errors.js';
+export { ERROR_CODES, IsovolError } from './errors.js';
 export { gpuSupported, init, threads, threadsReason } from './wasm.js';
 export type { InitOptions, WasmSource } from './wasm.js';
 export { Surface } from './surface.js';

@@ -33,8 +33,8 @@
  * @module
  */
 
-import { EventDispatcher, Matrix4, Plane, Ray, Raycaster, Vector2, Vector3 } from 'three';
-import type { Camera, OrthographicCamera, PerspectiveCamera } from 'three';
+import { Controls, Matrix4, Plane, Ray, Raycaster, Vector2, Vector3 } from 'three';
+import type { Camera, EventListener as ThreeListener, OrthographicCamera, PerspectiveCamera } from 'three';
 import { IsovolError, invalidArgument } from './errors.js';
 import { LatticeHelper, type LatticeHelperOptions } from './latticeHelper.js';
 import type { IsovolGeometry } from './three.js';
@@ -88,25 +88,25 @@ type Gesture =
 
 const AXES: Record<'x' | 'y' | 'z', Vector3> = { x: new Vector3(1, 0, 0), y: new Vector3(0, 1, 0), z: new Vector3(0, 0, 1) };
 
-/** The lattice gizmo's pointer gestures (see the module docs). */
-export class LatticeControls extends EventDispatcher<LatticeControlsEventMap> {
+/**
+ * The lattice gizmo's pointer gestures (see the module docs). A three.js `Controls`: `object`
+ * is the camera, `domElement` the element listened to, `connect(element)` / `disconnect()`
+ * add and remove the listeners, and {@link LatticeControls.getHelper} hands out the cage to
+ * add to the scene, as `TransformControls` does. `enabled: false` ignores pointer and key events.
+ */
+export class LatticeControls extends Controls<LatticeControlsEventMap, PerspectiveCamera | OrthographicCamera> {
   /** The deformed geometry. */
   readonly target: IsovolGeometry;
-  #camera: PerspectiveCamera | OrthographicCamera;
-  /** The camera the element shows (perspective or orthographic; the helper's nodes face it). */
+  /** The camera the element shows (`object`; perspective or orthographic; the helper's nodes face it). */
   get camera(): PerspectiveCamera | OrthographicCamera {
-    return this.#camera;
+    return this.object;
   }
   set camera(camera: PerspectiveCamera | OrthographicCamera) {
-    this.#camera = checkCamera(camera);
-    this.helper.camera = this.#camera;
+    this.object = checkCamera(camera);
+    this.helper.camera = this.object;
   }
-  /** The element listened to (usually `renderer.domElement`). */
-  readonly domElement: HTMLElement;
-  /** The cage drawn for these controls (add it as a child of the mesh). */
+  /** The cage drawn for these controls (also {@link LatticeControls.getHelper}; add it as a child of the mesh). */
   readonly helper: LatticeHelper;
-  /** When `false`, pointer and key events are ignored (a drag in progress ends). */
-  enabled = true;
   /** What a drag does (default `nodes`). */
   mode: LatticeControlsMode = 'nodes';
   /** The lattice axis node and surface drags are locked to (default `null`: the view plane). */
@@ -116,7 +116,15 @@ export class LatticeControls extends EventDispatcher<LatticeControlsEventMap> {
   readonly #renderer: unknown;
   readonly #pickRadius: number | undefined;
   readonly #ownsHelper: boolean;
+  readonly #keyboard: boolean;
   readonly #listeners: Array<[EventTarget, string, EventListener, AddEventListenerOptions | boolean]> = [];
+  /** The element's `touch-action` before {@link LatticeControls.connect} set it (restored on disconnect). */
+  #touchAction: string | null = null;
+  #errorListeners = 0;
+  // Scratch objects of the pointer paths (no allocation per move).
+  readonly #raycaster = new Raycaster();
+  readonly #inverse = new Matrix4();
+  readonly #ndc = new Vector2();
   #gesture: Gesture | null = null;
   /** The last pointer position of a gesture (client pixels), to re-anchor a drag on an axis key. */
   #pointer = { x: 0, y: 0 };
@@ -128,21 +136,11 @@ export class LatticeControls extends EventDispatcher<LatticeControlsEventMap> {
   #disposed = false;
 
   constructor(target: IsovolGeometry, camera: Camera, domElement: HTMLElement, options: LatticeControlsOptions = {}) {
-    super();
+    super(checkCamera(camera), checkElement(domElement));
     if (target === null || typeof target !== 'object' || !('deformer' in target) || !('restPositions' in target)) {
       throw invalidArgument('target', 'must be an IsovolGeometry (from createDeformer in isovol/three)');
     }
     if (target.deformer.disposed) throw new IsovolError('disposed', 'the deformer was disposed');
-    this.#camera = checkCamera(camera);
-    if (
-      domElement === null ||
-      typeof domElement !== 'object' ||
-      (domElement as { nodeType?: unknown }).nodeType !== 1 ||
-      typeof domElement.addEventListener !== 'function' ||
-      typeof domElement.getBoundingClientRect !== 'function'
-    ) {
-      throw invalidArgument('domElement', 'must be a DOM element (e.g. renderer.domElement)');
-    }
     const o = options ?? {};
     if (typeof o !== 'object') throw invalidArgument('options', 'must be an object');
     if (o.pickRadius !== undefined && (typeof o.pickRadius !== 'number' || !(o.pickRadius > 0))) {
@@ -151,25 +149,73 @@ export class LatticeControls extends EventDispatcher<LatticeControlsEventMap> {
     if (o.helper !== undefined && !(o.helper instanceof LatticeHelper)) throw invalidArgument('options.helper', 'must be a LatticeHelper');
     if (o.helper !== undefined && o.helper.target !== target) throw invalidArgument('options.helper', 'draws another target');
     this.target = target;
-    this.domElement = domElement;
     this.#ownsHelper = o.helper === undefined;
-    this.helper = o.helper ?? new LatticeHelper(target, { ...o.helperOptions, camera: this.#camera });
-    this.helper.camera = this.#camera;
+    this.helper = o.helper ?? new LatticeHelper(target, { ...o.helperOptions, camera: this.object });
+    this.helper.camera = this.object;
     this.#renderer = o.renderer;
     this.#pickRadius = o.pickRadius;
-    this.#listen(domElement, 'pointerdown', (e) => this.#onPointerDown(e as PointerEvent), { capture: true });
-    this.#listen(domElement, 'pointermove', (e) => this.#onPointerMove(e as PointerEvent));
-    this.#listen(domElement, 'pointerup', (e) => this.#onPointerUp(e as PointerEvent));
-    this.#listen(domElement, 'pointercancel', (e) => this.#onPointerUp(e as PointerEvent));
-    this.#listen(domElement, 'pointerleave', () => this.#hover(-1));
-    if (o.keyboard !== false) {
-      const doc = domElement.ownerDocument as Document | null | undefined;
+    this.#keyboard = o.keyboard !== false;
+    this.connect(domElement);
+  }
+
+  /** The cage these controls draw into (add it to the scene, as `TransformControls.getHelper()`). */
+  getHelper(): LatticeHelper {
+    return this.helper;
+  }
+
+  /**
+   * Listens to `element` (and, with `keyboard`, its document), leaving the one listened to
+   * before. Sets the element's `touch-action` to `none` when it had none, so that touch drags
+   * reach the gizmo; {@link LatticeControls.disconnect} restores it.
+   */
+  override connect(element: HTMLElement | SVGElement): void {
+    if (this.#disposed) throw new IsovolError('disposed', 'the LatticeControls were disposed');
+    const el = checkElement(element as HTMLElement);
+    this.disconnect();
+    super.connect(el);
+    this.#listen(el, 'pointerdown', (e) => this.#onPointerDown(e as PointerEvent), { capture: true });
+    this.#listen(el, 'pointermove', (e) => this.#onPointerMove(e as PointerEvent));
+    this.#listen(el, 'pointerup', (e) => this.#onPointerUp(e as PointerEvent));
+    this.#listen(el, 'pointercancel', (e) => this.#onPointerUp(e as PointerEvent));
+    this.#listen(el, 'pointerleave', () => this.#hover(-1));
+    if (this.#keyboard) {
+      const doc = el.ownerDocument as Document | null | undefined;
       if (doc !== null && doc !== undefined && typeof doc.addEventListener === 'function') {
         this.#listen(doc, 'keydown', (e) => this.#onKeyDown(e as KeyboardEvent));
       }
     }
-    // Touch drags on nodes must reach us, not scroll the page.
-    if (domElement.style !== undefined && domElement.style.touchAction === '') domElement.style.touchAction = 'none';
+    if (el.style !== undefined && el.style.touchAction === '') {
+      this.#touchAction = el.style.touchAction;
+      el.style.touchAction = 'none';
+    }
+  }
+
+  /** Removes every listener {@link LatticeControls.connect} added (a drag in progress is cancelled) and restores `touch-action`. */
+  override disconnect(): void {
+    if (this.#listeners.length === 0 && this.#touchAction === null) return;
+    this.#endGesture(false);
+    for (const [t, type, f, opts] of this.#listeners) t.removeEventListener(type, f, opts);
+    this.#listeners.length = 0;
+    const el = this.domElement as HTMLElement | null;
+    if (this.#touchAction !== null && el?.style !== undefined) el.style.touchAction = this.#touchAction;
+    this.#touchAction = null;
+  }
+
+  // The `error` listeners are counted (an error without one goes to the console).
+  override addEventListener<T extends Extract<keyof LatticeControlsEventMap, string>>(
+    type: T,
+    listener: ThreeListener<LatticeControlsEventMap[T], T, this>,
+  ): void {
+    if (type === 'error' && !this.hasEventListener(type, listener)) this.#errorListeners++;
+    super.addEventListener(type, listener);
+  }
+
+  override removeEventListener<T extends Extract<keyof LatticeControlsEventMap, string>>(
+    type: T,
+    listener: ThreeListener<LatticeControlsEventMap[T], T, this>,
+  ): void {
+    if (type === 'error' && this.hasEventListener(type, listener)) this.#errorListeners--;
+    super.removeEventListener(type, listener);
   }
 
   /** Whether a drag (nodes, surface or box) is in progress. */
@@ -211,7 +257,7 @@ export class LatticeControls extends EventDispatcher<LatticeControlsEventMap> {
    * more. Resolves when the geometry shows the lattice as it was at the call (errors go to the
    * `error` event).
    */
-  update(): Promise<void> {
+  override update(): Promise<void> {
     this.#check();
     this.#queued = true;
     if (this.#running === null) this.#running = this.#drain();
@@ -251,7 +297,7 @@ export class LatticeControls extends EventDispatcher<LatticeControlsEventMap> {
    */
   pickSurface(clientX: number, clientY: number): { point: [number, number, number]; source: [number, number, number]; face: number } | null {
     this.#check();
-    const ray = this.#ray(clientX, clientY).applyMatrix4(new Matrix4().copy(this.#matrix()).invert());
+    const ray = this.#ray(clientX, clientY).applyMatrix4(this.#inverse.copy(this.#matrix()).invert());
     const idx = this.target.deformer.indices();
     const hit = raycast(ray, this.target.deformer.positions(), idx);
     if (hit === null) return null;
@@ -267,12 +313,10 @@ export class LatticeControls extends EventDispatcher<LatticeControlsEventMap> {
   }
 
   /** Removes every listener it added, ends a drag, and disposes the helper it made. Idempotent; later calls throw `disposed`. */
-  dispose(): void {
+  override dispose(): void {
     if (this.#disposed) return;
-    this.#endGesture(false);
+    this.disconnect();
     this.#disposed = true;
-    for (const [t, type, f, opts] of this.#listeners) t.removeEventListener(type, f, opts);
-    this.#listeners.length = 0;
     if (this.#ownsHelper) this.helper.dispose();
   }
 
@@ -370,7 +414,7 @@ export class LatticeControls extends EventDispatcher<LatticeControlsEventMap> {
         const { x, y } = this.#local(e.clientX, e.clientY);
         g.box ??= this.#boxElement();
         if (g.box !== null) {
-          const rect = this.domElement.getBoundingClientRect();
+          const rect = this.#element().getBoundingClientRect();
           Object.assign(g.box.style, {
             display: 'block',
             left: `${rect.left + Math.min(g.x0, x)}px`,
@@ -392,7 +436,7 @@ export class LatticeControls extends EventDispatcher<LatticeControlsEventMap> {
           const p = ray.intersectPlane(g.plane, new Vector3());
           if (p !== null) {
             // The world-space move, in the geometry's coordinates.
-            const inv = new Matrix4().copy(this.#matrix()).invert();
+            const inv = this.#inverse.copy(this.#matrix()).invert();
             const a = g.center.clone().applyMatrix4(inv);
             d = g.center.clone().add(p.sub(g.hit0)).applyMatrix4(inv).sub(a);
           }
@@ -419,7 +463,7 @@ export class LatticeControls extends EventDispatcher<LatticeControlsEventMap> {
           p = ray.intersectPlane(g.plane, new Vector3());
         }
         if (p === null) break;
-        p.applyMatrix4(new Matrix4().copy(this.#matrix()).invert());
+        p.applyMatrix4(this.#inverse.copy(this.#matrix()).invert());
         this.target.deformer.setDragTarget(g.index, [p.x, p.y, p.z]);
         g.moved = true;
         void this.update();
@@ -479,7 +523,7 @@ export class LatticeControls extends EventDispatcher<LatticeControlsEventMap> {
   #start(e: PointerEvent, g: Gesture): void {
     this.#gesture = g;
     try {
-      this.domElement.setPointerCapture?.(e.pointerId);
+      this.#element().setPointerCapture?.(e.pointerId);
     } catch {
       // A synthetic or already released pointer: the drag works without capture.
     }
@@ -493,7 +537,7 @@ export class LatticeControls extends EventDispatcher<LatticeControlsEventMap> {
     this.#gesture = null;
     if (g.kind === 'click') return;
     try {
-      this.domElement.releasePointerCapture?.(g.pointer);
+      this.#element().releasePointerCapture?.(g.pointer);
     } catch {
       // Not captured.
     }
@@ -552,9 +596,7 @@ export class LatticeControls extends EventDispatcher<LatticeControlsEventMap> {
   }
 
   #hasErrorListener(): boolean {
-    // EventDispatcher keeps its listeners in `_listeners` (three has no count query).
-    const listeners = (this as unknown as { _listeners?: Record<string, unknown[]> })._listeners;
-    return (listeners?.error?.length ?? 0) > 0;
+    return this.#errorListeners > 0;
   }
 
   #selectionChanged(): void {
@@ -607,18 +649,17 @@ export class LatticeControls extends EventDispatcher<LatticeControlsEventMap> {
   }
 
   #local(clientX: number, clientY: number): { x: number; y: number } {
-    const r = this.domElement.getBoundingClientRect();
+    const r = this.#element().getBoundingClientRect();
     return { x: clientX - r.left, y: clientY - r.top };
   }
 
   /** The world-space ray through a client point. */
   #ray(clientX: number, clientY: number): Ray {
-    const r = this.domElement.getBoundingClientRect();
-    const ndc = new Vector2(((clientX - r.left) / Math.max(r.width, 1)) * 2 - 1, -((clientY - r.top) / Math.max(r.height, 1)) * 2 + 1);
+    const r = this.#element().getBoundingClientRect();
+    const ndc = this.#ndc.set(((clientX - r.left) / Math.max(r.width, 1)) * 2 - 1, -((clientY - r.top) / Math.max(r.height, 1)) * 2 + 1);
     this.camera.updateMatrixWorld();
-    const caster = new Raycaster();
-    caster.setFromCamera(ndc, this.camera);
-    return caster.ray.clone();
+    this.#raycaster.setFromCamera(ndc, this.camera);
+    return this.#raycaster.ray.clone();
   }
 
   /**
@@ -631,7 +672,7 @@ export class LatticeControls extends EventDispatcher<LatticeControlsEventMap> {
     this.camera.updateMatrixWorld();
     const { matrixWorldInverse: toView, projectionMatrix: projection } = this.camera;
     const perspective = (this.camera as PerspectiveCamera).isPerspectiveCamera === true;
-    const rect = this.domElement.getBoundingClientRect();
+    const rect = this.#element().getBoundingClientRect();
     const v = new Vector3();
     const project = (x: number, y: number, z: number): Vector3 | null => {
       v.set(x, y, z).applyMatrix4(toWorld).applyMatrix4(toView);
@@ -644,6 +685,11 @@ export class LatticeControls extends EventDispatcher<LatticeControlsEventMap> {
   }
 
   /** Every node of the lattice through one {@link LatticeControls.#projector}, in node order. */
+  /** The element listened to (the constructor and `connect` checked it). */
+  #element(): HTMLElement {
+    return this.domElement as HTMLElement;
+  }
+
   #nodesOnScreen(): Array<Vector3 | null> {
     const { project } = this.#projector();
     const pts = this.target.lattice.points();
@@ -651,7 +697,7 @@ export class LatticeControls extends EventDispatcher<LatticeControlsEventMap> {
   }
 
   #boxElement(): HTMLElement | null {
-    const doc = this.domElement.ownerDocument as Document | null | undefined;
+    const doc = this.#element().ownerDocument as Document | null | undefined;
     if (doc === null || doc === undefined || typeof doc.createElement !== 'function' || doc.body === null) return null;
     const el = doc.createElement('div');
     el.className = 'isovol-selection-box';
@@ -670,6 +716,19 @@ export class LatticeControls extends EventDispatcher<LatticeControlsEventMap> {
 
 function ascending(nodes: Iterable<number>): Uint32Array {
   return Uint32Array.from(new Set(nodes)).sort();
+}
+
+function checkElement(domElement: HTMLElement): HTMLElement {
+  if (
+    domElement === null ||
+    typeof domElement !== 'object' ||
+    (domElement as { nodeType?: unknown }).nodeType !== 1 ||
+    typeof domElement.addEventListener !== 'function' ||
+    typeof domElement.getBoundingClientRect !== 'function'
+  ) {
+    throw invalidArgument('domElement', 'must be a DOM element (e.g. renderer.domElement)');
+  }
+  return domElement;
 }
 
 function checkCamera(camera: Camera): PerspectiveCamera | OrthographicCamera {

@@ -415,3 +415,32 @@ test('node discs face the camera and are nodeSize CSS pixels wide at every depth
   }
   s.controls.dispose();
 });
+
+test("three's Controls conventions: object is the camera, getHelper(), disconnect() and connect(), touch-action restored", async () => {
+  const s = await scene();
+  assert.ok(s.controls instanceof THREE.Controls, 'extends THREE.Controls');
+  assert.equal(s.controls.object, s.camera);
+  assert.equal(s.controls.domElement, s.el);
+  assert.equal(s.controls.getHelper(), s.controls.helper);
+  assert.equal(s.el.style.touchAction, 'none', 'touch drags reach the gizmo');
+  const added = s.counts.added;
+  s.controls.disconnect();
+  assert.equal(s.counts.removed, added, 'disconnect removes every listener');
+  assert.equal(s.el.style.touchAction, '', 'and restores touch-action');
+  // A disconnected gizmo hears nothing.
+  const before = s.target.lattice.points();
+  const n = isolatedNode(s.controls);
+  const p = s.controls.nodeClientPosition(n);
+  drag(s.el, p, { x: p.x + 40, y: p.y });
+  assert.deepEqual(s.target.lattice.points(), before);
+  // Connected to another element, it listens there.
+  const other = fakeElement();
+  s.controls.connect(other.el);
+  assert.equal(s.controls.domElement, other.el);
+  assert.equal(other.counts.added, added);
+  assert.equal(s.counts.added, added, 'nothing added to the old element');
+  s.controls.dispose();
+  assert.equal(other.counts.removed, other.counts.added);
+  assert.equal(other.el.style.touchAction, '');
+  s.target.dispose();
+});

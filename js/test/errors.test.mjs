@@ -1,7 +1,7 @@
 // Bad input throws the documented IsovolError code, naming the argument.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { init, Deformer, IsovolError } from 'isovol';
+import { init, Deformer, ERROR_CODES, IsovolError } from 'isovol';
 import { toIsovolError } from '../dist/errors.js';
 import { icosphere, throwsCode, rejectsCode } from './helpers.mjs';
 
@@ -130,4 +130,40 @@ test('method arguments are checked and named', async () => {
   // Nothing above changed the lattice.
   assert.deepEqual(d.lattice.points(), d.lattice.restPoints());
   d.dispose();
+});
+
+test('every error code the Rust side throws has its TypeScript counterpart', async () => {
+  const { wasm } = await import('../dist/wasm.js');
+  const rust = wasm().errorCodes();
+  assert.ok(rust.length >= 10, `codes from wasm: ${rust}`);
+  const missing = rust.filter((c) => !ERROR_CODES.includes(c));
+  assert.deepEqual(missing, [], 'Rust codes without a TypeScript counterpart');
+  for (const c of rust) {
+    const e = toIsovolError(Object.assign(new Error('x'), { code: c }));
+    assert.equal(e.code, c, `${c} keeps its code through the mapping`);
+  }
+});
+
+test('70 drags on a tetrahedron: limit_exceeded, naming the count and the limit', async () => {
+  const d = await Deformer.create(
+    { positions: [0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1], indices: [0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3] },
+    { backend: 'cpu' },
+  );
+  try {
+    const drag = () => {
+      for (let i = 0; i < 70; i++) d.drag([0.1 + i * 1e-3, 0.1, 0.1], [0.1 + i * 1e-3, 0.12, 0.1]);
+    };
+    let err;
+    try {
+      drag();
+      await d.update();
+    } catch (e) {
+      err = e;
+    }
+    assert.ok(err instanceof IsovolError, String(err));
+    assert.equal(err.code, 'limit_exceeded', err.message);
+    assert.match(err.message, /70|65|64/);
+  } finally {
+    d.dispose();
+  }
 });

@@ -20,6 +20,13 @@ pub fn to_js(e: Error) -> JsValue {
     err.into()
 }
 
+/// Every error code the Rust side can throw ([`Error::CODES`]): the npm package's tests check
+/// that each has a TypeScript counterpart.
+#[wasm_bindgen(js_name = errorCodes)]
+pub fn error_codes() -> Vec<String> {
+    Error::CODES.iter().map(|c| c.to_string()).collect()
+}
+
 /// An invalid-argument error naming the argument.
 pub fn arg(name: &str, message: impl Into<String>) -> Error {
     Error::InvalidArgument {

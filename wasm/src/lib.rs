@@ -22,7 +22,7 @@ use wasm_bindgen::prelude::*;
 pub use deformer::{WasmDeformer, webgpu_exposed};
 #[cfg(feature = "threads")]
 use errors::{arg, to_js};
-pub use errors::{install_panic_hook, last_panic};
+pub use errors::{error_codes, install_panic_hook, last_panic};
 /// Threaded build only: starts `workers` Web Workers sharing this module's memory
 /// (wasm-bindgen-rayon's pool) and hands the CPU corrector's chunks to them and to the calling
 /// thread. Call once, right after instantiation.

@@ -27,6 +27,7 @@ import {
   Quaternion,
   Scene,
   SRGBColorSpace,
+  UnsignedByteType,
   Vector3,
   type WebGLRenderer,
 } from 'three';
@@ -89,6 +90,11 @@ export class Viewer {
   readonly backend: 'webgpu' | 'webgl2';
   readonly adapter: string;
   readonly renderer: Renderer;
+  /**
+   * Drawing-buffer pixels per canvas pixel: 1, or ½ on a software rasteriser (SwiftShader,
+   * llvmpipe), whose cost grows with the pixels shaded on the CPU.
+   */
+  readonly resolution: number;
   /** Set when the renderer's device or context is lost (the page opens a new viewer). */
   lost = false;
   readonly #scene = new Scene();
@@ -108,6 +114,7 @@ export class Viewer {
     this.renderer = renderer;
     this.backend = backend;
     this.adapter = adapter;
+    this.resolution = SOFTWARE.test(adapter) ? 0.5 : 1;
     this.#device = device;
     this.#scene.background = BACKGROUND;
     // A sky/ground fill, a headlight that follows the camera, and a key light from above.
@@ -146,11 +153,14 @@ export class Viewer {
       }
       const device = await adapter.requestDevice({ requiredFeatures: [...adapter.features], requiredLimits });
       const { WebGPURenderer } = (await import(WEBGPU_MODULE)) as typeof import('three/webgpu');
-      // No MSAA on a software adapter: it would multiply the rasteriser's work on the CPU.
-      const renderer = new WebGPURenderer({ canvas, device: device as never, antialias: !SOFTWARE.test(`${adapter.info.vendor} ${adapter.info.description} ${adapter.info.architecture}`) });
-      await renderer.init();
       const info = adapter.info;
-      const viewer = new Viewer(renderer, 'webgpu', [info.vendor, info.architecture, info.description].filter((s) => s !== '').join(' ') || 'WebGPU adapter', device);
+      const name = [info.vendor, info.architecture, info.description].filter((s) => s !== '').join(' ') || 'WebGPU adapter';
+      // No MSAA on a software adapter: it would multiply the rasteriser's work on the CPU.
+      // Nor a half-float output buffer there: the sRGB output pass reads 8-bit colour as well.
+      const software = SOFTWARE.test(name);
+      const renderer = new WebGPURenderer({ canvas, device: device as never, antialias: !software, ...(software ? { outputBufferType: UnsignedByteType } : {}) });
+      await renderer.init();
+      const viewer = new Viewer(renderer, 'webgpu', name, device);
       void device.lost.then(() => {
         viewer.lost = true;
       });
@@ -171,10 +181,10 @@ export class Viewer {
     return this.#device;
   }
 
-  /** The canvas's drawing-buffer size in pixels. */
+  /** The canvas's size in device pixels (the drawing buffer is that × {@link Viewer.resolution}). */
   resize(width: number, height: number): void {
     this.renderer.setPixelRatio(1);
-    this.renderer.setSize(width, height, false);
+    this.renderer.setSize(Math.max(1, Math.round(width * this.resolution)), Math.max(1, Math.round(height * this.resolution)), false);
   }
 
   /** Draws `root` (its meshes are `parts`) instead of what was drawn; the caller owns both. */
@@ -290,7 +300,7 @@ export class Viewer {
     }
   }
 
-  /** Overlay points: 8 floats each (x, y, z, diameter in pixels, r, g, b, a; display colours). */
+  /** Overlay points: 8 floats each (x, y, z, diameter in CSS pixels, r, g, b, a; display colours). */
   setPoints(data: Float32Array): void {
     const n = Math.floor(data.length / 8);
     if (n > this.#rims.instanceMatrix.count) {
@@ -354,7 +364,8 @@ export class Viewer {
     const n = this.#rims.count;
     if (n === 0) return;
     const c = this.#camera;
-    const height = Math.max(this.renderer.domElement.height, 1);
+    // Sizes are CSS pixels, whatever the drawing buffer's resolution.
+    const height = Math.max(this.renderer.domElement.clientHeight, 1);
     const perPxAtUnit = (2 * Math.tan(((c.fov * Math.PI) / 180) / 2)) / height;
     const view = c.matrixWorldInverse;
     const p = new Vector3();

@@ -544,8 +544,13 @@ for (const mode of modes) {
     test('a seam-split textured glb: drawn with its two textures, welded, closed, its volume kept, exported with its materials, textures, UVs and nodes', async () => {
       const input = seamSplitScene(2, [solidPng(230, 40, 40), solidPng(40, 70, 230)]);
       await upload(page, 'textured.glb', Buffer.from(input));
-      // three's GLTFLoader draws the materials' textures: both colours are on screen, and no grey.
+      // three's GLTFLoader draws the materials' textures: both colours are on screen, and (with
+      // the lattice hidden) no grey.
+      await page.click('#show-lattice');
+      await idle(page);
+      await page.waitForTimeout(300); // the next animation frame draws it
       const px = await canvasPixels(page, `${mode}-06a-textured-glb-canvas`);
+      await page.click('#show-lattice');
       assert.ok(px.red > 0.01 && px.blue > 0.01, `red ${px.red}, blue ${px.blue} of the canvas`);
       assert.ok(px.grey < 0.002, `grey ${px.grey}: drawn with its own materials, not the plain one`);
       assert.match(await page.textContent('#counts'), /162 vertices \(960 stored, welded at seams\) · 320 faces · 1 shell/);
