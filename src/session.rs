@@ -16,7 +16,9 @@
 //!   [`BackendChoice::WebGpu`] returns those errors instead, except a lost device, which no
 //!   retry on it can fix.
 //! - A frame is started with [`Session::begin_frame`], run with [`Frame::run`] (the only
-//!   asynchronous part: the GPU) and stored with [`Session::finish_frame`]; while it runs, the
+//!   asynchronous part: the GPU) and stored with [`Session::finish_frame`], which takes only a
+//!   frame that ran, of this session; a frame dropped unfinished gives the session (and its
+//!   GPU pipeline) back; while it runs, the
 //!   lattice points and settings may change (they apply to the next frame), but re-embedding
 //!   (a new lattice structure) and another frame are refused with [`Error::Busy`].
 
@@ -34,6 +36,8 @@ use crate::mesh::{TriMesh, Validation, vertex_normals};
 use crate::spline::{BasisFamily, BasisKind, KnotKind};
 use crate::time::now_ms;
 use crate::{Axis, Error, Result};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
 
 /// The backend a frame runs on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -289,10 +293,48 @@ fn stage_pairs<S: Serializer>(
     pairs.serialize(s)
 }
 
-/// A frame in flight: the inputs it was started with and, on the GPU backend, the pipeline.
-/// Run it with [`Frame::run`], then hand it to [`Session::finish_frame`].
+/// A frame begun and not yet run: the inputs it was started with and, on the GPU backend,
+/// the pipeline. [`Frame::run`] turns it into a [`RanFrame`], the only kind
+/// [`Session::finish_frame`] takes, so a frame cannot be finished without running:
+///
+/// ```compile_fail
+/// # fn f(s: &mut isovol::session::Session) {
+/// let frame = s.begin_frame().unwrap();
+/// s.finish_frame(frame).unwrap(); // expected `RanFrame`, found `Frame`
+/// # }
+/// ```
+///
+/// A frame belongs to the session that began it ([`Session::finish_frame`] refuses another's).
+/// Dropped without being finished, it gives the session back: the GPU pipeline it held and the
+/// right to begin the next frame.
 #[must_use = "a frame does nothing until it is run and finished"]
-pub struct Frame {
+pub struct Frame(FrameInner);
+
+/// A frame that has run ([`Frame::run`]), to hand to [`Session::finish_frame`].
+#[must_use = "a run frame is stored by Session::finish_frame"]
+pub struct RanFrame(FrameInner);
+
+/// What a session and its frame in flight share: whether a frame is out and, once a frame is
+/// dropped unfinished, the GPU pipeline it gave back.
+#[derive(Default)]
+struct FrameSlot {
+    in_flight: bool,
+    #[cfg(feature = "gpu")]
+    returned_gpu: Option<GpuDeformer>,
+}
+
+fn lock(slot: &Mutex<FrameSlot>) -> std::sync::MutexGuard<'_, FrameSlot> {
+    slot.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Every session's stamp, so a frame knows its session.
+static NEXT_SESSION: AtomicU64 = AtomicU64::new(1);
+
+struct FrameInner {
+    session: u64,
+    slot: Arc<Mutex<FrameSlot>>,
+    /// Set once the session took the frame back ([`Session::finish_frame`]).
+    finished: bool,
     lattice: Lattice,
     correction: Correction,
     started_ms: f64,
@@ -303,6 +345,20 @@ pub struct Frame {
     gpu: Option<GpuDeformer>,
     #[cfg(feature = "gpu")]
     gpu_result: Option<GpuOutcome>,
+}
+
+impl Drop for FrameInner {
+    fn drop(&mut self) {
+        if self.finished {
+            return;
+        }
+        let mut slot = lock(&self.slot);
+        slot.in_flight = false;
+        #[cfg(feature = "gpu")]
+        if let Some(gpu) = self.gpu.take() {
+            slot.returned_gpu = Some(gpu);
+        }
+    }
 }
 
 /// A GPU frame's outcome: read back, or kept on the GPU.
@@ -316,16 +372,17 @@ impl Frame {
     /// Runs the GPU part of the frame (nothing on the CPU backend: the CPU solve runs in
     /// [`Session::finish_frame`], which may also need it as the fallback).
     #[cfg_attr(not(feature = "gpu"), allow(unused_mut))]
-    pub async fn run(mut self) -> Frame {
+    pub async fn run(self) -> RanFrame {
+        let Frame(mut f) = self;
         #[cfg(feature = "gpu")]
-        if let Some(gpu) = &mut self.gpu {
-            self.gpu_result = Some(if self.readback {
-                GpuOutcome::ReadBack(Box::new(gpu.solve(&self.lattice, &self.correction).await))
+        if let Some(gpu) = &mut f.gpu {
+            f.gpu_result = Some(if f.readback {
+                GpuOutcome::ReadBack(Box::new(gpu.solve(&f.lattice, &f.correction).await))
             } else {
-                GpuOutcome::OnGpu(gpu.solve_on_gpu(&self.lattice, &self.correction).await)
+                GpuOutcome::OnGpu(gpu.solve_on_gpu(&f.lattice, &f.correction).await)
             });
         }
-        self
+        RanFrame(f)
     }
 }
 
@@ -351,7 +408,10 @@ pub struct Session {
     positions: Vec<DVec3>,
     normals: Vec<DVec3>,
     report: Option<FrameReport>,
-    in_flight: bool,
+    /// This session's stamp on its frames.
+    id: u64,
+    /// Shared with the frame in flight (see [`Frame`]).
+    slot: Arc<Mutex<FrameSlot>>,
     /// The last frame stayed on the GPU: [`Session::positions`] are an older frame's.
     positions_on_gpu: bool,
     /// The last CPU frame's folded vertices (`None` after a GPU frame or a lattice change:
@@ -410,7 +470,8 @@ impl Session {
             positions,
             normals,
             report: None,
-            in_flight: false,
+            id: NEXT_SESSION.fetch_add(1, Ordering::Relaxed),
+            slot: Arc::default(),
             positions_on_gpu: false,
             folded: None,
             fell_back: false,
@@ -442,7 +503,7 @@ impl Session {
     /// with [`BackendChoice::Cpu`] nothing happens.
     #[cfg(feature = "gpu")]
     pub fn attach_gpu(&mut self, device: Result<(wgpu::Device, wgpu::Queue)>) -> Result<()> {
-        if self.in_flight {
+        if self.frame_out() {
             return Err(busy("attaching a GPU"));
         }
         if self.choice == BackendChoice::Cpu {
@@ -575,9 +636,20 @@ impl Session {
         }
     }
 
-    /// Whether a frame has begun and not finished.
+    /// Whether a frame has begun and is neither finished nor dropped.
     pub fn in_flight(&self) -> bool {
-        self.in_flight
+        lock(&self.slot).in_flight
+    }
+
+    /// [`Session::in_flight`], taking back the GPU pipeline of a frame dropped unfinished.
+    #[cfg_attr(not(feature = "gpu"), allow(unused_mut))]
+    fn frame_out(&mut self) -> bool {
+        let mut slot = lock(&self.slot);
+        #[cfg(feature = "gpu")]
+        if let Some(gpu) = slot.returned_gpu.take() {
+            self.gpu = Some(gpu);
+        }
+        slot.in_flight
     }
 
     /// The vertices (rest-mesh indices, ascending) where the last frame's (corrected)
@@ -749,7 +821,7 @@ impl Session {
 
     /// Loads a `.lattice.json` as the user's lattice (see [`Session::set_lattice`]).
     pub fn load_lattice_json(&mut self, text: &str) -> Result<()> {
-        if self.in_flight {
+        if self.frame_out() {
             return Err(busy("loading a lattice"));
         }
         self.set_lattice(json::from_json(text)?)
@@ -763,7 +835,7 @@ impl Session {
     /// A new lattice at rest, fitted around the mesh per the lattice fields of `options`
     /// (`preserve` and `backend` are refused here).
     pub fn configure(&mut self, options: &SessionOptions) -> Result<()> {
-        if self.in_flight {
+        if self.frame_out() {
             return Err(busy("configuring the lattice"));
         }
         options.lattice_only()?;
@@ -778,7 +850,7 @@ impl Session {
     /// mesh on every backend (on failure nothing changes) and drops the fixed-node mask; drags
     /// and pins stay.
     pub fn set_lattice(&mut self, lattice: Lattice) -> Result<()> {
-        if self.in_flight {
+        if self.frame_out() {
             return Err(busy("replacing the lattice"));
         }
         let same = lattice.frame() == self.lattice.frame()
@@ -854,7 +926,7 @@ impl Session {
     }
 
     fn start_frame(&mut self, readback: bool) -> Result<Frame> {
-        if self.in_flight {
+        if self.frame_out() {
             return Err(busy("starting a frame"));
         }
         if self.choice == BackendChoice::WebGpu && self.backend == Backend::Cpu && !self.fell_back {
@@ -878,8 +950,11 @@ impl Session {
                 ),
             ));
         }
-        self.in_flight = true;
-        Ok(Frame {
+        lock(&self.slot).in_flight = true;
+        Ok(Frame(FrameInner {
+            session: self.id,
+            slot: self.slot.clone(),
+            finished: false,
             lattice: self.lattice.clone(),
             correction,
             started_ms,
@@ -888,18 +963,27 @@ impl Session {
             gpu: if cpu_only { None } else { self.gpu.take() },
             #[cfg(feature = "gpu")]
             gpu_result: None,
-        })
+        }))
     }
 
     /// Stores a frame's result: the GPU's if it has one and it holds, otherwise the CPU
     /// corrector's (the fallback rules are in the [module docs](self)).
-    pub fn finish_frame(&mut self, frame: Frame) -> Result<&FrameReport> {
-        self.in_flight = false;
+    /// A frame of another session is refused (`invalid_argument` naming `frame`); being
+    /// dropped, it gives its own session back.
+    pub fn finish_frame(&mut self, frame: RanFrame) -> Result<&FrameReport> {
+        let RanFrame(mut frame) = frame;
+        if frame.session != self.id {
+            return Err(Error::arg(
+                "frame",
+                "was begun by another session: finish it there",
+            ));
+        }
+        frame.finished = true;
+        lock(&self.slot).in_flight = false;
         #[cfg(feature = "gpu")]
-        let frame = match self.finish_on_gpu(frame)? {
-            None => return Ok(self.report.as_ref().expect("a GPU frame stores its report")),
-            Some(frame) => frame,
-        };
+        if self.finish_on_gpu(&mut frame)? {
+            return Ok(self.report.as_ref().expect("a GPU frame stores its report"));
+        }
         let s = self.cpu.solve(&frame.lattice, &frame.correction)?;
         let t = now_ms();
         let folds = self.cpu.fold_check(&s.lattice)?;
@@ -928,12 +1012,12 @@ impl Session {
         Ok(self.report.as_ref().expect("just stored"))
     }
 
-    /// The GPU half of [`Session::finish_frame`]: `None` when the GPU's result was stored,
-    /// the frame back when the CPU is to run it.
+    /// The GPU half of [`Session::finish_frame`]: `true` when the GPU's result was stored,
+    /// `false` when the CPU is to run the frame.
     #[cfg(feature = "gpu")]
-    fn finish_on_gpu(&mut self, mut frame: Frame) -> Result<Option<Frame>> {
+    fn finish_on_gpu(&mut self, frame: &mut FrameInner) -> Result<bool> {
         let (Some(gpu), Some(result)) = (frame.gpu.take(), frame.gpu_result.take()) else {
-            return Ok(Some(frame));
+            return Ok(false);
         };
         let result = match result {
             GpuOutcome::ReadBack(r) => *r,
@@ -956,7 +1040,7 @@ impl Session {
                 self.corrected = None;
                 self.folded = None;
                 self.gpu = Some(gpu);
-                return Ok(None);
+                return Ok(true);
             }
             GpuOutcome::OnGpu(Err(e)) => Err(e),
         };
@@ -983,13 +1067,13 @@ impl Session {
                 self.corrected = Some(s.lattice);
                 self.folded = None;
                 self.gpu = Some(gpu);
-                Ok(None)
+                Ok(true)
             }
             Err(Error::DeviceLost(m)) => {
                 self.fall_back(format!(
                     "the WebGPU device was lost ({m}); continuing on the CPU"
                 ));
-                Ok(Some(frame))
+                Ok(false)
             }
             // An input the f32 pipeline cannot keep to its bound will likely fail again on the
             // next frames of the same edit: stay on the exact CPU path.
@@ -997,7 +1081,7 @@ impl Session {
                 if self.choice == BackendChoice::Auto =>
             {
                 self.fall_back(format!("{e}; this frame and the next run on the CPU"));
-                Ok(Some(frame))
+                Ok(false)
             }
             Err(e) => {
                 self.gpu = Some(gpu);

@@ -453,6 +453,24 @@ fn session_volume_error(s: &isovol::session::Session) -> f64 {
 }
 
 #[test]
+fn a_gpu_frame_dropped_unfinished_puts_the_pipeline_back() {
+    use isovol::session::Backend;
+    let Some(mut s) = gpu_session("webgpu") else {
+        return;
+    };
+    drop(s.begin_frame().unwrap());
+    assert!(!s.in_flight());
+    pollster::block_on(s.update()).unwrap();
+    assert_eq!(s.backend(), Backend::WebGpu);
+    assert_eq!(
+        s.report().unwrap().backend,
+        Backend::WebGpu,
+        "the next frame ran on the GPU the dropped one held"
+    );
+    assert!(session_volume_error(&s) < 1e-6);
+}
+
+#[test]
 fn a_session_runs_on_the_gpu_and_auto_redoes_a_refused_frame_on_the_cpu_for_good() {
     use isovol::session::Backend;
     let Some(mut s) = gpu_session("auto") else {

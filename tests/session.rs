@@ -256,6 +256,35 @@ fn weights_are_set_together_or_not_at_all() {
 }
 
 #[test]
+fn a_frame_dropped_unfinished_gives_the_session_back() {
+    let mut s = sphere_session(r#"{"dims": 4}"#);
+    let frame = s.begin_frame().unwrap();
+    assert!(s.in_flight());
+    drop(frame);
+    assert!(!s.in_flight(), "the dropped frame is no longer in flight");
+    s.apply_preset(Preset::Squash, Axis::V, 0.7).unwrap();
+    update(&mut s).unwrap();
+    let m = s.mesh();
+    let rest = volume(m, &m.positions);
+    let now = volume(m, s.positions());
+    assert!(((now - rest) / rest).abs() < 1e-12, "{rest} -> {now}");
+}
+
+#[test]
+fn a_frame_of_another_session_is_refused_and_its_own_session_is_free_again() {
+    let mut a = sphere_session(r#"{"dims": 4}"#);
+    let mut b = sphere_session(r#"{"dims": 4}"#);
+    let frame = pollster::block_on(a.begin_frame().unwrap().run());
+    assert!(a.in_flight());
+    let e = b.finish_frame(frame).unwrap_err();
+    assert_eq!(arg_name(e), "frame");
+    assert!(!a.in_flight() && !b.in_flight());
+    assert!(b.report().is_none(), "nothing of a's frame was stored in b");
+    update(&mut a).unwrap();
+    update(&mut b).unwrap();
+}
+
+#[test]
 fn a_frame_in_flight_refuses_a_new_structure_and_takes_point_edits_for_the_next_frame() {
     let mut s = sphere_session(r#"{"dims": 4}"#);
     let frame = s.begin_frame().unwrap();

@@ -635,6 +635,15 @@ export class Deformer {
     this.#call((r) => r.injectGpuFaultForTesting(vertex, offset));
   }
 
+  /**
+   * Testing hook: makes the Rust side panic. The call throws `internal` with the panic's
+   * message, and the wasm instance is unusable afterwards (every later call throws too).
+   * @internal
+   */
+  panicForTesting(): void {
+    this.#call((r) => r.panicForTesting());
+  }
+
   /** Deformed positions of the last update (rest positions before), x, y, z per vertex. */
   positions(): Float32Array {
     return this.#call((r) => r.positions());

@@ -19,7 +19,8 @@
 
 import type { BufferAttribute, BufferGeometry, InterleavedBufferAttribute } from 'three';
 import { Deformer, type DeformerOptions, type Lattice } from './index.js';
-import { invalidArgument } from './errors.js';
+import { invalidArgument, toIsovolError } from './errors.js';
+import { init, lastPanic, wasm } from './wasm.js';
 import { GeometryBinding, type NormalsMode } from './geometryBinding.js';
 
 export { GeometryBinding, type NormalsMode } from './geometryBinding.js';
@@ -96,6 +97,7 @@ export class IsovolGeometry {
     const position = geometry.getAttribute('position') as Attribute | undefined;
     if (position === undefined || position === null) throw invalidArgument('geometry', 'has no position attribute');
     if (position.itemSize !== 3) throw invalidArgument('geometry.position', `itemSize is ${position.itemSize}, not 3`);
+    await init();
     const { positions, map } = weld(position, weldTolerance);
     const indices = triangles(geometry, position.count, map);
     const deformer = await Deformer.create({ positions, indices }, rest);
@@ -167,98 +169,44 @@ export function createDeformer(geometry: BufferGeometry, options?: GeometryDefor
 }
 
 /**
- * Welds vertices closer than `tolerance` × bounding-box diagonal (Chebyshev distance; 0:
- * identical positions only, -0 = 0): each vertex maps to the first vertex of its cluster, found
- * through a hash grid of cells at least `tolerance` wide (27 neighbouring cells), so it is
- * linear in the vertex count.
+ * Welds the geometry's vertices with the Rust weld the file readers use (`weldPositions`:
+ * bitwise-equal positions for `tolerance` 0, -0 = 0; else within `tolerance` × the bounding-box
+ * diagonal): each vertex maps to its welded vertex, which sits where the first vertex of its
+ * cluster does.
  */
 function weld(attr: Attribute, tolerance: number): { positions: Float64Array; map: Uint32Array } {
   const count = attr.count;
   const xyz = new Float64Array(count * 3);
-  const lo = [Infinity, Infinity, Infinity];
-  const hi = [-Infinity, -Infinity, -Infinity];
-  for (let v = 0; v < count; v++) {
-    for (let a = 0; a < 3; a++) {
-      const c = (a === 0 ? attr.getX(v) : a === 1 ? attr.getY(v) : attr.getZ(v)) + 0;
-      xyz[3 * v + a] = c;
-      if (c < (lo[a] as number)) lo[a] = c;
-      if (c > (hi[a] as number)) hi[a] = c;
+  const plain = attr as BufferAttribute;
+  if (!('isInterleavedBufferAttribute' in attr && attr.isInterleavedBufferAttribute) && !plain.normalized && plain.array instanceof Float32Array) {
+    xyz.set(plain.array.subarray(0, 3 * count));
+  } else {
+    for (let v = 0; v < count; v++) {
+      xyz[3 * v] = attr.getX(v);
+      xyz[3 * v + 1] = attr.getY(v);
+      xyz[3 * v + 2] = attr.getZ(v);
     }
   }
-  const diagonal = Math.hypot((hi[0] as number) - (lo[0] as number), (hi[1] as number) - (lo[1] as number), (hi[2] as number) - (lo[2] as number));
-  const tol = Number.isFinite(diagonal) ? tolerance * diagonal : 0;
-  // Exact welding hashes the coordinates' bits; tolerant welding hashes grid cells of size
-  // `cell` (>= tol, and coarse enough that cell coordinates stay small integers).
-  const cell = tol > 0 ? Math.max(tol, diagonal * 2 ** -20) : 0;
-  let cap = 16;
-  while (cap < count * 2) cap *= 2;
-  const keys = new Float64Array(cap * 3); // the cell (or exact position) of each table slot
-  const head = new Int32Array(cap).fill(-1); // first representative in that slot's cell
-  const next = new Int32Array(count).fill(-1); // next representative in the same cell
-  const out = new Float64Array(count * 3);
-  const map = new Uint32Array(count);
-  const f = new Float64Array(1);
-  const u = new Uint32Array(f.buffer);
-  const slot = (x: number, y: number, z: number, insert: boolean): number => {
-    let h = 0x811c9dc5;
-    for (const c of [x, y, z]) {
-      f[0] = c;
-      h = Math.imul(h ^ (u[0] as number), 0x9e3779b1);
-      h = Math.imul(h ^ (u[1] as number), 0x85ebca77);
-    }
-    h = (h ^ (h >>> 15)) & (cap - 1);
-    for (;;) {
-      if (head[h] === -1) return insert ? h : -1;
-      if (keys[3 * h] === x && keys[3 * h + 1] === y && keys[3 * h + 2] === z) return h;
-      h = (h + 1) & (cap - 1);
-    }
-  };
+  let map: Uint32Array;
+  try {
+    map = wasm().weldPositions(xyz, tolerance);
+  } catch (e) {
+    throw toIsovolError(e, lastPanic);
+  }
   let n = 0;
-  for (let v = 0; v < count; v++) {
-    const x = xyz[3 * v] as number;
-    const y = xyz[3 * v + 1] as number;
-    const z = xyz[3 * v + 2] as number;
-    const cx = cell > 0 ? Math.floor((x - (lo[0] as number)) / cell) : x;
-    const cy = cell > 0 ? Math.floor((y - (lo[1] as number)) / cell) : y;
-    const cz = cell > 0 ? Math.floor((z - (lo[2] as number)) / cell) : z;
-    let found = -1;
-    // The vertex's own cell first (where duplicates are), then its 26 neighbours.
-    for (let o = 0; o < (cell > 0 ? 81 : 3) && found < 0; o += 3) {
-      const s = slot(cx + (NEIGHBOURS[o] as number), cy + (NEIGHBOURS[o + 1] as number), cz + (NEIGHBOURS[o + 2] as number), false);
-      for (let k = s < 0 ? -1 : (head[s] as number); k >= 0; k = next[k] as number) {
-        if (
-          Math.abs((out[3 * k] as number) - x) <= tol &&
-          Math.abs((out[3 * k + 1] as number) - y) <= tol &&
-          Math.abs((out[3 * k + 2] as number) - z) <= tol
-        ) {
-          found = k;
-          break;
-        }
-      }
-    }
-    if (found < 0) {
-      const s = slot(cx, cy, cz, true);
-      keys[3 * s] = cx;
-      keys[3 * s + 1] = cy;
-      keys[3 * s + 2] = cz;
-      next[n] = head[s] as number;
-      head[s] = n;
-      out[3 * n] = x;
-      out[3 * n + 1] = y;
-      out[3 * n + 2] = z;
-      found = n++;
-    }
-    map[v] = found;
+  for (let v = 0; v < count; v++) if ((map[v] as number) >= n) n = (map[v] as number) + 1;
+  const out = new Float64Array(3 * n);
+  let next = 0;
+  for (let v = 0; v < count && next < n; v++) {
+    const w = map[v] as number;
+    if (w !== next) continue; // welded vertices are numbered in order of first appearance
+    out[3 * w] = xyz[3 * v] as number;
+    out[3 * w + 1] = xyz[3 * v + 1] as number;
+    out[3 * w + 2] = xyz[3 * v + 2] as number;
+    next++;
   }
-  return { positions: out.subarray(0, 3 * n), map };
+  return { positions: out, map };
 }
-
-/** Cell offsets: (0, 0, 0) first, then the 26 neighbours. */
-const NEIGHBOURS = Int8Array.from(
-  [[0, 0, 0]].concat(
-    [-1, 0, 1].flatMap((x) => [-1, 0, 1].flatMap((y) => [-1, 0, 1].map((z) => [x, y, z]))).filter(([x, y, z]) => x !== 0 || y !== 0 || z !== 0),
-  ).flat(),
-);
 
 /** The welded triangles (faces that collapse under welding are dropped: they enclose nothing). */
 function triangles(g: BufferGeometry, count: number, map: Uint32Array): Uint32Array {

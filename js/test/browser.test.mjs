@@ -1,7 +1,7 @@
 // The package in headless Chromium: with WebGPU on SwiftShader (test/browser/page.mjs: the
 // browser loading path, backend 'auto' → webgpu, the CPU fall-back on device loss), and the
 // threaded build against the single-threaded one (test/browser/threads.mjs).
-// Skipped where no Chromium is installed (set ISOVOL_CHROMIUM to a binary to choose one).
+// Fails where no Chromium is installed, unless ISOVOL_ALLOW_SKIP=1 (ISOVOL_CHROMIUM picks a binary).
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { createServer } from 'node:http';
@@ -80,9 +80,15 @@ function assertChecks(results, atLeast) {
   assert.deepEqual(results.filter((r) => !r.ok).map((r) => `${r.name}: ${r.detail}`), []);
 }
 
-const skip = chromium ? false : 'no Chromium installed';
+// A missing browser fails (with the install hint) unless skipping is asked for: ISOVOL_ALLOW_SKIP=1.
+const allowSkip = process.env.ISOVOL_ALLOW_SKIP === '1';
+const skip = chromium || !allowSkip ? false : 'no Chromium installed (ISOVOL_ALLOW_SKIP=1)';
+const needChromium = () => {
+  if (!chromium) assert.fail('no Chromium found (install it: bash scripts/setup.sh web; set ISOVOL_CHROMIUM to a binary; or ISOVOL_ALLOW_SKIP=1 to skip)');
+};
 
 test('in headless Chromium (WebGPU on SwiftShader)', { skip, timeout: 180_000 }, async () => {
+  needChromium();
   const results = await runPage('/test/browser/index.html', {
     flags: ['--enable-unsafe-webgpu', '--enable-unsafe-swiftshader'],
   });
@@ -90,6 +96,7 @@ test('in headless Chromium (WebGPU on SwiftShader)', { skip, timeout: 180_000 },
 });
 
 test('the threaded build (isolated page, 3 threads) and the single-threaded build give the same bits', { skip, timeout: 400_000 }, async () => {
+  needChromium();
   const threaded = await runPage('/test/browser/threads.html?threads=3', { isolated: true });
   const single = await runPage('/test/browser/threads.html', { isolated: false });
   assert.equal(threaded.isolated, true, 'the COOP/COEP page is cross-origin isolated');

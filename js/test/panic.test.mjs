@@ -8,15 +8,19 @@ import { init, Deformer } from 'isovol';
 import { toIsovolError } from '../dist/errors.js';
 import { icosphere, throwsCode, rejectsCode } from './helpers.mjs';
 
-test('RuntimeError → internal with the panic message; the instance is refused afterwards', async () => {
+test('a real Rust panic: internal with the panic hook\'s message; the instance is refused afterwards', async () => {
   await init();
-  const d = await Deformer.create(icosphere(1), { dims: 4 });
+  const d = await Deformer.create(icosphere(1), { dims: 4, backend: 'cpu' });
+  throwsCode(() => d.panicForTesting(), 'internal', /panicked.*panicForTesting: a deliberate panic/);
+  throwsCode(() => d.positions(), 'internal', /aborted by an earlier panic.*deliberate panic/);
+  await rejectsCode(Deformer.create(icosphere(1)), 'internal', /earlier panic.*deliberate panic/);
+});
+
+test('RuntimeError → internal with lastPanic()\'s message, or says there was none', async () => {
   const e = toIsovolError(new WebAssembly.RuntimeError('unreachable'), () => 'isovol panicked (a bug, please report it): at lib.rs:1');
   assert.equal(e.code, 'internal');
   assert.match(e.message, /panicked.*lib\.rs:1/);
   assert.ok(e.cause instanceof WebAssembly.RuntimeError);
-  throwsCode(() => d.positions(), 'internal', /aborted by an earlier panic.*lib\.rs:1/);
-  await rejectsCode(Deformer.create(icosphere(1)), 'internal', /earlier panic/);
   const silent = toIsovolError(new WebAssembly.RuntimeError('unreachable'), () => undefined);
   assert.match(silent.message, /without a panic message/);
 });

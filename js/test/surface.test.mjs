@@ -51,7 +51,10 @@ test('a surface-point edit reaches its target and keeps the volume; without pres
   plain.dispose();
 });
 
-test("the cube edit reproduces the CLI's numbers", { skip: existsSync(cli) ? false : 'no release CLI (cargo build --release)' }, async () => {
+// A missing CLI fails (with the build hint) unless skipping is asked for: ISOVOL_ALLOW_SKIP=1.
+const skipCli = existsSync(cli) || process.env.ISOVOL_ALLOW_SKIP !== '1' ? false : 'no release CLI (ISOVOL_ALLOW_SKIP=1)';
+test("the cube edit reproduces the CLI's numbers", { skip: skipCli }, async () => {
+  assert.ok(existsSync(cli), `no release CLI at ${cli}: build it with \`cargo build --release\` (or ISOVOL_ALLOW_SKIP=1 to skip)`);
   const dir = mkdtempSync(join(tmpdir(), 'isovol-surface-'));
   try {
     execFileSync(cli, ['surface', 'example', 'cube', '-o', join(dir, 'cube.surface.json')]);

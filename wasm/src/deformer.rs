@@ -79,6 +79,22 @@ fn vec3s(flat: &[f64], field: &str) -> Result<Vec<DVec3>, Error> {
         .collect())
 }
 
+/// Welds `positions` (x, y, z per vertex) as the file readers do ([`isovol::mesh::weld::weld`]):
+/// bitwise-equal positions for `tolerance` 0, else within `tolerance` × the bounding-box
+/// diagonal (at most 0.1). Returns, for each vertex, its welded vertex, numbered in order of
+/// first appearance (a welded vertex sits where its first vertex does). The three.js adapter
+/// welds geometries with it.
+#[wasm_bindgen(js_name = weldPositions)]
+pub fn weld_positions(positions: Vec<f64>, tolerance: f64) -> Result<Vec<u32>, JsValue> {
+    let points = vec3s(&positions, "geometry.position").map_err(to_js)?;
+    let mesh = TriMesh::new(points, Vec::new()).map_err(to_js)?;
+    let (_, weld) = isovol::mesh::weld::weld(&mesh, &[], tolerance).map_err(|e| match e {
+        Error::InvalidArgument { message, .. } => to_js(arg("options.weldTolerance", message)),
+        e => to_js(e),
+    })?;
+    Ok(weld.map)
+}
+
 /// One `[x, y, z]`.
 fn vec3(flat: &[f64], field: &str) -> Result<DVec3, JsValue> {
     match vec3s(flat, field).map_err(to_js)?.as_slice() {
@@ -171,6 +187,13 @@ impl WasmDeformer {
         if let Some(g) = self.session.borrow_mut().gpu_mut() {
             g.set_fault_for_testing(Some(isovol::gpu::GpuFault { vertex, offset }));
         }
+    }
+
+    /// Testing hook: panics (the panic hook records the message, the instance aborts), so the
+    /// package's tests can check what a real panic becomes in JS.
+    #[wasm_bindgen(js_name = panicForTesting)]
+    pub fn panic_for_testing(&self) {
+        panic!("panicForTesting: a deliberate panic");
     }
 
     /// Testing hook: destroys the WebGPU device (as a lost GPU would), so the next `update()`

@@ -19,7 +19,7 @@ mod wire;
 use wasm_bindgen::prelude::*;
 
 #[cfg(feature = "deformer")]
-pub use deformer::{WasmDeformer, webgpu_exposed};
+pub use deformer::{WasmDeformer, webgpu_exposed, weld_positions};
 #[cfg(feature = "threads")]
 use errors::{arg, to_js};
 pub use errors::{error_codes, install_panic_hook, last_panic};

@@ -552,7 +552,8 @@ for (const mode of modes) {
       const px = await canvasPixels(page, `${mode}-06a-textured-glb-canvas`);
       await page.click('#show-lattice');
       assert.ok(px.red > 0.01 && px.blue > 0.01, `red ${px.red}, blue ${px.blue} of the canvas`);
-      assert.ok(px.grey < 0.002, `grey ${px.grey}: drawn with its own materials, not the plain one`);
+      // (The read-outs over the canvas are a few grey pixels; the plain material would be ~20 %.)
+      assert.ok(px.grey < 0.02, `grey ${px.grey}: drawn with its own materials, not the plain one`);
       assert.match(await page.textContent('#counts'), /162 vertices \(960 stored, welded at seams\) · 320 faces · 1 shell/);
       assert.equal(await page.isDisabled('#preserve'), false, `closed: preservation available (${await page.textContent('#notice')})`);
       await page.fill('#preset-amount', '60');

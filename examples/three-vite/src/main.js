@@ -192,7 +192,7 @@ async function loadModel(source) {
   mesh.material.vertexColors = true;
   mesh.material.needsUpdate = true;
   controls = new LatticeControls(target, camera, renderer.domElement, { helperOptions: { showFolds: true } });
-  mesh.add(controls.helper);
+  mesh.add(controls.getHelper());
   controls.mode = modeButton.dataset.mode;
   controls.addEventListener('change', () => {
     showVolume();

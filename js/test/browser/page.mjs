@@ -33,7 +33,11 @@ if (globalThis.GPUAdapter) {
 try {
   const { init, Deformer, gpuSupported } = await import('isovol');
   await init();
-  check('init() fetches the default wasm URL', true);
+  // The module was fetched from its default URL, next to dist/index.js (the resource timing
+  // entries name every URL the page loaded).
+  const dist = new URL('.', import.meta.resolve('isovol')).href;
+  const wasmUrls = performance.getEntriesByType('resource').map((e) => e.name).filter((n) => /isovol_bg\.wasm$/.test(n));
+  check('init() fetches the default wasm URL', wasmUrls.some((u) => u === `${dist}wasm/isovol_bg.wasm` || u === `${dist}wasm-threads/isovol_bg.wasm`), wasmUrls.join(', ') || 'no wasm fetched');
   const gpu = await gpuSupported();
   check('gpuSupported() is true (SwiftShader)', gpu === true, gpu);
   const bunny = new Uint8Array(await (await fetch('/assets/bunny.off')).arrayBuffer());
