@@ -11,9 +11,9 @@ import { icosphere, throwsCode, rejectsCode } from './helpers.mjs';
 test('a real Rust panic: internal with the panic hook\'s message; the instance is refused afterwards', async () => {
   await init();
   const d = await Deformer.create(icosphere(1), { dims: 4, backend: 'cpu' });
-  throwsCode(() => d.panicForTesting(), 'internal', /panicked.*panicForTesting: a deliberate panic/);
-  throwsCode(() => d.positions(), 'internal', /aborted by an earlier panic.*deliberate panic/);
-  await rejectsCode(Deformer.create(icosphere(1)), 'internal', /earlier panic.*deliberate panic/);
+  throwsCode(() => d.panicForTesting(), 'internal', /panicked.*panicForTesting: a deliberate panic/s);
+  throwsCode(() => d.positions(), 'internal', /aborted by an earlier panic.*deliberate panic/s);
+  await rejectsCode(Deformer.create(icosphere(1)), 'internal', /earlier panic.*deliberate panic/s);
 });
 
 test('RuntimeError → internal with lastPanic()\'s message, or says there was none', async () => {
