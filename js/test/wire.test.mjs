@@ -1,5 +1,5 @@
 // What crosses from Rust to JS as JSON (the frame report, the mesh validation) against the
-// TypeScript declarations of the package (dist/index.d.ts): a field Rust sends that TypeScript
+// TypeScript declarations of the package (dist/types.d.ts): a field Rust sends that TypeScript
 // does not declare, or a declared field Rust no longer sends, fails here.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
@@ -7,12 +7,12 @@ import { readFileSync } from 'node:fs';
 import { Deformer, init } from 'isovol';
 import { icosphere } from './helpers.mjs';
 
-const dts = readFileSync(new URL('../dist/index.d.ts', import.meta.url), 'utf8');
+const dts = readFileSync(new URL('../dist/types.d.ts', import.meta.url), 'utf8');
 
 /** The members of `export interface name` in the declarations: `{ all, required }`, own and inherited. */
 function declared(name) {
   const start = dts.search(new RegExp(`export interface ${name}\\b[^{]*\\{`));
-  assert.ok(start >= 0, `interface ${name} in dist/index.d.ts`);
+  assert.ok(start >= 0, `interface ${name} in dist/types.d.ts`);
   const head = dts.slice(start, dts.indexOf('{', start));
   let depth = 0;
   let i = dts.indexOf('{', start);
