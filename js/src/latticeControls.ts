@@ -12,18 +12,13 @@
  * controls.addEventListener('edit-end', (e) => undoStack.push(e.before));
  * ```
  *
- * Gestures (pointer events: mouse, pen and touch; the primary button):
- * - **nodes** mode (default): click a node to select it, Shift-click to add or remove it, drag a
- *   selected node to move the selection in the view plane — or along one lattice axis while
- *   {@link LatticeControls.axis} is set (keys X, Y, Z toggle it). Ctrl/⌘- or Shift-drag from
- *   empty space selects by box (Shift adds), as does any drag from empty space while
- *   {@link LatticeControls.boxSelect} is set (for touch). A click on empty space clears the
- *   selection. Other drags are left to the camera controls.
- * - **surface** mode: drag a point of the mesh and the volume-preserving correction puts that
- *   surface point exactly under the pointer (`Deformer.drag`, the paper's point constraint);
- *   Shift-click pins a surface point where it is. When a drag ends, the corrected lattice that
- *   met it becomes the lattice (so the next edit starts from what is shown) and the pins stay.
- * - Escape cancels a drag in progress (the lattice goes back to where it started).
+ * Gestures (pointer events: mouse, pen and touch; the primary button) are listed, one row
+ * each, in {@link LATTICE_GESTURES} (the README's table). In short: **nodes** mode (default)
+ * clicks, Shift-clicks and drags nodes (in the view plane, along a lattice axis locked with
+ * keys X, Y, Z, or along the selection's arrow dragged), Ctrl/⌘-drags a selection box, and
+ * leaves every other drag to the camera controls; **surface** mode drags a point of the mesh
+ * exactly under the pointer (`Deformer.drag`, the paper's point constraint) and Shift-click
+ * pins one; Escape cancels a drag, or clears the selection and the axis lock.
  *
  * Each change of the lattice asks for one `update()` of the geometry; while one is in flight
  * the next waits and only the newest lattice is computed (at most one in flight, one queued).
@@ -37,7 +32,12 @@ import { Controls, Matrix4, Plane, Ray, Raycaster, Vector2, Vector3 } from 'thre
 import type { Camera, EventListener as ThreeListener, OrthographicCamera, PerspectiveCamera } from 'three';
 import { IsovolError, invalidArgument } from './errors.js';
 import { LatticeHelper, type LatticeHelperOptions } from './latticeHelper.js';
-import type { IsovolGeometry } from './three.js';
+import type { LATTICE_GESTURES } from './gestures.js';
+import { closestOnLine, inRectangle, pointOnTriangle, raycastTriangles } from './picking.js';
+import { type LatticeTarget, checkTarget } from './latticeTarget.js';
+
+export type { LatticeTarget } from './latticeTarget.js';
+
 
 /** What a pointer drag does: move lattice nodes, or drag the mesh's surface. */
 export type LatticeControlsMode = 'nodes' | 'surface';
@@ -81,12 +81,17 @@ export interface LatticeControlsEventMap {
 }
 
 type Gesture =
-  | { kind: 'nodes'; pointer: number; origin: Float64Array; start: Float64Array; center: Vector3; plane: Plane; hit0: Vector3 | null; axis: Vector3 | null; t0: number; moved: boolean }
-  | { kind: 'surface'; pointer: number; start: Float64Array; index: number; hit: Vector3; plane: Plane; moved: boolean }
+  | { kind: 'nodes'; pointer: number; origin: Float64Array; start: Float64Array; center: Vector3; plane: Plane; hit0: Vector3 | null; axis: Vector3 | null; t0: number; arrow: Axis | null; moved: boolean }
+  | { kind: 'surface'; pointer: number; start: Float64Array; index: number; hit: Vector3; plane: Plane; point: [number, number, number]; moved: boolean }
   | { kind: 'box'; pointer: number; x0: number; y0: number; add: boolean; box: HTMLElement | null }
   | { kind: 'click'; pointer: number; x0: number; y0: number };
 
-const AXES: Record<'x' | 'y' | 'z', Vector3> = { x: new Vector3(1, 0, 0), y: new Vector3(0, 1, 0), z: new Vector3(0, 0, 1) };
+type Axis = 'x' | 'y' | 'z';
+
+/** How far from an arrow's shaft a pointer still grabs it, in CSS pixels. */
+const ARROW_PICK_PX = 7;
+
+const AXES: Record<Axis, Vector3> = { x: new Vector3(1, 0, 0), y: new Vector3(0, 1, 0), z: new Vector3(0, 0, 1) };
 
 /**
  * The lattice gizmo's pointer gestures (see the module docs). A three.js `Controls`: `object`
@@ -96,7 +101,7 @@ const AXES: Record<'x' | 'y' | 'z', Vector3> = { x: new Vector3(1, 0, 0), y: new
  */
 export class LatticeControls extends Controls<LatticeControlsEventMap, PerspectiveCamera | OrthographicCamera> {
   /** The deformed geometry. */
-  readonly target: IsovolGeometry;
+  readonly target: LatticeTarget;
   /** The camera the element shows (`object`; perspective or orthographic; the helper's nodes face it). */
   get camera(): PerspectiveCamera | OrthographicCamera {
     return this.object;
@@ -135,12 +140,9 @@ export class LatticeControls extends Controls<LatticeControlsEventMap, Perspecti
   #running: Promise<void> | null = null;
   #disposed = false;
 
-  constructor(target: IsovolGeometry, camera: Camera, domElement: HTMLElement, options: LatticeControlsOptions = {}) {
+  constructor(target: LatticeTarget, camera: Camera, domElement: HTMLElement, options: LatticeControlsOptions = {}) {
     super(checkCamera(camera), checkElement(domElement));
-    if (target === null || typeof target !== 'object' || !('deformer' in target) || !('restPositions' in target)) {
-      throw invalidArgument('target', 'must be an IsovolGeometry (from createDeformer in isovol/three)');
-    }
-    if (target.deformer.disposed) throw new IsovolError('disposed', 'the deformer was disposed');
+    checkTarget(target);
     const o = options ?? {};
     if (typeof o !== 'object') throw invalidArgument('options', 'must be an object');
     if (o.pickRadius !== undefined && (typeof o.pickRadius !== 'number' || !(o.pickRadius > 0))) {
@@ -245,10 +247,49 @@ export class LatticeControls extends Controls<LatticeControlsEventMap, Perspecti
 
   /** Removes every pin (and drag) and updates. */
   clearPins(): Promise<void> {
+    return this.setPins([]);
+  }
+
+  /**
+   * Replaces the pins with `points` (rest coordinates, as {@link LatticeControls.pins} gives
+   * them: an undo step's), drops any drag, and updates.
+   */
+  setPins(points: ReadonlyArray<readonly [number, number, number]>): Promise<void> {
     this.#check();
-    this.#pins = [];
+    if (this.#gesture?.kind === 'surface') this.#endGesture(true);
+    if (!Array.isArray(points)) throw invalidArgument('points', 'must be an array of [x, y, z] rest points');
+    const pins = points.map((p, i) => {
+      if (!Array.isArray(p) || p.length !== 3 || !p.every((c) => typeof c === 'number' && Number.isFinite(c))) {
+        throw invalidArgument(`points[${i}]`, 'must be [x, y, z] with finite numbers');
+      }
+      return [p[0], p[1], p[2]] as [number, number, number];
+    });
     this.target.deformer.clearDrags();
+    for (const p of pins) this.target.deformer.pin(p);
+    this.#pins = pins;
     return this.update();
+  }
+
+  /** Whether an update is in flight or queued. */
+  get updating(): boolean {
+    return this.#running !== null;
+  }
+
+  /** Resolves when no update is in flight or queued (without asking for one). */
+  idle(): Promise<void> {
+    return this.#running ?? Promise.resolve();
+  }
+
+  /** What the drag in progress moves: `nodes`, `surface` or a selection `box`; `null` without one. */
+  get dragKind(): 'nodes' | 'surface' | 'box' | null {
+    const g = this.#gesture;
+    return g === null || g.kind === 'click' ? null : g.kind;
+  }
+
+  /** During a surface drag, where the grabbed surface point is pulled to (the geometry's coordinates); `null` otherwise. */
+  get dragPoint(): [number, number, number] | null {
+    const g = this.#gesture;
+    return g !== null && g.kind === 'surface' ? [...g.point] : null;
   }
 
   /**
@@ -267,6 +308,7 @@ export class LatticeControls extends Controls<LatticeControlsEventMap, Perspecti
   /** The lattice node drawn under the client point (`clientX`, `clientY`), nearest to the eye, or -1. */
   pickNode(clientX: number, clientY: number): number {
     this.#check();
+    if (!this.helper.visible) return -1;
     const { x, y } = this.#local(clientX, clientY);
     const r = this.#pickRadius ?? this.helper.nodeSize / 2 + 4;
     let best = -1;
@@ -291,6 +333,46 @@ export class LatticeControls extends Controls<LatticeControlsEventMap, Perspecti
   }
 
   /**
+   * The selection's axis arrow under the client point (`x`, `y` or `z`: a drag there moves the
+   * selection along that lattice axis only), or `null`. Arrows are drawn while nodes are
+   * selected and the helper's `showAxes` is on.
+   */
+  pickAxis(clientX: number, clientY: number): Axis | null {
+    this.#check();
+    const arrows = this.#arrowsOnScreen();
+    if (arrows === null) return null;
+    const { x, y } = this.#local(clientX, clientY);
+    const { center: c } = arrows;
+    let best: Axis | null = null;
+    let bestDistance = ARROW_PICK_PX;
+    for (const a of ['x', 'y', 'z'] as const) {
+      const tip = arrows[a];
+      if (tip === null) continue;
+      // Distance to the drawn shaft, past its first 15 % (near the centre the three meet).
+      const dx = tip.x - c.x, dy = tip.y - c.y;
+      const l2 = dx * dx + dy * dy;
+      const t = l2 > 0 ? Math.max(0, Math.min(1, ((x - c.x) * dx + (y - c.y) * dy) / l2)) : 0;
+      const d = Math.hypot(c.x + t * dx - x, c.y + t * dy - y);
+      if (t > 0.15 && d < bestDistance) {
+        best = a;
+        bestDistance = d;
+      }
+    }
+    return best;
+  }
+
+  /** Where the tip of the selection's `axis` arrow is drawn, in client (CSS pixel) coordinates; `null` without arrows. */
+  axisHandleClientPosition(axis: Axis): { x: number; y: number } | null {
+    this.#check();
+    if (axis !== 'x' && axis !== 'y' && axis !== 'z') throw invalidArgument('axis', `\`${String(axis)}\`: use x, y or z`);
+    const arrows = this.#arrowsOnScreen();
+    const tip = arrows?.[axis] ?? null;
+    if (tip === null) return null;
+    const rect = this.#element().getBoundingClientRect();
+    return { x: rect.left + tip.x, y: rect.top + tip.y };
+  }
+
+  /**
    * The mesh's surface under the client point: the hit in the geometry's coordinates (`point`),
    * the rest-surface point it shows (`source`), and the triangle; `null` for none. Uses the last
    * read-back positions.
@@ -299,15 +381,9 @@ export class LatticeControls extends Controls<LatticeControlsEventMap, Perspecti
     this.#check();
     const ray = this.#ray(clientX, clientY).applyMatrix4(this.#inverse.copy(this.#matrix()).invert());
     const idx = this.target.deformer.indices();
-    const hit = raycast(ray, this.target.deformer.positions(), idx);
+    const hit = raycastTriangles(ray.origin.toArray(), ray.direction.toArray(), this.target.deformer.positions(), idx);
     if (hit === null) return null;
-    const rest = this.target.restPositions;
-    const w = [1 - hit.u - hit.v, hit.u, hit.v];
-    const source: [number, number, number] = [0, 0, 0];
-    for (let k = 0; k < 3; k++) {
-      const i = 3 * (idx[3 * hit.face + k] as number);
-      for (let a = 0; a < 3; a++) source[a] = (source[a] as number) + (w[k] as number) * (rest[i + a] as number);
-    }
+    const source = pointOnTriangle(hit, idx, this.target.restPositions);
     const p = ray.at(hit.t, new Vector3());
     return { point: [p.x, p.y, p.z], source, face: hit.face };
   }
@@ -335,7 +411,7 @@ export class LatticeControls extends Controls<LatticeControlsEventMap, Perspecti
     if (!this.#live() || this.#settling || (this.#gesture !== null && this.#gesture.kind !== 'click') || e.button !== 0) return;
     this.#pointer = { x: e.clientX, y: e.clientY };
     const shift = e.shiftKey;
-    const box = e.ctrlKey || e.metaKey || shift || this.boxSelect;
+    const box = e.ctrlKey || e.metaKey || this.boxSelect;
     if (this.mode === 'surface') {
       const hit = this.pickSurface(e.clientX, e.clientY);
       if (hit === null) return;
@@ -350,7 +426,15 @@ export class LatticeControls extends Controls<LatticeControlsEventMap, Perspecti
       const m = this.#matrix();
       const hitWorld = new Vector3(...hit.point).applyMatrix4(m);
       const index = this.target.deformer.drag(hit.source, hit.point);
-      this.#start(e, { kind: 'surface', pointer: e.pointerId, start: this.target.lattice.points(), index, hit: hitWorld, plane: this.#viewPlane(hitWorld), moved: false });
+      this.#start(e, { kind: 'surface', pointer: e.pointerId, start: this.target.lattice.points(), index, hit: hitWorld, plane: this.#viewPlane(hitWorld), point: hit.point, moved: false });
+      return;
+    }
+    if (!this.helper.visible) return;
+    const arrow = this.pickAxis(e.clientX, e.clientY);
+    if (arrow !== null) {
+      const anchor = this.#anchor(e.clientX, e.clientY, arrow);
+      this.#start(e, { kind: 'nodes', pointer: e.pointerId, origin: anchor.start, ...anchor, arrow, moved: false });
+      this.#showActiveAxis();
       return;
     }
     const n = this.pickNode(e.clientX, e.clientY);
@@ -359,7 +443,8 @@ export class LatticeControls extends Controls<LatticeControlsEventMap, Perspecti
       if (box) {
         this.boxSelect = false;
         this.#start(e, { kind: 'box', pointer: e.pointerId, x0: x, y0: y, add: shift, box: null });
-      } else {
+      } else if (!shift) {
+        // Shift-drag on empty space is the camera's (OrbitControls pans); a plain click clears.
         this.#gesture = { kind: 'click', pointer: e.pointerId, x0: x, y0: y };
       }
       return;
@@ -376,12 +461,12 @@ export class LatticeControls extends Controls<LatticeControlsEventMap, Perspecti
       lattice.select([n]);
       this.#selectionChanged();
     }
-    const anchor = this.#anchor(e.clientX, e.clientY);
-    this.#start(e, { kind: 'nodes', pointer: e.pointerId, origin: anchor.start, ...anchor, moved: false });
+    const anchor = this.#anchor(e.clientX, e.clientY, null);
+    this.#start(e, { kind: 'nodes', pointer: e.pointerId, origin: anchor.start, ...anchor, arrow: null, moved: false });
   }
 
-  /** Where a node drag measures from: the lattice now, the selection's centre, the pointer's hit on its plane or axis. */
-  #anchor(clientX: number, clientY: number): { start: Float64Array; center: Vector3; plane: Plane; hit0: Vector3 | null; axis: Vector3 | null; t0: number } {
+  /** Where a node drag measures from: the lattice now, the selection's centre, the pointer's hit on its plane or axis (the arrow's, else the locked one). */
+  #anchor(clientX: number, clientY: number, arrow: Axis | null): { start: Float64Array; center: Vector3; plane: Plane; hit0: Vector3 | null; axis: Vector3 | null; t0: number } {
     const start = this.target.lattice.points();
     const sel = this.target.lattice.selection;
     const center = new Vector3();
@@ -389,7 +474,7 @@ export class LatticeControls extends Controls<LatticeControlsEventMap, Perspecti
     center.divideScalar(Math.max(sel.length, 1)).applyMatrix4(this.#matrix());
     const plane = this.#viewPlane(center);
     const ray = this.#ray(clientX, clientY);
-    const axis = this.#axisWorld();
+    const axis = this.#axisWorld(arrow ?? this.axis);
     return { start, center, plane, hit0: ray.intersectPlane(plane, new Vector3()), axis, t0: axis === null ? 0 : lineParameter(ray, center, axis) };
   }
 
@@ -427,11 +512,12 @@ export class LatticeControls extends Controls<LatticeControlsEventMap, Perspecti
       }
       case 'nodes': {
         let d: Vector3 | null = null;
-        if (g.axis !== null && this.axis !== null) {
-          // Along the locked axis, in the geometry's coordinates exactly (the other two stay).
+        const along = g.arrow ?? this.axis;
+        if (g.axis !== null && along !== null) {
+          // Along the arrow's or the locked axis, in the geometry's coordinates exactly (the other two stay).
           const t = lineParameter(ray, g.center, g.axis);
-          const scale = this.#axisScale();
-          if (Number.isFinite(t) && Number.isFinite(g.t0) && scale > 0) d = AXES[this.axis].clone().multiplyScalar((t - g.t0) / scale);
+          const scale = this.#axisScale(along);
+          if (Number.isFinite(t) && Number.isFinite(g.t0) && scale > 0) d = AXES[along].clone().multiplyScalar((t - g.t0) / scale);
         } else if (g.hit0 !== null) {
           const p = ray.intersectPlane(g.plane, new Vector3());
           if (p !== null) {
@@ -454,7 +540,7 @@ export class LatticeControls extends Controls<LatticeControlsEventMap, Perspecti
         break;
       }
       case 'surface': {
-        const axis = this.#axisWorld();
+        const axis = this.#axisWorld(this.axis);
         let p: Vector3 | null;
         if (axis !== null) {
           const t = lineParameter(ray, g.hit, axis);
@@ -464,7 +550,8 @@ export class LatticeControls extends Controls<LatticeControlsEventMap, Perspecti
         }
         if (p === null) break;
         p.applyMatrix4(this.#inverse.copy(this.#matrix()).invert());
-        this.target.deformer.setDragTarget(g.index, [p.x, p.y, p.z]);
+        g.point = [p.x, p.y, p.z];
+        this.target.deformer.setDragTarget(g.index, g.point);
         g.moved = true;
         void this.update();
         break;
@@ -482,17 +569,15 @@ export class LatticeControls extends Controls<LatticeControlsEventMap, Perspecti
     if (g.kind === 'click') {
       this.#gesture = null;
       const { x, y } = this.#local(e.clientX, e.clientY);
-      // A click (not a camera drag) on empty space clears the selection.
+      // A click (not a camera drag) on empty space clears the selection (a Shift-click keeps it: no gesture).
       if (Math.hypot(x - g.x0, y - g.y0) < 4 && this.target.lattice.selection.length > 0) this.select([]);
       return;
     }
     if (g.kind === 'box') {
       const { x, y } = this.#local(e.clientX, e.clientY);
-      const [l, r, t, b] = [Math.min(g.x0, x), Math.max(g.x0, x), Math.min(g.y0, y), Math.max(g.y0, y)];
       const chosen = new Set(g.add ? this.target.lattice.selection : []);
-      this.#nodesOnScreen().forEach((s, n) => {
-        if (s !== null && s.x >= l && s.x <= r && s.y >= t && s.y <= b) chosen.add(n);
-      });
+      const screen = this.#nodesOnScreen().flatMap((s) => (s === null ? [Number.NaN, Number.NaN] : [s.x, s.y]));
+      for (const n of inRectangle(screen, g.x0, g.y0, x, y)) chosen.add(n);
       this.target.lattice.select(ascending(chosen));
       this.#endGesture(false);
       this.#selectionChanged();
@@ -511,10 +596,20 @@ export class LatticeControls extends Controls<LatticeControlsEventMap, Perspecti
       this.axis = this.axis === k ? null : k;
       const g = this.#gesture;
       // A node drag re-anchors on the new constraint (from where the nodes are now).
-      if (g !== null && g.kind === 'nodes') Object.assign(g, this.#anchor(this.#pointer.x, this.#pointer.y));
+      if (g !== null && g.kind === 'nodes') Object.assign(g, this.#anchor(this.#pointer.x, this.#pointer.y, g.arrow));
+      this.#showActiveAxis();
       this.dispatchEvent({ type: 'change' });
-    } else if (k === 'escape' && this.dragging) {
-      this.#endGesture(true);
+    } else if (k === 'escape') {
+      // During a drag Escape cancels it; otherwise it clears the selection and the axis lock.
+      if (this.dragging) {
+        this.#endGesture(true);
+        return;
+      }
+      const had = this.axis !== null;
+      this.axis = null;
+      this.#showActiveAxis();
+      if (this.target.lattice.selection.length > 0) this.select([]);
+      else if (had) this.dispatchEvent({ type: 'change' });
     }
   }
 
@@ -545,6 +640,7 @@ export class LatticeControls extends Controls<LatticeControlsEventMap, Perspecti
     if (g.kind === 'box') {
       g.box?.remove();
     } else if (live && g.kind === 'nodes') {
+      if (g.arrow !== null) this.#showActiveAxis();
       if (cancel && g.moved) {
         this.target.lattice.setPoints(g.origin);
         void this.update();
@@ -625,20 +721,42 @@ export class LatticeControls extends Controls<LatticeControlsEventMap, Perspecti
     return this.helper.matrixWorld;
   }
 
-  /** The locked lattice axis in world space (unit), or null. */
-  #axisWorld(): Vector3 | null {
-    if (this.axis === null) return null;
+  /** Lattice axis `axis` in world space (unit), or null. */
+  #axisWorld(axis: Axis | null): Vector3 | null {
+    if (axis === null) return null;
     const m = this.#matrix();
     const o = new Vector3().applyMatrix4(m);
-    const d = AXES[this.axis].clone().applyMatrix4(m).sub(o);
+    const d = AXES[axis].clone().applyMatrix4(m).sub(o);
     return d.lengthSq() > 0 ? d.normalize() : null;
   }
 
-  /** World length of one unit along the locked axis (the geometry's scale along it). */
-  #axisScale(): number {
-    if (this.axis === null) return 0;
+  /** World length of one unit along lattice axis `axis` (the geometry's scale along it). */
+  #axisScale(axis: Axis): number {
     const m = this.#matrix();
-    return AXES[this.axis].clone().applyMatrix4(m).sub(new Vector3().applyMatrix4(m)).length();
+    return AXES[axis].clone().applyMatrix4(m).sub(new Vector3().applyMatrix4(m)).length();
+  }
+
+  /** The axis the helper highlights: the dragged arrow's, else the locked one. */
+  #showActiveAxis(): void {
+    const g = this.#gesture;
+    const active = g !== null && g.kind === 'nodes' && g.arrow !== null ? g.arrow : this.axis;
+    if (this.helper.activeAxis !== active) {
+      this.helper.activeAxis = active;
+      this.helper.updateHighlights();
+    }
+  }
+
+  /** The selection's arrows on the element (centre and tips, element pixels), as the helper draws them; null without. */
+  #arrowsOnScreen(): { center: Vector3; x: Vector3 | null; y: Vector3 | null; z: Vector3 | null } | null {
+    if (!this.helper.visible) return null;
+    const rect = this.#element().getBoundingClientRect();
+    const arrows = this.helper.arrows(rect.height);
+    if (arrows === null) return null;
+    const { project } = this.#projector();
+    const at = (p: Vector3): Vector3 | null => project(p.x, p.y, p.z);
+    const center = at(arrows.center);
+    if (center === null) return null;
+    return { center, x: at(arrows.x), y: at(arrows.y), z: at(arrows.z) };
   }
 
   /** The plane through `p` facing the camera. */
@@ -742,40 +860,5 @@ function checkCamera(camera: Camera): PerspectiveCamera | OrthographicCamera {
 
 /** The parameter along the line `origin + t dir` of its point closest to the ray (NaN when parallel). */
 function lineParameter(ray: Ray, origin: Vector3, dir: Vector3): number {
-  // Closest points of two lines: solve for t on the line, s on the ray.
-  const w = origin.clone().sub(ray.origin);
-  const b = dir.dot(ray.direction);
-  const d = dir.dot(w);
-  const e = ray.direction.dot(w);
-  const denom = 1 - b * b;
-  if (Math.abs(denom) < 1e-9) return Number.NaN;
-  return (b * e - d) / denom;
-}
-
-/** Nearest triangle hit by `ray` (both sides), Möller–Trumbore. */
-function raycast(ray: Ray, p: Float32Array, idx: Uint32Array): { t: number; u: number; v: number; face: number } | null {
-  const o = ray.origin;
-  const d = ray.direction;
-  let best: { t: number; u: number; v: number; face: number } | null = null;
-  for (let f = 0; f < idx.length / 3; f++) {
-    const a = 3 * (idx[3 * f] as number);
-    const b = 3 * (idx[3 * f + 1] as number);
-    const c = 3 * (idx[3 * f + 2] as number);
-    const ax = p[a] as number, ay = p[a + 1] as number, az = p[a + 2] as number;
-    const e1x = (p[b] as number) - ax, e1y = (p[b + 1] as number) - ay, e1z = (p[b + 2] as number) - az;
-    const e2x = (p[c] as number) - ax, e2y = (p[c + 1] as number) - ay, e2z = (p[c + 2] as number) - az;
-    const px = d.y * e2z - d.z * e2y, py = d.z * e2x - d.x * e2z, pz = d.x * e2y - d.y * e2x;
-    const det = e1x * px + e1y * py + e1z * pz;
-    if (Math.abs(det) < 1e-300) continue;
-    const inv = 1 / det;
-    const tx = o.x - ax, ty = o.y - ay, tz = o.z - az;
-    const u = (tx * px + ty * py + tz * pz) * inv;
-    if (u < 0 || u > 1) continue;
-    const qx = ty * e1z - tz * e1y, qy = tz * e1x - tx * e1z, qz = tx * e1y - ty * e1x;
-    const v = (d.x * qx + d.y * qy + d.z * qz) * inv;
-    if (v < 0 || u + v > 1) continue;
-    const t = (e2x * qx + e2y * qy + e2z * qz) * inv;
-    if (t > 0 && (best === null || t < best.t)) best = { t, u, v, face: f };
-  }
-  return best;
+  return closestOnLine(ray.origin.toArray(), ray.direction.toArray(), origin.toArray(), dir.toArray());
 }

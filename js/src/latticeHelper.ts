@@ -40,8 +40,22 @@ import {
   Vector2,
   Vector3,
 } from 'three';
-import { IsovolError, invalidArgument } from './errors.js';
-import type { IsovolGeometry } from './three.js';
+import { invalidArgument, IsovolError } from './errors.js';
+import { type LatticeTarget, checkTarget as checkLatticeTarget } from './latticeTarget.js';
+
+/** A target whose geometry can carry the fold tint (an `IsovolGeometry`). */
+interface TintableTarget extends LatticeTarget {
+  readonly geometry: BufferGeometry;
+  readonly vertexMap: Uint32Array;
+}
+
+const isTintable = (t: LatticeTarget): t is TintableTarget => 'geometry' in t && 'vertexMap' in t;
+
+/** Length of the selection's axis arrows, in CSS pixels. */
+const ARROW_PX = 90;
+
+/** Unit vectors along the lattice axes. */
+const UNIT = { x: new Vector3(1, 0, 0), y: new Vector3(0, 1, 0), z: new Vector3(0, 0, 1) } as const;
 
 /** Options of {@link LatticeHelper} (every one has a default). */
 export interface LatticeHelperOptions {
@@ -70,21 +84,34 @@ export interface LatticeHelperOptions {
    * that a moving camera's nodes lag one frame; `LatticeControls` sets its own).
    */
   camera?: PerspectiveCamera | OrthographicCamera;
+  /**
+   * Draw three arrows along the lattice axes from the selection's centre while nodes are
+   * selected (default `true`): `LatticeControls` moves the selection along the arrow dragged.
+   */
+  showAxes?: boolean;
 }
 
-/** The cage of an {@link IsovolGeometry}'s lattice, as an `Object3D` (see the module docs). */
+/** The cage of a deformer's lattice (an `IsovolGeometry`'s, or any {@link LatticeTarget}'s), as an `Object3D` (see the module docs). */
 export class LatticeHelper extends Object3D {
   override readonly type: string = 'LatticeHelper';
-  /** The deformed geometry whose lattice this draws. */
-  readonly target: IsovolGeometry;
+  /** What this draws the lattice of (an `IsovolGeometry`, or any {@link LatticeTarget}). */
+  readonly target: LatticeTarget;
   /** The nodes: one camera-facing disc per lattice node, in node order (instance colours: selection, hover). */
   nodes: InstancedMesh<CircleGeometry, MeshBasicMaterial>;
   /** The darker rims behind the node discs (so nodes stay readable over a light mesh). */
   rims: InstancedMesh<CircleGeometry, MeshBasicMaterial>;
   /** The edges between neighbouring nodes. */
   readonly edges: LineSegments<BufferGeometry, LineBasicMaterial>;
+  /** The selection's axis arrows (three segments from its centre, one per lattice axis; vertex colours). */
+  readonly axes: LineSegments<BufferGeometry, LineBasicMaterial>;
+  /** The discs at the arrows' tips (x, y, z; instance colours). */
+  readonly axisTips: InstancedMesh<CircleGeometry, MeshBasicMaterial>;
   /** The node drawn in the hover colour, or -1 (set by {@link LatticeControls}). */
   hovered = -1;
+  /** Whether the selection's axis arrows are drawn (see {@link LatticeHelperOptions.showAxes}). */
+  showAxes: boolean;
+  /** The arrow drawn highlighted (the locked or dragged axis; set by {@link LatticeControls}), or `null`. */
+  activeAxis: 'x' | 'y' | 'z' | null = null;
   /** Whether folds are tinted (see {@link LatticeHelperOptions.showFolds}); applied by {@link LatticeHelper.update}. */
   showFolds: boolean;
   /** The camera the nodes face and are sized for (`null`: the last render's). */
@@ -106,8 +133,10 @@ export class LatticeHelper extends Object3D {
   #baseColors: Float32Array | null = null;
   #tinted = false;
   #disposed = false;
+  /** The selection's centre in the helper's coordinates (null: nothing selected). */
+  #center: Vector3 | null = null;
 
-  constructor(target: IsovolGeometry, options: LatticeHelperOptions = {}) {
+  constructor(target: LatticeTarget, options: LatticeHelperOptions = {}) {
     super();
     checkTarget(target);
     const o = options ?? {};
@@ -124,6 +153,8 @@ export class LatticeHelper extends Object3D {
     this.#hover = color(o.hoverColor ?? 0xffffff, 'options.hoverColor');
     this.#fold = color(o.foldColor ?? 0xff3344, 'options.foldColor');
     this.showFolds = o.showFolds === true;
+    if (this.showFolds && !isTintable(target)) throw invalidArgument('options.showFolds', 'tints an IsovolGeometry only (this target has no geometry to tint)');
+    this.showAxes = o.showAxes !== false;
     this.nodeSize = checkSize(o.nodeSize ?? 10);
     this.camera = o.camera ?? null;
     if (this.camera !== null) checkCamera(this.camera);
@@ -138,6 +169,25 @@ export class LatticeHelper extends Object3D {
     this.edges.renderOrder = depthTest ? 0 : 1000;
     this.edges.name = 'LatticeHelper.edges';
     this.add(this.edges);
+    this.axes = new LineSegments(
+      new BufferGeometry()
+        .setAttribute('position', new BufferAttribute(new Float32Array(18), 3))
+        .setAttribute('color', new BufferAttribute(new Float32Array(18), 3)),
+      new LineBasicMaterial({ vertexColors: true, depthTest: false, depthWrite: false, transparent: true }),
+    );
+    this.axes.frustumCulled = false;
+    this.axes.raycast = () => undefined;
+    this.axes.renderOrder = 1003;
+    this.axes.name = 'LatticeHelper.axes';
+    this.axes.visible = false;
+    this.add(this.axes);
+    this.axisTips = new InstancedMesh(new CircleGeometry(0.5, 16), new MeshBasicMaterial({ depthTest: false, depthWrite: false, transparent: true }), 3);
+    this.axisTips.frustumCulled = false;
+    this.axisTips.raycast = () => undefined;
+    this.axisTips.renderOrder = 1004;
+    this.axisTips.name = 'LatticeHelper.axisTips';
+    this.axisTips.visible = false;
+    this.add(this.axisTips);
     [this.rims, this.nodes] = this.#discs(0);
     this.update();
   }
@@ -199,6 +249,63 @@ export class LatticeHelper extends Object3D {
     }
     this.nodes.instanceMatrix.needsUpdate = true;
     this.rims.instanceMatrix.needsUpdate = true;
+    this.#layoutArrows(height);
+  }
+
+  /**
+   * The selection's axis arrows as drawn for a viewport `viewportHeight` CSS pixels high: the
+   * centre and the three tips, in the helper's (the geometry's) coordinates; `null` while
+   * nothing is selected, `showAxes` is off, or no camera is known yet.
+   */
+  arrows(viewportHeight = this.#viewportHeight): { center: Vector3; x: Vector3; y: Vector3; z: Vector3 } | null {
+    const camera = (this.camera ?? this.#seenCamera) as (PerspectiveCamera & OrthographicCamera) | null;
+    const c = this.#center;
+    if (!this.showAxes || c === null || camera === null) return null;
+    const height = viewportHeight > 0 ? viewportHeight : 600;
+    this.updateWorldMatrix(true, false);
+    camera.updateMatrixWorld();
+    const world = c.clone().applyMatrix4(this.matrixWorld);
+    const perspective = camera.isPerspectiveCamera === true;
+    const perPixel = perspective
+      ? (2 * Math.max(-world.clone().applyMatrix4(camera.matrixWorldInverse).z, 0) * Math.tan((camera.fov * Math.PI) / 360)) / (camera.zoom || 1) / height
+      : (camera.top - camera.bottom) / (camera.zoom || 1) / height;
+    const toLocal = new Matrix4().copy(this.matrixWorld).invert();
+    const origin = new Vector3().applyMatrix4(this.matrixWorld);
+    const tip = (u: Vector3): Vector3 => {
+      // A constant length on screen along the lattice axis as the scene shows it.
+      const d = u.clone().applyMatrix4(this.matrixWorld).sub(origin);
+      if (d.lengthSq() === 0) return c.clone();
+      return world.clone().addScaledVector(d.normalize(), ARROW_PX * perPixel).applyMatrix4(toLocal);
+    };
+    return { center: c.clone(), x: tip(UNIT.x), y: tip(UNIT.y), z: tip(UNIT.z) };
+  }
+
+  #layoutArrows(height: number): void {
+    const arrows = this.arrows(height);
+    this.axes.visible = arrows !== null;
+    this.axisTips.visible = arrows !== null;
+    if (arrows === null) return;
+    const p = this.axes.geometry.getAttribute('position') as BufferAttribute;
+    const camera = (this.camera ?? this.#seenCamera) as Camera;
+    const facing = camera.getWorldQuaternion(new Quaternion());
+    const toLocal = new Matrix4().copy(this.matrixWorld).invert();
+    const m = new Matrix4();
+    const world = new Vector3();
+    const size = new Vector3();
+    const centerWorld = arrows.center.clone().applyMatrix4(this.matrixWorld);
+    const perPixel = centerWorld.distanceTo(arrows.x.clone().applyMatrix4(this.matrixWorld)) / ARROW_PX;
+    for (const [i, a] of (['x', 'y', 'z'] as const).entries()) {
+      const t = arrows[a];
+      p.setXYZ(2 * i, arrows.center.x, arrows.center.y, arrows.center.z);
+      p.setXYZ(2 * i + 1, t.x, t.y, t.z);
+      // The tip disc: 12 CSS pixels across, facing the camera (sized in the scene's units).
+      world.copy(t).applyMatrix4(this.matrixWorld);
+      const s = Math.max(12 * perPixel, 1e-30);
+      m.compose(world, facing, size.set(s, s, s)).premultiply(toLocal);
+      this.axisTips.setMatrixAt(i, m);
+    }
+    p.needsUpdate = true;
+    this.axisTips.instanceMatrix.needsUpdate = true;
   }
 
   override updateMatrixWorld(force?: boolean): void {
@@ -248,8 +355,9 @@ export class LatticeHelper extends Object3D {
     this.#highlight();
   }
 
-  /** Node colours: the selection's, the hovered node's, the rest plain. */
+  /** Node colours: the selection's, the hovered node's, the rest plain; the arrows' centre and colours. */
   #highlight(): void {
+    this.#arrowsFromSelection();
     const n = this.nodes.count;
     for (let i = 0; i < n; i++) this.nodes.setColorAt(i, this.#color);
     if (this.hovered >= 0 && this.hovered < n) this.nodes.setColorAt(this.hovered, this.#hover);
@@ -258,8 +366,35 @@ export class LatticeHelper extends Object3D {
     if (this.nodes.instanceColor !== null) this.nodes.instanceColor.needsUpdate = true;
   }
 
+  /** The selection's centre (from the drawn points) and the arrows' colours (the active one highlighted). */
+  #arrowsFromSelection(): void {
+    const sel = this.target.lattice.selection;
+    const n = this.#points.length / 3;
+    let count = 0;
+    const c = new Vector3();
+    for (const i of sel) {
+      if (i >= n) continue;
+      c.x += this.#points[3 * i] as number;
+      c.y += this.#points[3 * i + 1] as number;
+      c.z += this.#points[3 * i + 2] as number;
+      count++;
+    }
+    this.#center = count > 0 ? c.divideScalar(count) : null;
+    const colors = this.axes.geometry.getAttribute('color') as BufferAttribute;
+    for (const [i, a] of (['x', 'y', 'z'] as const).entries()) {
+      const k = a === this.activeAxis ? ACTIVE_AXIS : (AXIS_COLORS[a] as Color);
+      colors.setXYZ(2 * i, k.r, k.g, k.b);
+      colors.setXYZ(2 * i + 1, k.r, k.g, k.b);
+      this.axisTips.setColorAt(i, k);
+    }
+    colors.needsUpdate = true;
+    if (this.axisTips.instanceColor !== null) this.axisTips.instanceColor.needsUpdate = true;
+    this.#layoutArrows(this.#viewportHeight);
+  }
+
   /** Writes (or clears) the fold tint in the geometry's `color` attribute. */
   #tintFolds(): void {
+    if (!isTintable(this.target)) return;
     const geometry = this.target.geometry;
     if (!this.showFolds) {
       if (this.#tinted) this.#restoreColors();
@@ -296,6 +431,7 @@ export class LatticeHelper extends Object3D {
   }
 
   #restoreColors(): void {
+    if (!isTintable(this.target)) return;
     const geometry = this.target.geometry;
     const base = this.#baseColors;
     if (base === null) {
@@ -323,17 +459,19 @@ export class LatticeHelper extends Object3D {
     }
     this.edges.geometry.dispose();
     this.edges.material.dispose();
+    this.axes.geometry.dispose();
+    this.axes.material.dispose();
+    this.axisTips.geometry.dispose();
+    this.axisTips.material.dispose();
+    this.axisTips.dispose();
     this.removeFromParent();
     // three ≥ r1xx sends a `dispose` event from Object3D.dispose (older ones have none).
     (Object3D.prototype as { dispose?: () => void }).dispose?.call(this);
   }
 }
 
-function checkTarget(target: IsovolGeometry): void {
-  if (target === null || typeof target !== 'object' || !('deformer' in target) || !('vertexMap' in target)) {
-    throw invalidArgument('target', 'must be an IsovolGeometry (from createDeformer in isovol/three)');
-  }
-  if (target.deformer.disposed) throw new IsovolError('disposed', 'the deformer was disposed');
+function checkTarget(target: LatticeTarget): void {
+  checkLatticeTarget(target);
 }
 
 function checkSize(px: unknown): number {
@@ -350,6 +488,10 @@ function checkCamera(camera: unknown): void {
 
 /** The rim colour of the node discs. */
 const RIM = new Color(0x1a1c22);
+
+/** The arrows' colours (x red, y green, z blue, as three's AxesHelper) and the active arrow's. */
+const AXIS_COLORS = { x: new Color(0xf24d4d), y: new Color(0x59e659), z: new Color(0x598cff) };
+const ACTIVE_AXIS = new Color(0xffff4d);
 
 function color(c: ColorRepresentation, name: string): Color {
   if (c === null || c === undefined || (typeof c !== 'number' && typeof c !== 'string' && !(typeof c === 'object' && 'r' in c))) {

@@ -34,7 +34,10 @@ export {
   type LatticeControlsMode,
   type LatticeControlsOptions,
   type LatticeEditKind,
+  type LatticeTarget,
 } from './latticeControls.js';
+export { closestOnLine, inRectangle, pointOnTriangle, rayPlane, raycastTriangles, type TriangleHit, type Vec3Like } from './picking.js';
+export { LATTICE_GESTURES, type LatticeGesture } from './gestures.js';
 
 /** Options of {@link createDeformer}: the deformer's options, plus how to write normals. */
 export interface GeometryDeformerOptions extends Omit<DeformerOptions, 'name'> {

@@ -444,3 +444,128 @@ test("three's Controls conventions: object is the camera, getHelper(), disconnec
   assert.equal(other.el.style.touchAction, '');
   s.target.dispose();
 });
+
+test("dragging the selection's y arrow moves it along the lattice y axis only; the arrows follow the selection", async () => {
+  const s = await scene();
+  assert.equal(s.controls.axisHandleClientPosition('y'), null, 'no arrows without a selection');
+  const n = isolatedNode(s.controls);
+  s.controls.select([n]);
+  const c = s.controls.nodeClientPosition(n);
+  const tip = s.controls.axisHandleClientPosition('y');
+  assert.ok(tip !== null, 'a selection shows the arrows');
+  // The arrow is ~90 CSS px long on screen, measured here from the node's projection.
+  const length = Math.hypot(tip.x - c.x, tip.y - c.y);
+  assert.ok(length > 20 && length <= 91, `y arrow ${length} px on screen`);
+  const grab = { x: c.x + 0.8 * (tip.x - c.x), y: c.y + 0.8 * (tip.y - c.y) };
+  assert.equal(s.controls.pickAxis(grab.x, grab.y), 'y');
+  const before = s.target.lattice.points();
+  const kinds = [];
+  s.controls.addEventListener('dragging-changed', (e) => kinds.push([e.value, s.controls.dragKind]));
+  drag(s.el, grab, { x: grab.x + 35, y: grab.y - 45 });
+  await s.controls.idle();
+  const after = s.target.lattice.points();
+  assert.ok(Math.abs(after[3 * n + 1] - before[3 * n + 1]) > 0.01, 'y moved');
+  assert.equal(after[3 * n], before[3 * n]);
+  assert.equal(after[3 * n + 2], before[3 * n + 2]);
+  assert.deepEqual(kinds, [[true, 'nodes'], [false, null]]);
+  assert.equal(s.controls.axis, null, 'an arrow drag does not lock the axis for later drags');
+  // The arrows start at the moved node now.
+  const moved = s.controls.nodeClientPosition(n);
+  const tip2 = s.controls.axisHandleClientPosition('x');
+  assert.ok(Math.hypot(tip2.x - moved.x, tip2.y - moved.y) > 20);
+  s.controls.helper.showAxes = false;
+  assert.equal(s.controls.pickAxis(grab.x, grab.y), null, 'showAxes off: no arrows to grab');
+  s.controls.dispose();
+});
+
+test('Shift-drag from empty space is left to the camera; Shift-click there keeps the selection; Escape clears the selection and the axis lock', async () => {
+  const s = await scene();
+  s.controls.select([0, 5]);
+  assert.equal(s.controls.pickNode(12, 22), -1);
+  const drags = [];
+  s.controls.addEventListener('dragging-changed', (e) => drags.push(e.value));
+  pointer(s.el, 'pointerdown', 12, 22, { shiftKey: true });
+  assert.equal(s.controls.dragging, false, 'no gizmo drag: OrbitControls pans');
+  pointer(s.el, 'pointermove', 200, 200, { shiftKey: true });
+  pointer(s.el, 'pointerup', 200, 200, { shiftKey: true, buttons: 0 });
+  pointer(s.el, 'pointerdown', 12, 22, { shiftKey: true });
+  pointer(s.el, 'pointerup', 12, 22, { shiftKey: true, buttons: 0 });
+  assert.deepEqual(drags, []);
+  assert.deepEqual([...s.controls.selection], [0, 5]);
+  s.doc.dispatchEvent(Object.assign(new Event('keydown'), { key: 'z' }));
+  assert.equal(s.controls.axis, 'z');
+  s.doc.dispatchEvent(Object.assign(new Event('keydown'), { key: 'Escape' }));
+  assert.deepEqual([...s.controls.selection], []);
+  assert.equal(s.controls.axis, null);
+  // A hidden helper picks nothing.
+  const n = isolatedNode(s.controls);
+  const p = s.controls.nodeClientPosition(n);
+  s.controls.helper.visible = false;
+  assert.equal(s.controls.pickNode(p.x, p.y), -1);
+  pointer(s.el, 'pointerdown', p.x, p.y);
+  pointer(s.el, 'pointerup', p.x, p.y, { buttons: 0 });
+  assert.deepEqual([...s.controls.selection], []);
+  s.controls.dispose();
+});
+
+test('any LatticeTarget: an object of its own (deformer, lattice, restPositions, update) is driven one update at a time; setPins replaces the pins', async () => {
+  const { positions, indices } = icosphere(2);
+  const { Deformer } = await import('isovol');
+  const deformer = await Deformer.create({ positions: Float64Array.from(positions), indices }, { dims: 4, backend: 'cpu' });
+  let inFlight = 0;
+  let most = 0;
+  const target = {
+    deformer,
+    lattice: deformer.lattice,
+    restPositions: Float64Array.from(positions),
+    async update() {
+      most = Math.max(most, ++inFlight);
+      try {
+        await deformer.update();
+      } finally {
+        inFlight--;
+      }
+    },
+  };
+  const camera = new THREE.PerspectiveCamera(45, W / H, 0.05, 100);
+  camera.position.set(2, 1.5, 4);
+  camera.lookAt(0, 0, 0);
+  const { el } = fakeElement();
+  const controls = new LatticeControls(target, camera, el);
+  throwsCode(() => new LatticeHelper(target, { showFolds: true }), 'invalid_argument', /options\.showFolds/);
+  throwsCode(() => new LatticeControls({ deformer }, camera, el), 'invalid_argument', /target/);
+  const pts = deformer.lattice.points();
+  for (let k = 1; k <= 10; k++) {
+    const q = pts.slice();
+    q[1] += 0.01 * k;
+    deformer.lattice.setPoints(q);
+    void controls.update();
+  }
+  assert.equal(controls.updating, true);
+  await controls.idle();
+  assert.equal(controls.updating, false);
+  assert.equal(most, 1);
+  // Pins: two rest points held, measured on the output surface (barycentric at a vertex = the vertex).
+  const v0 = [positions[0], positions[1], positions[2]];
+  const v1 = [positions[30], positions[31], positions[32]];
+  await controls.setPins([v0, v1]);
+  assert.deepEqual(controls.pins, [v0, v1]);
+  // A pin holds its point where the frame showed it when pinned.
+  const held = deformer.positions();
+  const q = deformer.lattice.points();
+  for (let i = 0; i < q.length; i += 3) q[i] *= 1.2;
+  deformer.lattice.setPoints(q);
+  await controls.update();
+  const out = deformer.positions();
+  for (const v of [0, 10]) {
+    const d = Math.hypot(out[3 * v] - held[3 * v], out[3 * v + 1] - held[3 * v + 1], out[3 * v + 2] - held[3 * v + 2]);
+    assert.ok(d < 1e-6, `pinned vertex ${v} moved ${d}`);
+  }
+  const free = Math.hypot(out[3] - held[3], out[4] - held[4], out[5] - held[5]);
+  assert.ok(free > 1e-3, `an unpinned vertex moves (${free})`);
+  throwsCode(() => controls.setPins([[0, 0]]), 'invalid_argument', /points\[0\]/);
+  await controls.setPins([]);
+  assert.deepEqual(controls.pins, []);
+  controls.dispose();
+  deformer.dispose();
+});
