@@ -588,8 +588,7 @@ export class LatticeControls extends Controls<LatticeControlsEventMap, Perspecti
 
   #onKeyDown(e: KeyboardEvent): void {
     if (!this.#live()) return;
-    const el = e.target as { tagName?: string; isContentEditable?: boolean } | null;
-    if (el !== null && (el.tagName === 'INPUT' || el.tagName === 'TEXTAREA' || el.tagName === 'SELECT' || el.isContentEditable === true)) return;
+    if (typingInto(e.target)) return;
     if (e.ctrlKey || e.metaKey || e.altKey) return;
     const k = e.key.toLowerCase();
     if (k === 'x' || k === 'y' || k === 'z') {
@@ -830,6 +829,17 @@ export class LatticeControls extends Controls<LatticeControlsEventMap, Perspecti
     doc.body.appendChild(el);
     return el;
   }
+}
+
+/** Input types whose focus takes no typed letters (the gizmo's keys still apply over them). */
+const KEYLESS_INPUTS = new Set(['checkbox', 'radio', 'range', 'button', 'submit', 'reset', 'color', 'file', 'image']);
+
+/** Whether a key event goes to a field that takes typing (text, a select's letter search, editable content). */
+function typingInto(target: EventTarget | null): boolean {
+  const el = target as { tagName?: string; type?: string; isContentEditable?: boolean } | null;
+  if (el === null || typeof el !== 'object') return false;
+  if (el.tagName === 'TEXTAREA' || el.tagName === 'SELECT' || el.isContentEditable === true) return true;
+  return el.tagName === 'INPUT' && !KEYLESS_INPUTS.has(String(el.type ?? 'text').toLowerCase());
 }
 
 function ascending(nodes: Iterable<number>): Uint32Array {

@@ -208,8 +208,12 @@ export class LatticeHelper extends Object3D {
       // The camera and viewport of this render, for the next layout when no camera is set.
       m.onBeforeRender = (renderer, _scene, camera) => {
         this.#seenCamera = camera;
-        const size = (renderer as { getSize?: (v: Vector2) => Vector2 }).getSize?.(new Vector2());
-        if (size !== undefined && size.y > 0) this.#viewportHeight = size.y;
+        // CSS pixels: the canvas's own height where it is in a page (a drawing buffer of another
+        // resolution than the canvas leaves it so), else the renderer's size.
+        const r = renderer as { getSize?: (v: Vector2) => Vector2; domElement?: { clientHeight?: number } };
+        const css = r.domElement?.clientHeight;
+        const size = typeof css === 'number' && css > 0 ? css : r.getSize?.(new Vector2()).y;
+        if (size !== undefined && size > 0) this.#viewportHeight = size;
       };
       this.add(m);
       return m;

@@ -5,7 +5,8 @@ import type { MeshFormat } from 'isovol';
 import { stopBounce } from './bounce.js';
 import { describeError, notice } from './dom.js';
 import { syncLatticeForm } from './form.js';
-import { commit, reapplyPins } from './snapshots.js';
+import { pinsFromGizmo } from './gizmo.js';
+import { commit } from './snapshots.js';
 import { app } from './state.js';
 
 /** Saves `bytes` as a download named `name`. */
@@ -39,9 +40,9 @@ export async function loadLatticeFile(file: File): Promise<void> {
     stopBounce();
     await app.quiesce();
     app.deformer.lattice.load(text);
-    app.selection.clear();
-    app.pins = [];
-    reapplyPins();
+    app.controls?.select([]);
+    await app.controls?.setPins([]);
+    pinsFromGizmo();
     syncLatticeForm();
     commit();
     app.dirty = true;

@@ -1,8 +1,8 @@
 // The panel's form and the deformer: settings read from the controls and applied (lattice
 // options, preservation, falloff), and the controls brought in line with the state.
 
+import type { V3 } from './camera.js';
 import { describeError, input, notice, select, setText } from './dom.js';
-import { selectionCenter } from './picking.js';
 import { app } from './state.js';
 
 /** The lattice asked for by the Lattice section (dims, basis and degree, knots). */
@@ -57,15 +57,27 @@ export function applyFalloff(): void {
   app.dirty = true;
 }
 
+/** Centre of the selected control points (null without a selection). */
+export function selectionCenter(): V3 | null {
+  const d = app.deformer;
+  const sel = d?.lattice.selection;
+  if (d === null || sel === undefined || sel.length === 0) return null;
+  const pts = d.lattice.points();
+  const c: V3 = [0, 0, 0];
+  for (const n of sel) for (let a = 0; a < 3; a++) c[a] = (c[a] as number) + (pts[3 * n + a] as number) / sel.length;
+  return c;
+}
+
 /** The selection's centre in the numeric fields (not the one being typed in) and its count. */
 export function syncNumeric(): void {
   const c = selectionCenter();
+  const count = app.deformer?.lattice.selection.length ?? 0;
   for (const [a, id] of ['x', 'y', 'z'].entries()) {
     const el = input(`num-${id}`);
     el.disabled = c === null;
     if (document.activeElement !== el) el.value = c === null ? '' : (c[a] as number).toPrecision(6);
   }
-  setText('selection', app.selection.size === 0 ? 'no control points selected' : `${app.selection.size} control point${app.selection.size === 1 ? '' : 's'} selected`);
+  setText('selection', count === 0 ? 'no control points selected' : `${count} control point${count === 1 ? '' : 's'} selected`);
 }
 
 /** The dims fields from the current lattice (after an undo or a loaded lattice). */

@@ -1,9 +1,8 @@
-// Keyboard shortcuts: Ctrl+Z / Ctrl+Shift+Z / Ctrl+Y undo and redo, X / Y / Z lock an axis
-// (again to unlock), Esc clears, Ctrl+A selects all, F frames. Typing in a field is left alone.
-// In the surface mode only undo / redo (of the surface's own history) and F apply.
+// The page's keyboard shortcuts: Ctrl+Z / Ctrl+Shift+Z / Ctrl+Y undo and redo, Ctrl+A selects
+// every node, F frames. Typing in a field is left alone. The gizmo's keys (X / Y / Z lock an
+// axis, Escape cancels or clears) are LatticeControls' own. In the surface mode only undo / redo
+// (of the surface's own history) and F apply.
 
-import { setText } from './dom.js';
-import { syncNumeric } from './form.js';
 import { restore } from './snapshots.js';
 import { app } from './state.js';
 import { frameSurface, surf, surfaceUndo } from './surfaceMode.js';
@@ -27,23 +26,10 @@ export function onKey(e: KeyboardEvent): void {
   } else if ((e.ctrlKey || e.metaKey) && k === 'y') {
     e.preventDefault();
     void restore(app.history.redo());
-  } else if (k === 'x' || k === 'y' || k === 'z') {
-    const a = 'xyz'.indexOf(k);
-    app.axisLock = app.axisLock === a ? -1 : a;
-    setText('axis-lock', app.axisLock < 0 ? 'free (view plane)' : `locked to ${k.toUpperCase()}`);
-    app.redraw = true;
-  } else if (k === 'escape') {
-    app.axisLock = -1;
-    setText('axis-lock', 'free (view plane)');
-    app.selection.clear();
-    syncNumeric();
-    app.redraw = true;
   } else if (k === 'a' && (e.ctrlKey || e.metaKey) && app.deformer !== null) {
     e.preventDefault();
-    app.selection = new Set(Array.from({ length: app.deformer.lattice.nodeCount }, (_, i) => i));
-    syncNumeric();
-    app.redraw = true;
-  } else if (k === 'f') {
+    app.controls?.select(Array.from({ length: app.deformer.lattice.nodeCount }, (_, i) => i));
+  } else if (k === 'f' && !e.ctrlKey && !e.metaKey) {
     frameAll();
     app.redraw = true;
   }

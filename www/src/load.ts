@@ -83,7 +83,6 @@ export async function loadMesh(bytes: MeshSource, name: string, companions: Comp
   const restBounds = bounds(app.rest);
   app.restDiagonal = len(sub(restBounds.max, restBounds.min));
   app.pins = [];
-  app.selection.clear();
   app.dragMarker = null;
   showDeformerView();
   frameAll();

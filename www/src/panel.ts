@@ -5,9 +5,9 @@ import { startBounce, stopBounce } from './bounce.js';
 import type { V3 } from './camera.js';
 import { $, describeError, fileInput, input, latticeInput, notice, select, viewport } from './dom.js';
 import { download, exportMesh, loadLatticeFile } from './files.js';
-import { applyFalloff, applyPreserve, latticeOptionsFromForm } from './form.js';
+import { applyFalloff, applyPreserve, latticeOptionsFromForm, selectionCenter } from './form.js';
+import { pinsFromGizmo, syncGizmo } from './gizmo.js';
 import { loadFile, loadSample, meshFile } from './load.js';
-import { selectionCenter } from './picking.js';
 import { onPresetChange, onPresetInput, onPresetKind } from './presets.js';
 import { commit, restore } from './snapshots.js';
 import { app } from './state.js';
@@ -50,22 +50,25 @@ export function wirePanel(): void {
   });
   input('falloff').addEventListener('input', applyFalloff);
   input('falloff').addEventListener('change', commit);
-  input('show-lattice').addEventListener('change', () => (app.redraw = true));
+  input('show-lattice').addEventListener('change', syncGizmo);
   select('mode').addEventListener('change', () => {
-    app.selection.clear();
-    app.redraw = true;
+    app.controls?.select([]);
+    syncGizmo();
   });
   $('box-mode').addEventListener('click', () => {
-    app.boxMode = !app.boxMode;
-    $('box-mode').classList.toggle('on', app.boxMode);
+    const controls = app.controls;
+    if (controls === null) return;
+    controls.boxSelect = !controls.boxSelect;
+    $('box-mode').classList.toggle('on', controls.boxSelect);
   });
   $('undo').addEventListener('click', () => void restore(app.history.undo()));
   $('redo').addEventListener('click', () => void restore(app.history.redo()));
-  $('reset').addEventListener('click', () => {
-    if (app.deformer === null) return;
+  $('reset').addEventListener('click', async () => {
+    if (app.deformer === null || app.controls === null) return;
     stopBounce();
     app.deformer.lattice.reset();
-    app.pins = [];
+    await app.controls.setPins([]);
+    pinsFromGizmo();
     commit();
     app.dirty = true;
   });
@@ -75,8 +78,10 @@ export function wirePanel(): void {
     await app.quiesce();
     try {
       app.deformer.lattice.configure(latticeOptionsFromForm());
-      app.selection.clear();
-      app.pins = [];
+      app.controls?.select([]);
+      await app.controls?.setPins([]);
+      pinsFromGizmo();
+      syncGizmo();
       applyFalloff();
       commit();
       app.dirty = true;
@@ -97,7 +102,7 @@ export function wirePanel(): void {
       if (!Number.isFinite(v)) return;
       const delta: V3 = [0, 0, 0];
       delta['xyz'.indexOf(a)] = v - (c['xyz'.indexOf(a)] as number);
-      app.deformer.lattice.move(delta, Uint32Array.from(app.selection));
+      app.deformer.lattice.move(delta, app.deformer.lattice.selection);
       commit();
       app.dirty = true;
     });

@@ -1,14 +1,10 @@
-// Pointer gestures on the canvas: orbit / pan / zoom, select, box-select, drag handles (free
-// in the view plane, along a locked axis or a widget arrow), drag and pin the surface. In the
-// B-spline surface mode the surface gestures are surfacePointer.ts's; the camera ones stay here.
+// The camera's pointer gestures on the canvas: orbit (drag from empty space), pan (right or
+// middle drag, or Shift-drag from empty space, as OrbitControls does) and zoom (wheel). The
+// lattice gizmo (gizmo.ts: isovol/three's LatticeControls) listens on the same canvas first and
+// takes what is its own — nodes, arrows, the box, the surface; in the B-spline surface mode the
+// surface gestures are surfacePointer.ts's.
 
 import { stopBounce } from './bounce.js';
-import { type V3, add, rayLine, rayPlane, scale, sub } from './camera.js';
-import { $, boxEl } from './dom.js';
-import { applyFalloff, surfaceMode, syncNumeric } from './form.js';
-import { node } from './overlay.js';
-import { hitSurface, nearestRestVertex, pickNode, pickWidgetAxis, selectionCenter } from './picking.js';
-import { commit, reapplyPins } from './snapshots.js';
 import { app } from './state.js';
 import { surf } from './surfaceMode.js';
 import { surfacePointerDown, surfacePointerMove, surfacePointerUp } from './surfacePointer.js';
@@ -19,6 +15,12 @@ function local(e: PointerEvent | WheelEvent | MouseEvent): [number, number] {
   return [e.clientX - r.left, e.clientY - r.top];
 }
 
+/** Before the gizmo sees a press: the bounce stops (the gizmo drags from the lattice at rest) and its camera is the one drawn. */
+function beforeGizmo(): void {
+  stopBounce();
+  app.viewer?.setCamera(app.camera);
+}
+
 function onPointerDown(e: PointerEvent): void {
   if (surf.active) {
     app.canvas.setPointerCapture(e.pointerId);
@@ -26,187 +28,38 @@ function onPointerDown(e: PointerEvent): void {
     surfacePointerDown(e, x, y);
     return;
   }
-  if (app.deformer === null) return;
-  app.canvas.setPointerCapture(e.pointerId);
+  const controls = app.controls;
+  // The gizmo took the press (a drag of nodes, an arrow, the surface, or a box).
+  if (app.deformer === null || controls === null || controls.dragging) return;
   const [x, y] = local(e);
-  stopBounce();
-  if (e.button === 2 || e.button === 1 || (e.button === 0 && e.shiftKey && !e.ctrlKey && pickNode(x, y) < 0 && !surfaceMode())) {
+  if (e.button === 2 || e.button === 1 || (e.button === 0 && e.shiftKey)) {
+    app.canvas.setPointerCapture(e.pointerId);
     app.gesture = { kind: 'pan', x, y, moved: false };
     return;
   }
-  if (e.button !== 0) return;
-  if (e.ctrlKey || e.metaKey || app.boxMode) {
-    app.gesture = { kind: 'box', x0: x, y0: y, x, y, add: e.shiftKey };
-    return;
-  }
-  const ray = app.camera.ray(x, y);
-  if (surfaceMode()) {
-    const hit = hitSurface(ray);
-    if (hit === null) {
-      app.gesture = { kind: 'orbit', x, y, moved: false };
-      return;
-    }
-    if (e.shiftKey) {
-      app.pins.push({ source: hit.source, vertex: nearestRestVertex(hit.source) });
-      app.deformer.pin(hit.source);
-      commit();
-      app.dirty = true;
-      return;
-    }
-    app.falloffCenter = hit.point;
-    applyFalloff();
-    const index = app.deformer.drag(hit.source, hit.point);
-    app.dragMarker = hit.point;
-    app.gesture = { kind: 'surface', index, source: hit.source, hit: hit.point, plane: app.camera.back(), moved: false };
-    return;
-  }
-  let axis = pickWidgetAxis(x, y);
-  const n = axis >= 0 ? -1 : pickNode(x, y);
-  if (axis < 0 && n < 0) {
-    app.gesture = { kind: 'orbit', x, y, moved: false };
-    return;
-  }
-  if (n >= 0) {
-    if (e.shiftKey) {
-      if (app.selection.has(n)) app.selection.delete(n);
-      else app.selection.add(n);
-    } else if (!app.selection.has(n)) {
-      app.selection = new Set([n]);
-    }
-    axis = app.axisLock;
-  }
-  if (app.selection.size === 0) return;
-  const center = selectionCenter() as V3;
-  app.falloffCenter = center;
-  applyFalloff();
-  const plane = app.camera.back();
-  app.gesture = {
-    kind: 'nodes',
-    start: app.deformer.lattice.points(),
-    center,
-    plane,
-    hit0: rayPlane(ray, center, plane),
-    t0: axis >= 0 ? rayLine(ray, center, unit(axis)) : null,
-    axis,
-    moved: false,
-  };
-  syncNumeric();
-  app.redraw = true;
-}
-
-function unit(a: number): V3 {
-  const u: V3 = [0, 0, 0];
-  u[a] = 1;
-  return u;
+  if (e.button !== 0 || e.ctrlKey || e.metaKey) return;
+  // In the surface-drag mode a press on the mesh is the gizmo's even when it starts no drag.
+  if (controls.mode === 'surface' && controls.pickSurface(e.clientX, e.clientY) !== null) return;
+  app.canvas.setPointerCapture(e.pointerId);
+  app.gesture = { kind: 'orbit', x, y, moved: false };
 }
 
 function onPointerMove(e: PointerEvent): void {
   const [x, y] = local(e);
   if (surf.active && (surfacePointerMove(x, y) || app.gesture === null)) return;
-  if (app.gesture === null) {
-    const h = surfaceMode() ? -1 : pickNode(x, y);
-    if (h !== app.hovered) {
-      app.hovered = h;
-      app.redraw = true;
-    }
-    return;
-  }
-  if (app.deformer === null) return;
   const g = app.gesture;
-  switch (g.kind) {
-    case 'orbit':
-    case 'pan': {
-      if (g.kind === 'orbit') app.camera.orbit(x - g.x, y - g.y);
-      else app.camera.pan(x - g.x, y - g.y);
-      g.x = x;
-      g.y = y;
-      g.moved = true;
-      app.redraw = true;
-      break;
-    }
-    case 'box': {
-      g.x = x;
-      g.y = y;
-      const [l, t] = [Math.min(g.x0, x), Math.min(g.y0, y)];
-      Object.assign(boxEl.style, { display: 'block', left: `${l}px`, top: `${t}px`, width: `${Math.abs(x - g.x0)}px`, height: `${Math.abs(y - g.y0)}px` });
-      break;
-    }
-    case 'nodes': {
-      const ray = app.camera.ray(x, y);
-      let delta: V3 | null = null;
-      if (g.axis >= 0 && g.t0 !== null) {
-        const t = rayLine(ray, g.center, unit(g.axis));
-        if (t !== null) delta = scale(unit(g.axis), t - g.t0);
-      } else if (g.hit0 !== null) {
-        const p = rayPlane(ray, g.center, g.plane);
-        if (p !== null) delta = sub(p, g.hit0);
-      }
-      if (delta === null) break;
-      const pts = g.start.slice();
-      for (const n of app.selection) {
-        for (let a = 0; a < 3; a++) pts[3 * n + a] = (pts[3 * n + a] as number) + (delta[a] as number);
-      }
-      app.deformer.lattice.setPoints(pts);
-      g.moved = true;
-      app.dirty = true;
-      break;
-    }
-    case 'surface': {
-      const p = rayPlane(app.camera.ray(x, y), g.hit, g.plane);
-      if (p === null) break;
-      let target = p;
-      if (app.axisLock >= 0) target = add(g.hit, scale(unit(app.axisLock), (p[app.axisLock] as number) - (g.hit[app.axisLock] as number)));
-      app.deformer.setDragTarget(g.index, target);
-      app.dragMarker = target;
-      g.moved = true;
-      app.dirty = true;
-      break;
-    }
-  }
+  if (g === null) return;
+  if (g.kind === 'orbit') app.camera.orbit(x - g.x, y - g.y);
+  else app.camera.pan(x - g.x, y - g.y);
+  g.x = x;
+  g.y = y;
+  g.moved = true;
+  app.redraw = true;
 }
 
-function onPointerUp(e: PointerEvent): void {
+function onPointerUp(): void {
   if (surf.active && surfacePointerUp()) return;
-  const g = app.gesture;
   app.gesture = null;
-  if (g === null || app.deformer === null) return;
-  const [x, y] = local(e);
-  if (g.kind === 'orbit' && !g.moved && !e.shiftKey) {
-    if (app.selection.size > 0) {
-      app.selection.clear();
-      app.redraw = true;
-    }
-  } else if (g.kind === 'box') {
-    boxEl.style.display = 'none';
-    const [l, r] = [Math.min(g.x0, x), Math.max(g.x0, x)];
-    const [t, b] = [Math.min(g.y0, y), Math.max(g.y0, y)];
-    if (!g.add) app.selection.clear();
-    const pts = app.deformer.lattice.points();
-    const vp = app.camera.viewProj();
-    for (let n = 0; n < pts.length / 3; n++) {
-      const [px, py, w] = app.camera.project(node(pts, n), vp);
-      if (w > 0 && px >= l && px <= r && py >= t && py <= b) app.selection.add(n);
-    }
-    app.boxMode = false;
-    $('box-mode').classList.remove('on');
-    app.redraw = true;
-  } else if (g.kind === 'nodes' && g.moved) {
-    commit();
-  } else if (g.kind === 'surface') {
-    void finishSurfaceDrag(g.moved);
-  }
-  syncNumeric();
-}
-
-/** A surface drag becomes a lattice edit: the corrected lattice that met it is kept. */
-async function finishSurfaceDrag(moved: boolean): Promise<void> {
-  if (app.deformer === null) return;
-  await app.whenIdle();
-  if (moved) app.deformer.lattice.setPoints(app.deformer.lattice.correctedPoints());
-  app.dragMarker = null;
-  reapplyPins();
-  commit();
-  app.dirty = true;
 }
 
 function onWheel(e: WheelEvent): void {
@@ -215,8 +68,9 @@ function onWheel(e: WheelEvent): void {
   app.redraw = true;
 }
 
-/** Listens on the current canvas (called for each canvas a renderer is opened on). */
+/** Listens on the current canvas (called for each canvas a renderer is opened on, before the gizmo connects to it). */
 export function attachPointer(): void {
+  app.canvas.addEventListener('pointerdown', beforeGizmo, { capture: true });
   app.canvas.addEventListener('pointerdown', onPointerDown);
   app.canvas.addEventListener('pointermove', onPointerMove);
   app.canvas.addEventListener('pointerup', onPointerUp);

@@ -1,10 +1,10 @@
-// Drawing a frame: the overlay (lattice, handles, move widget, pin and drag markers) handed to
-// the viewer with the camera, then the viewer's pass; a renderer that lost its device is reopened.
+// Drawing a frame: the overlay (pin and drag markers; the lattice is the gizmo's helper in the
+// scene) handed to the viewer with the camera, then the viewer's pass; a renderer that lost its
+// device is reopened.
 
-import { input, notice, noticeEl } from './dom.js';
-import { surfaceMode, syncNumeric } from './form.js';
-import { COLORS, Lines, Points, handleSize, latticeEdges, moveWidget, node } from './overlay.js';
-import { selectionCenter, widgetLength } from './picking.js';
+import { notice, noticeEl } from './dom.js';
+import { syncNumeric } from './form.js';
+import { COLORS, Lines, Points } from './overlay.js';
 import { app } from './state.js';
 import { drawSurfaceOverlay, showSurfaceMesh, surf } from './surfaceMode.js';
 import { openViewer, showDeformerView } from './view.js';
@@ -16,26 +16,13 @@ function drawOverlay(): void {
   if (app.viewer === null || app.deformer === null) return;
   const lines = new Lines();
   const points = new Points();
-  if (input('show-lattice').checked && !surfaceMode()) {
-    const pts = app.deformer.lattice.points();
-    const dims = app.deformer.lattice.dims;
-    latticeEdges(lines, pts, dims);
-    const size = handleSize(app.deformer.lattice.nodeCount);
-    for (let n = 0; n < pts.length / 3; n++) {
-      const c = app.selection.has(n) ? COLORS.selected : n === app.hovered ? COLORS.hovered : COLORS.handle;
-      points.point(node(pts, n), app.selection.has(n) ? size + 3 : size, c);
-    }
-    const c = selectionCenter();
-    if (c !== null) moveWidget(lines, points, c, widgetLength(c), app.gesture?.kind === 'nodes' && app.gesture.axis >= 0 ? app.gesture.axis : app.axisLock);
-  } else if (input('show-lattice').checked) {
-    latticeEdges(lines, app.deformer.lattice.correctedPoints(), app.deformer.lattice.dims);
-  }
   for (const p of app.pins) {
     // The exact pinned point is constrained; its marker sits on the nearest vertex as shown.
     const i = 3 * p.vertex;
     points.point([app.shown[i] as number, app.shown[i + 1] as number, app.shown[i + 2] as number], 10, COLORS.pin);
   }
-  if (app.dragMarker !== null) points.point(app.dragMarker, 12, COLORS.drag);
+  const dragged = app.controls?.dragPoint ?? null;
+  if (dragged !== null) points.point(dragged, 12, COLORS.drag);
   app.viewer.setLines(new Float32Array(lines.data));
   app.viewer.setPoints(new Float32Array(points.data));
 }

@@ -5,6 +5,7 @@ import { stopBounce } from './bounce.js';
 import type { V3 } from './camera.js';
 import { $, input } from './dom.js';
 import { applyFalloff, applyPreserve, preserveState, syncLatticeForm } from './form.js';
+import { syncGizmo } from './gizmo.js';
 import { type Snapshot, app } from './state.js';
 
 /** The current edit state. */
@@ -42,9 +43,12 @@ async function restoreNow(s: Snapshot | null): Promise<void> {
   await app.quiesce();
   const before = app.deformer.lattice.dims.join('x');
   app.deformer.lattice.load(s.lattice);
-  if (app.deformer.lattice.dims.join('x') !== before) app.selection.clear();
+  if (app.deformer.lattice.dims.join('x') !== before) {
+    app.controls?.select([]);
+    syncGizmo();
+  }
   app.pins = s.pins.map((p) => ({ source: [...p.source] as V3, vertex: p.vertex }));
-  reapplyPins();
+  await app.controls?.setPins(app.pins.map((p) => p.source));
   const [on, axes, scope] = s.preserve.split(':') as [string, string, string | undefined];
   input('preserve').checked = on === 'on' && app.closed;
   input('volume-each').checked = scope === 'each';
@@ -55,15 +59,6 @@ async function restoreNow(s: Snapshot | null): Promise<void> {
   syncLatticeForm();
   app.dirty = true;
   updateHistoryButtons();
-}
-
-/** Hands the pins to the deformer again, dropping any drag. */
-export function reapplyPins(): void {
-  if (app.deformer === null) return;
-  app.deformer.clearDrags();
-  // Pins are kept where the current output shows them; after an undo the output is the one of
-  // the restored lattice, so re-pin from their rest points' targets recorded at pin time.
-  for (const p of app.pins) app.deformer.pin(p.source);
 }
 
 /** Undo and Redo enabled when there is a step to go to. */

@@ -3,7 +3,7 @@
 // B-spline surface mode keeps its session beside it (`surf`, surfaceMode.ts).
 
 import type { Deformer, Report } from 'isovol';
-import type { IsovolScene } from 'isovol/three';
+import type { IsovolScene, LatticeControls } from 'isovol/three';
 import { OrbitCamera, type V3 } from './camera.js';
 import { $ } from './dom.js';
 import { History } from './history.js';
@@ -24,12 +24,13 @@ export interface Snapshot {
   falloff: string;
 }
 
-/** The pointer gesture in progress, from pointer-down to pointer-up. */
-export type Gesture =
-  | { kind: 'orbit' | 'pan'; x: number; y: number; moved: boolean }
-  | { kind: 'box'; x0: number; y0: number; x: number; y: number; add: boolean }
-  | { kind: 'nodes'; start: Float64Array; center: V3; plane: V3; hit0: V3 | null; t0: number | null; axis: number; moved: boolean }
-  | { kind: 'surface'; index: number; source: V3; hit: V3; plane: V3; moved: boolean };
+/** The camera gesture in progress, from pointer-down to pointer-up (the gizmo's are its own). */
+export interface Gesture {
+  kind: 'orbit' | 'pan';
+  x: number;
+  y: number;
+  moved: boolean;
+}
 
 export class AppState {
   // Renderer and volume pipeline.
@@ -40,6 +41,8 @@ export class AppState {
   deformer: Deformer | null = null;
   /** What the viewer draws of the deformer: the loaded asset's meshes (or its own mesh), bound to its frames. */
   view: IsovolScene | null = null;
+  /** The lattice gizmo (isovol/three) on the deformer: gestures, selection, pins, and the one update in flight. */
+  controls: LatticeControls | null = null;
 
   // The mesh.
   meshName = 'bunny';
@@ -51,15 +54,13 @@ export class AppState {
   /** Finished loads, successful or not (tests wait on it). */
   loadsDone = 0;
 
-  // Editing.
-  selection = new Set<number>();
-  hovered = -1;
-  axisLock = -1; // -1 free, 0/1/2: x/y/z
+  // Editing (the selection, the axis lock and the drag are the gizmo's).
+  /** The gizmo's pins, with the rest vertex each marker is drawn at. */
   pins: Pin[] = [];
+  /** The surface mode's dragged point (the B-spline surface's drag). */
   dragMarker: V3 | null = null;
   history = new History<Snapshot>({ lattice: '', pins: [], preserve: '', falloff: '' });
   gesture: Gesture | null = null;
-  boxMode = false;
   /** Where the falloff weights are centred: the last drag's point (else the selection, the view). */
   falloffCenter: V3 | null = null;
   /** The points a preset slider started from (null between slides). */
@@ -68,7 +69,6 @@ export class AppState {
   // The frame loop.
   dirty = true; // lattice or settings changed: run an update
   redraw = true; // camera or overlay changed: draw
-  updating = false;
   lastReport: Report | null = null;
   foldCount = 0;
   /** The frame on screen was copied on the GPU: `shown` and the fold flags are an older frame's. */
@@ -92,15 +92,15 @@ export class AppState {
   }
 
   /** Waits out the update in flight: structural changes (load, configure, a new mesh) need it. */
-  async quiesce(): Promise<void> {
-    while (this.updating) await new Promise((r) => setTimeout(r, 2));
+  quiesce(): Promise<void> {
+    return this.controls?.idle() ?? Promise.resolve();
   }
 
-  /** Resolves when no update is pending (tests and the surface drag use it). */
+  /** Resolves when no update is pending (the tests and the surface mode's entry use it). */
   async whenIdle(): Promise<void> {
-    // A frame kept on the GPU is followed by a read-back one once the gesture or bounce ends.
-    const settling = (): boolean => this.residentShown && this.gesture === null && !this.bouncing && !this.keepOnGpu;
-    while (this.dirty || this.updating || settling()) await new Promise((r) => setTimeout(r, 5));
+    // A frame kept on the GPU is followed by a read-back one once the drag or bounce ends.
+    const settling = (): boolean => this.residentShown && this.controls?.dragging !== true && !this.bouncing && !this.keepOnGpu;
+    while (this.dirty || this.controls?.updating === true || settling()) await new Promise((r) => setTimeout(r, 5));
   }
 }
 

@@ -5,11 +5,13 @@
 
 import { Surface, type SurfaceEditReport, type SurfaceScale, type SurfaceTessellation } from 'isovol';
 import { stopBounce } from './bounce.js';
-import { type Ray, type V3, add, len, raycastMesh, scale, sub } from './camera.js';
+import { raycastTriangles } from 'isovol/three';
+import { type Ray, type V3, add, len, scale, sub } from './camera.js';
 import { $, describeError, input, notice, select, setText } from './dom.js';
 import { History } from './history.js';
 import { COLORS, Lines, Points } from './overlay.js';
 import { app } from './state.js';
+import { syncGizmo } from './gizmo.js';
 import { bounds, frameAll, showDeformerView } from './view.js';
 
 /** A point of the surface by its parameters (what edits and pins take). */
@@ -103,6 +105,7 @@ function showModeUi(on: boolean): void {
   $('mode-surface').classList.toggle('on', on);
   app.gesture = null;
   app.dragMarker = null;
+  syncGizmo();
 }
 
 /** Opens what `make` gives (in the surface mode); a failure keeps the current surface. */
@@ -167,7 +170,7 @@ export function frameSurface(): void {
 export function pickSurface(ray: Ray): { point: V3; at: SurfacePoint } | null {
   const t = surf.tess;
   if (t === null) return null;
-  const hit = raycastMesh(ray, t.positions, t.indices);
+  const hit = raycastTriangles(ray.origin, ray.dir, t.positions, t.indices);
   if (hit === null) return null;
   // The triangle's corners carry their surface parameters: the barycentric mix of them is the
   // surface point under the cursor (up to the tessellation's flatness).

@@ -2,7 +2,8 @@
 // that it follows the cursor exactly (in the view plane through where it was grabbed),
 // shift-click pins a point, and anything off the surface orbits / pans as in the mesh mode.
 
-import { type V3, rayPlane, sub } from './camera.js';
+import { rayPlane } from 'isovol/three';
+import { type V3, sub } from './camera.js';
 import { app } from './state.js';
 import { type SurfacePoint, addPin, commitSurface, editSurface, evalSurface, pickSurface, surf } from './surfaceMode.js';
 
@@ -44,7 +45,8 @@ export function surfacePointerDown(e: PointerEvent, x: number, y: number): void 
 /** Pointer move; false when no surface drag is in progress (the camera gestures take it). */
 export function surfacePointerMove(x: number, y: number): boolean {
   if (drag === null) return false;
-  const goal = rayPlane(app.camera.ray(x, y), drag.through, drag.normal);
+  const ray = app.camera.ray(x, y);
+  const goal = rayPlane(ray.origin, ray.dir, drag.through, drag.normal);
   if (goal === null) return true;
   // Each move asks for the whole way from where the point is now, so it lands on the cursor
   // whatever the earlier moves reached.

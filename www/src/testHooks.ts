@@ -4,10 +4,8 @@
 
 import { threads, type Report } from 'isovol';
 import { stopBounce } from './bounce.js';
-import type { V3 } from './camera.js';
 import { noticeEl } from './dom.js';
 import { node } from './overlay.js';
-import { selectionCenter, widgetLength } from './picking.js';
 import { app } from './state.js';
 import { type SurfacePoint, controlNetPointCount, evalSurface, pickSurface, surf } from './surfaceMode.js';
 
@@ -24,21 +22,16 @@ const testHooks = {
     const p = app.camera.project(node(app.deformer!.lattice.points(), n));
     return [p[0] + r.left, p[1] + r.top];
   },
-  /** CSS-pixel position of the move widget's arrow tip along `axis` (null without a selection). */
+  /** CSS-pixel position of the tip of the selection's arrow along `axis` (0, 1, 2; null without a selection). */
   widgetTipOnPage: (axis: number): [number, number] | null => {
-    const c = selectionCenter();
-    if (c === null) return null;
-    const tip: V3 = [...c];
-    tip[axis] = (tip[axis] as number) + widgetLength(c);
-    const r = app.canvas.getBoundingClientRect();
-    const p = app.camera.project(tip);
-    return [p[0] + r.left, p[1] + r.top];
+    const p = app.controls?.axisHandleClientPosition((['x', 'y', 'z'] as const)[axis]!) ?? null;
+    return p === null ? null : [p.x, p.y];
   },
   pinCount: (): number => app.pins.length,
   loadsDone: (): number => app.loadsDone,
   diagonal: (): number => app.restDiagonal,
   latticePoints: (): number[] => Array.from(app.deformer?.lattice.points() ?? []),
-  selection: (): number[] => [...app.selection],
+  selection: (): number[] => [...(app.deformer?.lattice.selection ?? [])],
   folds: (): number => app.foldCount,
   /** Folded vertices counted from one Jacobian determinant per vertex (independent of the page's check). */
   jacobianFolds: (): number => Array.from(app.deformer?.jacobian() ?? []).filter((j) => !(j > 0)).length,

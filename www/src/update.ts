@@ -1,5 +1,6 @@
-// The frame loop: each animation frame advances the bounce, runs one update of the volume
-// pipeline when something changed (never two at once: \`updating\`), then draws if needed.
+// The frame loop: each animation frame advances the bounce, asks the gizmo for an update of the
+// volume pipeline when something changed (LatticeControls runs one at a time and merges the
+// asks), then draws if needed. One update itself (`runUpdate`) is the gizmo's target's.
 
 import { bounceFrame } from './bounce.js';
 import { describeError, notice, noticeEl } from './dom.js';
@@ -16,16 +17,23 @@ import type { Deformer } from 'isovol';
  */
 function staysOnGpu(d: Deformer): boolean {
   const viewer = app.viewer;
-  const animating = app.gesture !== null || app.bouncing || app.keepOnGpu;
+  const animating = app.controls?.dragging === true || app.bouncing || app.keepOnGpu;
   if (viewer === null || app.view === null || d.backend !== 'webgpu' || !animating) return false;
   const out = d.gpu;
   return out !== null && out.device === viewer.gpuDevice() && app.view.gpuReady(viewer.renderer);
 }
 
-/** One update: deformed positions to the viewer, the report, the fold check, the read-outs. */
-async function runUpdate(): Promise<void> {
-  if (app.deformer === null) return;
-  const d = app.deformer;
+/** One update of deformer `d`: deformed positions to the viewer, the report, the fold check, the read-outs. */
+export async function runUpdate(d: Deformer): Promise<void> {
+  if (d !== app.deformer || surf.active) return;
+  await updateBody(d);
+  app.updateCount++;
+  app.redraw = true;
+  app.frameTimes.push(performance.now());
+  if (app.frameTimes.length > 60) app.frameTimes.shift();
+}
+
+async function updateBody(d: Deformer): Promise<void> {
   const before = d.backend;
   const t0 = performance.now();
   const onGpu = staysOnGpu(d);
@@ -88,22 +96,15 @@ export async function frame(now: number): Promise<void> {
 }
 
 async function frameBody(now: number): Promise<void> {
-  if (!app.updating) bounceFrame(now);
-  // The gesture or bounce that kept frames on the GPU is over: one read-back frame.
-  if (app.residentShown && app.gesture === null && !app.bouncing && !app.keepOnGpu) app.dirty = true;
+  const controls = app.controls;
+  const busy = controls?.updating === true;
+  if (!busy) bounceFrame(now);
+  // The drag or bounce that kept frames on the GPU is over: one read-back frame.
+  if (app.residentShown && controls?.dragging !== true && !app.bouncing && !app.keepOnGpu) app.dirty = true;
   // The surface mode owns the viewer's mesh: mesh updates wait until the page is back on the mesh.
-  if (app.dirty && !app.updating && app.deformer !== null && !surf.active) {
+  if (app.dirty && !busy && controls !== null && !surf.active) {
     app.dirty = false;
-    app.updating = true;
-    try {
-      await runUpdate();
-      app.updateCount++;
-    } finally {
-      app.updating = false;
-    }
-    app.redraw = true;
-    app.frameTimes.push(performance.now());
-    if (app.frameTimes.length > 60) app.frameTimes.shift();
+    void controls.update();
   }
   if (app.redraw && app.viewer !== null) await draw(app.viewer);
 }

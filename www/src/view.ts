@@ -7,6 +7,7 @@ import type { IsovolScene } from 'isovol/three';
 import { Viewer, type DrawnPart } from './viewer.js';
 import type { V3 } from './camera.js';
 import { describeError, params, viewport } from './dom.js';
+import { attachGizmo } from './gizmo.js';
 import { attachPointer } from './pointer.js';
 import { app } from './state.js';
 
@@ -38,9 +39,10 @@ export function drawnParts(view: IsovolScene): DrawnPart[] {
   return view.meshes.map((mesh, i) => ({ mesh, map: view.bindings[i]!.vertexMap }));
 }
 
-/** Hands the deformer's drawn meshes to the viewer (after a load, the surface mode, a new viewer). */
+/** Hands the deformer's drawn meshes and the lattice gizmo to the viewer (after a load, the surface mode, a new viewer). */
 export function showDeformerView(): void {
   if (app.viewer !== null && app.view !== null) app.viewer.setContent(app.view.root, drawnParts(app.view));
+  attachGizmo();
   app.redraw = true;
 }
 

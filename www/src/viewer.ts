@@ -1,9 +1,9 @@
 // The page's renderer: three.js. `WebGPURenderer` on a device the page requests with the
 // adapter's limits (the deformer computes on the same device, so frames stay on the GPU), or
 // `WebGLRenderer` where WebGPU is missing. It draws what the page hands it — the loaded asset's
-// meshes with their own materials and textures, or a plain mesh — plus the overlay: lines
-// (lattice edges, move widget) and round screen-space points (handles, markers), both on top of
-// the mesh, and a red tint where the deformation folds.
+// meshes with their own materials and textures, or a plain mesh — the lattice gizmo's helper,
+// and the overlay: lines (the surface mode's control net) and round screen-space points
+// (markers), both on top of the mesh, and a red tint where the deformation folds.
 
 import {
   BufferAttribute,
@@ -101,6 +101,7 @@ export class Viewer {
   readonly #camera = new PerspectiveCamera();
   readonly #device: GpuDevice | undefined;
   #content: Object3D | null = null;
+  #gizmo: Object3D | null = null;
   #parts: DrawnPart[] = [];
   #plain: Mesh | null = null;
   readonly #untinted = new Map<Mesh, Untinted>();
@@ -335,6 +336,19 @@ export class Viewer {
       return m;
     };
     return [make(11), make(12)];
+  }
+
+  /** The three.js camera drawn with (the page's orbit camera, set by {@link Viewer.setCamera}). */
+  get camera(): PerspectiveCamera {
+    return this.#camera;
+  }
+
+  /** Draws `gizmo` (the lattice helper) in the scene instead of the one drawn; `null` removes it. */
+  setGizmo(gizmo: Object3D | null): void {
+    if (this.#gizmo === gizmo) return;
+    if (this.#gizmo !== null) this.#scene.remove(this.#gizmo);
+    this.#gizmo = gizmo;
+    if (gizmo !== null) this.#scene.add(gizmo);
   }
 
   /** The page's orbit camera, as three's camera. */
