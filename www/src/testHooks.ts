@@ -27,6 +27,8 @@ const testHooks = {
     const p = app.controls?.axisHandleClientPosition((['x', 'y', 'z'] as const)[axis]!) ?? null;
     return p === null ? null : [p.x, p.y];
   },
+  /** The orbit camera: yaw, pitch, target (x, y, z), distance. */
+  cameraPose: (): [number, number, number[], number] => [app.camera.yaw, app.camera.pitch, [...app.camera.target], app.camera.distance],
   pinCount: (): number => app.pins.length,
   loadsDone: (): number => app.loadsDone,
   diagonal: (): number => app.restDiagonal,

@@ -16,6 +16,7 @@ import { decodePng } from './png.mjs';
 import { uvSphere } from '../build/app/samples.js';
 import { readGlb, sceneVolume, seamSplitScene } from '../../js/test/glb.mjs';
 import { icosphere } from '../../js/test/helpers.mjs';
+import { LATTICE_GESTURES } from 'isovol/three';
 
 /** Two spheres of different sizes as one OBJ, and the face count of the first. */
 function twoSpheresObj() {
@@ -189,6 +190,11 @@ const median = (a) => {
 
 const timings = {};
 
+// The gizmo's gesture table (isovol/three's LATTICE_GESTURES): each row is run by a test below,
+// which marks it here once its effect was asserted; the suite's last test fails on a row none ran.
+const covered = new Set();
+const covers = (...ids) => ids.forEach((id) => covered.add(id));
+
 for (const mode of modes) {
   // The corrected volume's bound: f32 rounding on WebGPU, the f64 corrector's on the CPU.
   const bound = mode === 'webgpu' ? 1e-5 : 1e-12;
@@ -247,11 +253,13 @@ for (const mode of modes) {
       const before = await lattice(page);
       await dragNode(page, n, 70, -50);
       assert.deepEqual(await page.evaluate(() => window.isovolDemo.selection()), [n]);
+      covers('click-node');
       const after = await lattice(page);
       const moved = Math.hypot(after[3 * n] - before[3 * n], after[3 * n + 1] - before[3 * n + 1], after[3 * n + 2] - before[3 * n + 2]);
       assert.ok(moved > 0.01, `node ${n} moved only ${moved}`);
       const others = after.filter((v, i) => Math.floor(i / 3) !== n && v !== before[i]).length;
       assert.equal(others, 0, 'only the dragged node moves');
+      covers('drag-node');
       const r = await report(page);
       const plainChange = Math.abs(r.plainFfd - r.reference) / r.reference;
       assert.ok(plainChange > 1e-4, `the drag barely changes the plain FFD volume (${plainChange})`);
@@ -293,6 +301,7 @@ for (const mode of modes) {
       assert.equal(after[3 * n + 1], before[3 * n + 1]);
       assert.equal(after[3 * n + 2], before[3 * n + 2]);
       assert.ok((await report(page)).relativeError <= bound);
+      covers('axis-key');
     });
 
     test('shift-click adds to the selection; ctrl-drag box-selects', async () => {
@@ -307,7 +316,8 @@ for (const mode of modes) {
       await page.mouse.click(pb[0], pb[1]);
       await page.keyboard.up('Shift');
       const sel = await page.evaluate(() => window.isovolDemo.selection());
-      assert.ok(sel.length >= 2, `selection ${JSON.stringify(sel)}`);
+      assert.ok(sel.includes(a) && sel.includes(b), `selection ${JSON.stringify(sel)}`);
+      covers('shift-click-node');
       const box = await page.locator('canvas').boundingBox();
       await page.keyboard.down('Control');
       await dragFrom(page, [box.x + 5, box.y + 5], box.width - 10, box.height - 10, 5);
@@ -316,6 +326,7 @@ for (const mode of modes) {
       const count = await page.evaluate(() => window.isovolDemo.nodeCount());
       assert.ok(all > count / 4, `box selected ${all} of ${count}`);
       assert.match(await page.textContent('#selection'), new RegExp(`${all} control points selected`));
+      covers('ctrl-drag-empty');
       await page.keyboard.press('Escape');
     });
 
@@ -419,12 +430,15 @@ for (const mode of modes) {
     test('surface drag (direct manipulation) meets the target and keeps the volume', async () => {
       await page.selectOption('#mode', 'surface');
       const box = await page.locator('canvas').boundingBox();
+      const before = await lattice(page);
       // The bunny's body is at the view's centre.
       await dragFrom(page, [box.x + box.width / 2, box.y + box.height / 2 + 40], 40, -30);
       const r = await report(page);
       assert.ok(r.relativeError <= bound, JSON.stringify(r));
       const text = await page.textContent('#vol-out');
       assert.ok(Number(text) > 0, text);
+      assert.notDeepEqual(await lattice(page), before, 'the drag became a lattice edit');
+      covers('drag-surface');
       await shot('05-surface-drag');
       await page.selectOption('#mode', 'lattice');
     });
@@ -445,7 +459,55 @@ for (const mode of modes) {
       assert.equal(after[3 * n], before[3 * n]);
       assert.equal(after[3 * n + 2], before[3 * n + 2]);
       assert.ok((await report(page)).relativeError <= bound);
+      covers('drag-arrow');
       await page.keyboard.press('Escape');
+    });
+
+    test('camera and selection gestures: drags from empty space orbit (Shift: pan) and leave the lattice; a click there clears the selection, a Shift-click keeps it; Escape cancels a drag, else clears the selection and the axis lock', async () => {
+      const box = await page.locator('canvas').boundingBox();
+      const corner = [box.x + 6, box.y + box.height - 6];
+      const pose = () => page.evaluate(() => window.isovolDemo.cameraPose());
+      const n = await isolatedNode(page);
+      const p = await page.evaluate((k) => window.isovolDemo.nodeOnPage(k), n);
+      await page.mouse.click(p[0], p[1]);
+      const points = await lattice(page);
+      const [yaw0, , t0] = await pose();
+      await dragFrom(page, corner, 60, -30);
+      const [yaw1, , t1] = await pose();
+      assert.notEqual(yaw1, yaw0, 'a drag from empty space orbits');
+      assert.deepEqual(t1, t0, 'orbiting keeps the target');
+      covers('drag-empty');
+      await page.keyboard.down('Shift');
+      await dragFrom(page, corner, 60, -30);
+      await page.mouse.click(corner[0], corner[1]);
+      await page.keyboard.up('Shift');
+      const [yaw2, , t2] = await pose();
+      assert.equal(yaw2, yaw1, 'a Shift-drag does not orbit');
+      assert.notDeepEqual(t2, t1, 'a Shift-drag pans (the target moves)');
+      assert.deepEqual(await lattice(page), points, 'camera gestures leave the lattice');
+      assert.deepEqual(await page.evaluate(() => window.isovolDemo.selection()), [n], 'no box select, and a Shift-click on empty space keeps the selection');
+      covers('shift-drag-empty');
+      await page.mouse.click(corner[0], corner[1]);
+      assert.deepEqual(await page.evaluate(() => window.isovolDemo.selection()), [], 'a click on empty space clears the selection');
+      covers('click-empty');
+      // Escape mid-drag puts the lattice back; without a drag it clears the selection and the lock.
+      const q = await page.evaluate((k) => window.isovolDemo.nodeOnPage(k), n);
+      await page.mouse.move(q[0], q[1]);
+      await page.mouse.down();
+      for (let i = 1; i <= 6; i++) await page.mouse.move(q[0] + 8 * i, q[1] - 5 * i);
+      await idle(page);
+      assert.notDeepEqual(await lattice(page), points, 'the drag moved the node');
+      await page.keyboard.press('Escape');
+      await page.mouse.up();
+      await idle(page);
+      assert.deepEqual(await lattice(page), points, 'Escape cancelled the drag');
+      await page.keyboard.press('y');
+      assert.equal(await page.textContent('#axis-lock'), 'locked to Y');
+      await page.keyboard.press('Escape');
+      assert.equal(await page.textContent('#axis-lock'), 'free (view plane)');
+      assert.deepEqual(await page.evaluate(() => window.isovolDemo.selection()), []);
+      covers('escape');
+      assert.ok((await report(page)).relativeError <= bound);
     });
 
     test('pins hold while another surface point is dragged', async () => {
@@ -457,6 +519,7 @@ for (const mode of modes) {
       await page.keyboard.up('Shift');
       await idle(page);
       assert.equal(await page.evaluate(() => window.isovolDemo.pinCount()), 1, 'shift-click on the surface pins');
+      covers('shift-click-surface');
       await dragFrom(page, [cx + 40, cy + 50], 30, -40);
       await page.waitForTimeout(100);
       await idle(page);
@@ -959,5 +1022,11 @@ for (const mode of modes) {
         }
       });
     }
+
+    test("every gesture of the gizmo's table (LATTICE_GESTURES) was run and asserted above", () => {
+      const missing = LATTICE_GESTURES.map((g) => g.id).filter((id) => !covered.has(id));
+      covered.clear();
+      assert.deepEqual(missing, [], 'gestures no test ran on the page');
+    });
   });
 }
