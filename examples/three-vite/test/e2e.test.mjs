@@ -12,6 +12,7 @@ import { after, afterEach, before, describe, test } from 'node:test';
 import { By } from 'selenium-webdriver';
 import { BROWSERS, Button, INSTALL_ERROR_COLLECTOR, Key, click, drag, pageErrors, screenshot, selectedBrowsers } from './browsers.mjs';
 import { startServer } from './serve.mjs';
+import { LATTICE_GESTURES } from 'isovol/three';
 
 // The servers (env E2E_SERVERS, default all four): `static` serves dist/ with a plain Node
 // server (what any static host with the two headers does), `plain` the same without the
@@ -171,6 +172,7 @@ const CASES = [
   },
   {
     name: 'a mouse drag across the empty background orbits the camera',
+    gestures: ['drag-empty'],
     async run({ driver }) {
       const { w, h } = await driver.executeScript('return { w: innerWidth, h: innerHeight }');
       const from = { x: w * 0.92, y: h * 0.88 }, to = { x: w * 0.62, y: h * 0.80 };
@@ -205,6 +207,7 @@ const CASES = [
   },
   {
     name: 'mouse-dragging a lattice node deforms the mesh and keeps the volume measured from the geometry',
+    gestures: ['click-node', 'drag-node'],
     async run({ driver, browser, server }) {
       const a = await inPage(driver, `
         const { controls, mesh } = window.example;
@@ -237,6 +240,7 @@ const CASES = [
   },
   {
     name: 'a Ctrl-drag box-selects the nodes inside it; with key Y a drag moves them all along y only',
+    gestures: ['ctrl-drag-empty', 'axis-key'],
     async run({ driver, browser, server }) {
       const box = await inPage(driver, `
         const { controls } = window.example;
@@ -298,7 +302,74 @@ const CASES = [
     },
   },
   {
+    name: 'the rest of the gesture table: Shift-click toggles a node, its arrow moves it along one axis, Shift-drag on empty space pans and selects nothing, a click there clears, Escape cancels a drag or clears, Shift-click on the mesh pins',
+    gestures: ['shift-click-node', 'drag-arrow', 'shift-drag-empty', 'click-empty', 'escape', 'shift-click-surface'],
+    // The gestures are the page's, whatever serves it: one server is enough.
+    servers: ['static'],
+    async run({ driver }) {
+      const state = `const { controls } = window.example; return { selection: [...controls.selection], points: [...controls.target.lattice.points()], axis: controls.axis, pins: controls.pins.length };`;
+      const a = await inPage(driver, `const p = isolatedNode(window.example.controls); return p && { ...p, n: window.example.controls.pickNode(p.x, p.y) };`);
+      assert.ok(a !== null, 'a node drawn apart from the others');
+      await click(driver, a);
+      await click(driver, a, { key: Key.SHIFT });
+      assert.deepEqual((await driver.executeScript(state)).selection, [], 'Shift-click removes a selected node');
+      await click(driver, a, { key: Key.SHIFT });
+      assert.deepEqual((await driver.executeScript(state)).selection, [a.n], 'Shift-click adds it again');
+      // Its y arrow: grab the shaft at 80 % and pull up and sideways.
+      const tip = await driver.executeScript(`return window.example.controls.axisHandleClientPosition('y');`);
+      assert.ok(tip !== null, 'a selection shows its arrows');
+      const grab = { x: a.x + 0.8 * (tip.x - a.x), y: a.y + 0.8 * (tip.y - a.y) };
+      const before = await driver.executeScript(state);
+      await drag(driver, grab, { x: grab.x + 35, y: grab.y - 45 }, { steps: 8 });
+      const after = await settled(driver, state);
+      const k = 3 * a.n;
+      assert.ok(Math.abs(after.points[k + 1] - before.points[k + 1]) > 1e-3, 'the arrow moved the node along y');
+      assert.deepEqual([after.points[k], after.points[k + 2]], [before.points[k], before.points[k + 2]], 'x and z stayed exactly');
+      assert.equal(after.axis, null, 'an arrow drag locks nothing for later drags');
+      // Shift-drag from empty space pans (OrbitControls) and box-selects nothing.
+      const { w, h } = await driver.executeScript('return { w: innerWidth, h: innerHeight }');
+      const from = { x: w * 0.90, y: h * 0.30 };
+      assert.equal(await inPage(driver, 'return hitsMesh(arguments[0], arguments[1]) || window.example.controls.pickNode(arguments[0], arguments[1]) >= 0;', from.x, from.y), false);
+      const p0 = await driver.executeScript(POSE);
+      await drag(driver, from, { x: from.x - 120, y: from.y + 60 }, { steps: 8, key: Key.SHIFT });
+      assertPanned(p0, await driver.executeScript(POSE), 'Shift-drag');
+      assert.deepEqual((await driver.executeScript(state)).selection, [a.n], 'a Shift-drag on empty space selects nothing');
+      await click(driver, from);
+      assert.deepEqual((await driver.executeScript(state)).selection, [], 'a click on empty space clears the selection');
+      // Escape mid-drag puts the lattice back; Escape otherwise clears the selection and the lock.
+      const at = await driver.executeScript(`return window.example.controls.nodeClientPosition(arguments[0]);`, a.n);
+      const rest = await settled(driver, state);
+      await driver.actions().move({ x: Math.round(at.x), y: Math.round(at.y), origin: 'viewport' }).press().move({ x: Math.round(at.x + 40), y: Math.round(at.y - 30), origin: 'viewport', duration: 50 }).perform();
+      assert.notDeepEqual((await driver.executeScript(state)).points, rest.points, 'the drag moved the node');
+      await driver.actions().sendKeys(Key.ESCAPE).perform();
+      await driver.actions().release().perform();
+      assert.deepEqual((await settled(driver, state)).points, rest.points, 'Escape cancelled the drag');
+      await driver.actions().sendKeys('z').perform();
+      assert.equal((await driver.executeScript(state)).axis, 'z');
+      await driver.actions().sendKeys(Key.ESCAPE).perform();
+      const cleared = await driver.executeScript(state);
+      assert.equal(cleared.axis, null, 'Escape clears the axis lock');
+      assert.deepEqual(cleared.selection, [], 'and the selection');
+      // Surface mode: Shift-click on the mesh pins a point.
+      await driver.findElement(By.css('button#mode')).click();
+      const on = await inPage(driver, `
+        const { controls } = window.example;
+        const r = controls.domElement.getBoundingClientRect();
+        for (let k = 0; k < 40; k++) {
+          const x = r.left + r.width / 2 + 6 * k * Math.cos(k), y = r.top + r.height / 2 + 6 * k * Math.sin(k);
+          if (controls.pickSurface(x, y) !== null && onCanvas(x, y)) return { x, y };
+        }
+        return null;`);
+      assert.ok(on !== null, 'the mesh is under the view centre');
+      await click(driver, on, { key: Key.SHIFT });
+      assert.equal((await settled(driver, state)).pins, 1, 'Shift-click on the mesh pins it');
+      await driver.executeScript('return window.example.controls.clearPins();');
+      await driver.findElement(By.css('button#mode')).click();
+    },
+  },
+  {
     name: 'in surface mode a drag on the mesh pulls the grabbed point along and keeps the volume',
+    gestures: ['drag-surface'],
     async run({ driver, browser, server }) {
       await driver.findElement(By.css('button#mode')).click();
       const start = await inPage(driver, `
@@ -452,8 +523,16 @@ for (const kind of SERVERS) {
           const errors = await pageErrors(ctx.driver, browser);
           assert.deepEqual(errors, [], `page errors in ${browser}`);
         });
-        for (const c of CASES) test(c.name, { timeout: c.timeout ?? 90_000 }, () => c.run(ctx));
+        for (const c of CASES) {
+          if (c.servers !== undefined && !c.servers.includes(kind)) continue;
+          test(c.name, { timeout: c.timeout ?? 90_000 }, () => c.run(ctx));
+        }
       });
     }
   });
 }
+
+test("every gesture of LatticeControls' table (LATTICE_GESTURES) is run by a case above", () => {
+  const run = new Set(CASES.flatMap((c) => c.gestures ?? []));
+  assert.deepEqual(LATTICE_GESTURES.map((g) => g.id).filter((id) => !run.has(id)), [], 'gestures no case runs');
+});
