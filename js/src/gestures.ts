@@ -2,8 +2,8 @@
  * The lattice gizmo's gestures, as data: what each pointer and key gesture of
  * {@link LatticeControls} does. The table is the documentation (the package README prints it)
  * and the test plan: the demo page's and the example app's end-to-end suites each run every row
- * and fail on a row they do not cover. Where the two earlier gizmos differed, `why` says which
- * habit was kept: three.js users work beside `OrbitControls` and `TransformControls`.
+ * and fail on a row they do not cover. `why` says which habit a row follows where there was a
+ * choice: three.js users work beside `OrbitControls` and `TransformControls`.
  *
  * @module
  */
@@ -56,7 +56,7 @@ export const LATTICE_GESTURES: readonly LatticeGesture[] = Object.freeze([
     mode: 'nodes',
     gesture: 'Shift-drag from empty space',
     does: 'Left to the camera controls (OrbitControls pans).',
-    why: 'OrbitControls pans on Shift-drag; box selection keeps Ctrl/⌘, which OrbitControls leaves alone when the gizmo takes the drag.',
+    why: 'OrbitControls pans on Shift-drag, so box selection is Ctrl/⌘ (the gizmo takes that drag before OrbitControls sees it).',
   },
   { id: 'drag-empty', mode: 'both', gesture: 'Drag from empty space', does: 'Left to the camera controls (OrbitControls orbits).' },
   {
@@ -70,7 +70,7 @@ export const LATTICE_GESTURES: readonly LatticeGesture[] = Object.freeze([
     mode: 'both',
     gesture: 'Escape',
     does: 'During a drag, cancels it (the lattice goes back); otherwise clears the selection and the axis lock.',
-    why: 'Editors cancel a drag with Escape and clear with it otherwise; the two gizmos each did one of the two.',
+    why: 'As in editors: Escape undoes what is in progress, and otherwise clears.',
   },
   {
     id: 'drag-surface',
