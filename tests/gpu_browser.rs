@@ -3,7 +3,7 @@
 //! Firefox's wgpu on lavapipe) with the parity matrix against the CPU, refused inaccurate
 //! frames and device loss. Run by `.ci/run`:
 //! `CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_RUNNER=wasm-bindgen-test-runner cargo test --target
-//! wasm32-unknown-unknown --no-default-features --features gpu --test gpu_browser`.
+//! wasm32-unknown-unknown -p isovol --features gpu --test gpu_browser`.
 #![cfg(all(feature = "gpu", target_arch = "wasm32"))]
 
 mod common;

@@ -6,68 +6,13 @@
 
 use isovol::surface::examples::{cube, sphere_cube};
 use isovol::surface::{
-    EditOptions, EditTarget, Editor, Extent, MAX_PINS, Scale, Surface, SurfacePoint, measured_edit,
+    EditOptions, EditTarget, Editor, Extent, MAX_PINS, Scale, SurfacePoint, measured_edit,
 };
 use isovol::{DVec3, DegenerateKind, Error};
 
-/// Gauss–Legendre nodes and weights on `[-1, 1]` (Newton on the Legendre recurrence).
-fn gauss_legendre(n: usize) -> Vec<(f64, f64)> {
-    (1..=n)
-        .map(|i| {
-            let mut x = (std::f64::consts::PI * (i as f64 - 0.25) / (n as f64 + 0.5)).cos();
-            let mut dp = 1.0;
-            for _ in 0..100 {
-                let (mut p0, mut p1) = (1.0, x);
-                for k in 2..=n {
-                    let k = k as f64;
-                    let p2 = ((2.0 * k - 1.0) * x * p1 - (k - 1.0) * p0) / k;
-                    p0 = p1;
-                    p1 = p2;
-                }
-                dp = n as f64 * (x * p1 - p0) / (x * x - 1.0);
-                let dx = p1 / dp;
-                x -= dx;
-                if dx.abs() < 1e-16 {
-                    break;
-                }
-            }
-            (x, 2.0 / ((1.0 - x * x) * dp * dp))
-        })
-        .collect()
-}
-
-/// The enclosed volume `⅓ ∮ S · (S_u × S_v)`, integrated span by span with enough
-/// Gauss–Legendre points to be exact for the patches' polynomial degree.
-fn quadrature_volume(s: &Surface) -> f64 {
-    let mut total = 0.0;
-    for (q, patch) in s.patches().iter().enumerate() {
-        let d = patch.degree();
-        let spans = |a: usize| {
-            let mut k: Vec<f64> = patch.knots(a).to_vec();
-            k.dedup();
-            k
-        };
-        let (ku, kv) = (spans(0), spans(1));
-        // Degree of S·(S_u×S_v) in u: d_u + (d_u - 1) + d_u.
-        let gu = gauss_legendre((3 * d[0]).div_ceil(2) + 1);
-        let gv = gauss_legendre((3 * d[1]).div_ceil(2) + 1);
-        for wu in ku.windows(2) {
-            let (hu, cu) = ((wu[1] - wu[0]) / 2.0, (wu[1] + wu[0]) / 2.0);
-            for wv in kv.windows(2) {
-                let (hv, cv) = ((wv[1] - wv[0]) / 2.0, (wv[1] + wv[0]) / 2.0);
-                for &(xu, au) in &gu {
-                    for &(xv, av) in &gv {
-                        let [p, du, dv] = s
-                            .eval_derivatives(q, (cu + hu * xu).clamp(0.0, 1.0), cv + hv * xv)
-                            .unwrap();
-                        total += au * av * hu * hv * p.dot(du.cross(dv));
-                    }
-                }
-            }
-        }
-    }
-    total / 3.0
-}
+#[path = "common/quadrature.rs"]
+mod quadrature;
+use quadrature::quadrature_volume;
 
 fn pin(patch: usize, u: f64, v: f64) -> SurfacePoint {
     SurfacePoint { patch, u, v }
@@ -400,83 +345,6 @@ fn invalid_pins_are_refused_by_name() {
     prep(&[pin(0, 0.0, 1.0), pin(5, 1.0, 0.0)]).unwrap();
 }
 
-fn tmp(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("isovol-pins-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
-}
-
-#[test]
-fn the_cli_holds_pins_given_by_patch_index_or_name() {
-    let input = tmp("cube.surface.json");
-    isovol::surface::json::write_surface(&cube(15, 3).unwrap(), &input).unwrap();
-    // `surface edit` of the cube's top at (0.7, 0.8), the pins and the rest added by each run.
-    let edit = || {
-        let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_isovol"));
-        c.args(["surface", "edit"]).arg(&input).args([
-            "--patch",
-            "top",
-            "--uv",
-            "0.7,0.8",
-            "--displace",
-            "0.1,0,0.3",
-        ]);
-        c
-    };
-    let output = tmp("pinned.surface.json");
-    let out = edit()
-        .args([
-            "--pin",
-            "top,0.3,0.35",
-            "--pin",
-            "2,0.5,0.6",
-            "--level",
-            "1",
-        ])
-        .arg("-o")
-        .arg(&output)
-        .args(["--report", "json"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert!(v["pin_error"].as_f64().unwrap() <= 1e-9);
-    assert_eq!(v["pins"].as_array().unwrap().len(), 2);
-    assert_eq!(v["pins"][0]["patch"], 0);
-    let s = isovol::surface::json::read_surface(&output).unwrap();
-    let s0 = cube(15, 3).unwrap();
-    assert!(
-        s.eval(2, 0.5, 0.6)
-            .unwrap()
-            .distance(s0.eval(2, 0.5, 0.6).unwrap())
-            <= 1e-9
-    );
-    assert!(((quadrature_volume(&s) - 1.0) / 1.0).abs() <= 1e-12);
-    // Errors name the option.
-    for (pin, needle) in [
-        ("nowhere,0.5,0.5", "no patch `nowhere`"),
-        ("top,0.5", "two comma-separated numbers"),
-        ("top", "PATCH,U,V"),
-        ("top,2,0.5", "pins[0]"),
-        ("top,0.7,0.8", "pin 0 depends on the displaced point"),
-    ] {
-        let out = edit()
-            .args(["--pin", pin, "-o"])
-            .arg(tmp("bad.surface.json"))
-            .output()
-            .unwrap();
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert!(
-            !out.status.success() && err.contains(needle),
-            "{pin}: {err}"
-        );
-    }
-}
-
 // ---------------------------------------------------------------- .surface.json limits
 
 fn json_error(text: &str) -> Error {
@@ -488,6 +356,12 @@ fn patch_json(degree: [usize; 2], knots: [&str; 2], indices: &str) -> String {
         r#"{{"degree": [{}, {}], "size": [2, 2], "knots": [[{}], [{}]], "indices": [{indices}]}}"#,
         degree[0], degree[1], knots[0], knots[1]
     )
+}
+
+fn tmp(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("isovol-pins-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
 }
 
 #[test]

@@ -40,7 +40,6 @@ pub const MAX_POINTS: usize = 64;
 /// How a B-spline's knot vector is laid out over the parameter domain `[0, 1]`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
 #[serde(rename_all = "lowercase")]
-#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum KnotKind {
     /// Uniform knots with spacing `1/(n-d)`, the domain `[t_d, t_n] = [0, 1]`: every basis
     /// function is a translate of one (the paper's uniform cubic B-spline). The outer control
@@ -71,7 +70,6 @@ impl Default for BasisKind {
 /// with a [`KnotKind`] it makes a [`BasisKind`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
 #[serde(rename_all = "lowercase")]
-#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum BasisFamily {
     /// B-spline (degree and knots given separately: --degree, --knots).
     #[default]

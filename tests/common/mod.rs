@@ -237,3 +237,22 @@ pub fn real_mesh_dir() -> Option<&'static std::path::Path> {
     }
     Some(dir)
 }
+
+/// `a` and `b` as one mesh (two shells).
+pub fn join(a: &TriMesh, b: &TriMesh) -> TriMesh {
+    let n = a.vertex_count() as u32;
+    let mut m = a.clone();
+    m.positions.extend_from_slice(&b.positions);
+    m.triangles
+        .extend(b.triangles.iter().map(|t| t.map(|i| i + n)));
+    m
+}
+
+/// `mesh` with every face turned over (inside out).
+pub fn flipped(mesh: &TriMesh) -> TriMesh {
+    let mut m = mesh.clone();
+    for t in &mut m.triangles {
+        t.swap(1, 2);
+    }
+    m
+}

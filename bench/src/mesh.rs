@@ -14,6 +14,7 @@ use serde::Serialize;
 
 use crate::common::{BUNNY_OFF, bench_lattice, median};
 
+/// `isovol bench`.
 #[derive(Args)]
 pub struct BenchArgs {
     /// Icosphere sizes (approximate vertex counts), comma-separated.
@@ -236,11 +237,9 @@ pub fn cases(args: &BenchArgs) -> Result<Vec<(String, TriMesh)>> {
     Ok(cases)
 }
 
+/// The CPU corrector's tables (`--backend cpu`); the GPU pipeline's are [`crate::gpu::run`].
 pub fn run(args: BenchArgs) -> Result<()> {
     let cases = cases(&args)?;
-    if args.backend == crate::Backend::Gpu {
-        return crate::bench_gpu::run(cases, args.dims, args.frames, args.json.as_deref());
-    }
     println!(
         "isovol bench on {2}: lattice {0}x{0}x{0} uniform cubic B-spline, squash 0.7 + twist 60 deg, full xyz correction, median of {1} frames, 1 thread\n",
         args.dims,

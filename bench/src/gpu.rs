@@ -6,7 +6,7 @@
 use std::time::Instant;
 
 use isovol::corrector::{Correction, Deformer, StageTimes};
-use isovol::gpu::GpuDeformer;
+use isovol::gpu::{GpuContext, GpuDeformer};
 use isovol::mesh::TriMesh;
 use isovol::{Error, Result};
 use serde::Serialize;
@@ -32,14 +32,14 @@ struct GpuRow {
     max_position_difference_over_diagonal: f64,
 }
 
-/// Runs every case; `json` also writes the rows there.
+/// Runs every case on `ctx`'s device; `json` also writes the rows there.
 pub fn run(
+    ctx: &GpuContext,
     cases: Vec<(String, TriMesh)>,
     dims: usize,
     frames: usize,
     json: Option<&std::path::Path>,
 ) -> Result<()> {
-    let ctx = crate::gpu_process::open()?;
     let a = &ctx.adapter;
     println!(
         "isovol bench --backend gpu: {} ({:?}, {:?}) on {}; lattice {d}x{d}x{d} uniform cubic, squash 0.7 + twist 60 deg, full xyz correction, median of {f} frames",

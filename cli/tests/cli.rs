@@ -2,6 +2,7 @@
 //! subsets, drags, weights, lattice files, open meshes, bad input and its error codes), `demo`
 //! and `bench`. Every run's stderr is checked for panics.
 
+#[path = "../../tests/common/mod.rs"]
 mod common;
 
 use std::path::{Path, PathBuf};
@@ -1048,7 +1049,7 @@ fn fixed_layers_stay_where_the_lattice_put_them() {
 #[test]
 fn a_partial_lattice_file_gives_the_cpus_answer_on_the_gpu() {
     let env = Env::new("partial");
-    let bunny = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/bunny.off");
+    let bunny = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../assets/bunny.off");
     let mesh = read_mesh(&bunny).unwrap();
     let (lo, hi) = mesh.bounds().unwrap();
     let mut frame = isovol::ffd::Frame::fit(lo, hi, 0.02);

@@ -45,12 +45,9 @@
 //! about `12 · 64 · F` bytes (678 MB for an 874 K-face icosphere in a 10³ grid), plus a separate volume face loop and
 //! per-vertex lists of `12 · 64` bytes per vertex.
 //!
-//! Stage times use [`std::time::Instant`]; the module is native-only.
+//! Stage times use [`std::time::Instant`].
 //!
 //! [`Deformer`]: isovol::corrector::Deformer
-#![cfg(not(target_arch = "wasm32"))]
-// A complete report of the scheme: the bench reads its timings, the tests most of the rest.
-#![allow(dead_code)]
 
 use std::time::Instant;
 
@@ -246,11 +243,6 @@ impl PaperBaseline {
         );
         baseline.setup_ms = t0.elapsed().as_secs_f64() * 1e3;
         Ok(baseline)
-    }
-
-    /// Volume of the rest mesh (the reference volume of every solve).
-    pub fn rest_volume(&self) -> f64 {
-        self.rest_volume
     }
 
     /// Number of non-zeros of **B**.
@@ -621,7 +613,7 @@ mod tests {
 }
 
 /// The paper's scheme against the rest volume, the fast [`Deformer`], and the paper's sparsity
-/// figures (`cargo test --release --bin isovol`).
+/// figures (`cargo test --release -p isovol-bench`).
 #[cfg(test)]
 mod against_the_deformer {
     use super::PaperBaseline;
@@ -875,7 +867,7 @@ mod against_the_deformer {
     }
 
     /// Timing on a dragon-sized icosphere (437 K vertices, 874 K faces) with a 10³ lattice:
-    /// `cargo test --release --bin isovol timing_437k -- --ignored --nocapture`.
+    /// `cargo test --release -p isovol-bench timing_437k -- --ignored --nocapture`.
     #[test]
     #[ignore]
     fn timing_437k() {

@@ -1,20 +1,12 @@
-//! What several subcommands share: the report format flag, the embedded mesh, the bench lattice,
-//! medians.
+//! What the benches share with the CLI's other subcommands: the embedded mesh, the bench lattice,
+//! the machine's name, medians, thread pools.
 
-use clap::ValueEnum;
 use isovol::ffd::{Lattice, LatticeOptions, presets};
 use isovol::mesh::TriMesh;
 use isovol::{Axis, Error, Result};
 
-/// `--report`: a human-readable report or one JSON document.
-#[derive(Clone, Copy, ValueEnum, PartialEq)]
-pub enum ReportArg {
-    Text,
-    Json,
-}
-
 /// The Stanford bunny (1,839 vertices, closed): the demo's mesh and the benches' fallback.
-pub const BUNNY_OFF: &[u8] = include_bytes!("../../../assets/bunny.off");
+pub const BUNNY_OFF: &[u8] = include_bytes!("../../assets/bunny.off");
 
 /// The benches' user lattice: `dims`³ uniform cubic around the mesh, squash 0.7 + twist 60° about
 /// z.

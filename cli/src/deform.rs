@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use clap::Args;
+use clap::{Args, ValueEnum};
 use isovol::corrector::{
     Correction, Deformer, NodeWeights, PointConstraint, SurfacePoint, VolumeScope, parse_axes,
 };
@@ -53,13 +53,13 @@ pub struct DeformArgs {
     pub dims: String,
     /// Basis of a fitted lattice.
     #[arg(long, value_enum, default_value = "bspline")]
-    pub basis: BasisFamily,
+    pub basis: BasisArg,
     /// B-spline degree: D or DU,DV,DW.
     #[arg(long, default_value = "3")]
     pub degree: String,
     /// B-spline knot layout.
     #[arg(long, value_enum, default_value = "uniform")]
-    pub knots: KnotKind,
+    pub knots: KnotsArg,
     /// Margin of a fitted lattice box around the mesh, as a fraction of its largest extent.
     #[arg(long, default_value_t = 0.05)]
     pub margin: f64,
@@ -118,6 +118,45 @@ fn axis_arg(text: &str) -> Result<Axis> {
     }
 }
 
+/// `--basis`: [`BasisFamily`] by its name.
+#[derive(Clone, Copy, ValueEnum)]
+pub enum BasisArg {
+    /// B-spline (degree and knots given separately: --degree, --knots).
+    Bspline,
+    /// Bernstein / Bézier (degree = points − 1).
+    Bernstein,
+}
+
+impl From<BasisArg> for BasisFamily {
+    fn from(b: BasisArg) -> BasisFamily {
+        match b {
+            BasisArg::Bspline => BasisFamily::Bspline,
+            BasisArg::Bernstein => BasisFamily::Bernstein,
+        }
+    }
+}
+
+/// `--knots`: [`KnotKind`] by its name.
+#[derive(Clone, Copy, ValueEnum)]
+pub enum KnotsArg {
+    /// Uniform knots with spacing `1/(n-d)`, the domain `[t_d, t_n] = [0, 1]`: every basis
+    /// function is a translate of one (the paper's uniform cubic B-spline). The outer control
+    /// points lie outside the box.
+    Uniform,
+    /// `d+1`-fold end knots and uniform interior knots: the lattice's outer control points lie on
+    /// the box faces.
+    Clamped,
+}
+
+impl From<KnotsArg> for KnotKind {
+    fn from(k: KnotsArg) -> KnotKind {
+        match k {
+            KnotsArg::Uniform => KnotKind::Uniform,
+            KnotsArg::Clamped => KnotKind::Clamped,
+        }
+    }
+}
+
 fn fitted_lattice(mesh: &TriMesh, args: &DeformArgs) -> Result<Lattice> {
     let (lo, hi) = mesh
         .bounds()
@@ -126,7 +165,7 @@ fn fitted_lattice(mesh: &TriMesh, args: &DeformArgs) -> Result<Lattice> {
     options.dims = parse::triple(&args.dims, "--dims")?;
     options.degree = parse::triple(&args.degree, "--degree")?;
     options.margin = args.margin;
-    options.basis = BasisKind::of(args.basis, args.knots);
+    options.basis = BasisKind::of(args.basis.into(), args.knots.into());
     Lattice::fit(lo, hi, &options)
 }
 

@@ -1,5 +1,6 @@
 //! Times one full xyz frame on an icosphere of about `N` vertices (argument, default 436812):
-//! a quick profiling harness; `isovol bench` is the real benchmark.
+//! a quick profiling harness (`cargo run --release -p isovol-bench --example frame_time -- N`);
+//! `isovol bench` is the real benchmark.
 
 use isovol::Axis;
 use isovol::DVec3;

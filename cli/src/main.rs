@@ -1,9 +1,5 @@
 //! `isovol`: volume-preserving free-form deformation from the command line.
 
-mod baseline;
-mod bench;
-mod bench_gpu;
-mod bench_io;
 mod common;
 mod deform;
 mod gpu_process;
@@ -16,14 +12,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-/// Where the volume pipeline runs.
-#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum Backend {
-    /// The f64 CPU corrector.
-    Cpu,
-    /// The wgpu compute pipeline (Vulkan/Metal/DX12 natively), f32.
-    Gpu,
-}
+pub use isovol_bench::Backend;
 
 #[derive(Parser)]
 #[command(
@@ -45,9 +34,9 @@ enum Command {
     /// Deform the embedded Stanford bunny (twist, squash) with and without volume correction.
     Demo(deform::DemoArgs),
     /// Benchmark the corrector against the paper's own scheme on icospheres and real meshes.
-    Bench(bench::BenchArgs),
+    Bench(isovol_bench::mesh::BenchArgs),
     /// Benchmark reading and writing a seam-split textured glTF as an asset against a bare mesh.
-    BenchIo(bench_io::BenchIoArgs),
+    BenchIo(isovol_bench::io::BenchIoArgs),
     /// Closed B-spline surfaces: examples, detail- and volume-preserving edits, bench.
     Surface(surface::SurfaceArgs),
 }
@@ -65,8 +54,8 @@ fn main() -> ExitCode {
             (deform::run(*a), json)
         }
         Command::Demo(a) => (deform::demo(a), false),
-        Command::Bench(a) => (bench::run(a), false),
-        Command::BenchIo(a) => (bench_io::run(a), false),
+        Command::Bench(a) => (bench(a), false),
+        Command::BenchIo(a) => (isovol_bench::io::run(a), false),
         Command::Surface(a) => {
             let json = a.report_json();
             (surface::run(a), json)
@@ -92,6 +81,17 @@ fn main() -> ExitCode {
         }
     };
     gpu_process::exit(code)
+}
+
+/// `isovol bench`: the CPU tables, or with `--backend gpu` the GPU pipeline's on a device this
+/// process opens (and so ends without its teardown, see [`gpu_process`]).
+fn bench(args: isovol_bench::mesh::BenchArgs) -> isovol::Result<()> {
+    if args.backend == Backend::Gpu {
+        let cases = isovol_bench::mesh::cases(&args)?;
+        let ctx = gpu_process::open()?;
+        return isovol_bench::gpu::run(&ctx, cases, args.dims, args.frames, args.json.as_deref());
+    }
+    isovol_bench::mesh::run(args)
 }
 
 /// On a machine without a desktop session, Mesa's Vulkan device-selection layer tries to reach

@@ -17,6 +17,7 @@ use serde_json::json;
 
 use crate::common::median;
 
+/// `isovol bench-io`.
 #[derive(Args)]
 pub struct BenchIoArgs {
     /// Stored vertices of the seam-split sphere (every face its own three vertices).
@@ -30,6 +31,7 @@ pub struct BenchIoArgs {
     pub case: Option<String>,
 }
 
+/// The table: each case in a child process, this executable run as `bench-io --case`.
 pub fn run(args: BenchIoArgs) -> Result<()> {
     if let Some(case) = &args.case {
         return run_case(case, &args);
