@@ -28,57 +28,26 @@
  * @module
  */
 
-import { Controls, Matrix4, Plane, Ray, Raycaster, Vector2, Vector3 } from 'three';
+import { Controls, Matrix4, Plane, Vector3 } from 'three';
 import type { Camera, EventListener as ThreeListener, OrthographicCamera, PerspectiveCamera } from 'three';
 import { IsovolError, invalidArgument } from './errors.js';
-import { LatticeHelper, type LatticeHelperOptions } from './latticeHelper.js';
+import { LatticeHelper } from './latticeHelper.js';
 import type { LATTICE_GESTURES } from './gestures.js';
-import { closestOnLine, inRectangle, pointOnTriangle, raycastTriangles } from './picking.js';
+import { AXES, type Axis, GizmoScreen, checkCamera, checkElement, lineParameter, typingInto } from './gizmoScreen.js';
+import { inRectangle } from './picking.js';
 import { type LatticeTarget, checkTarget } from './latticeTarget.js';
+import type { LatticeAxis, LatticeControlsEventMap, LatticeControlsMode, LatticeControlsOptions } from './latticeControlsTypes.js';
+import { UpdateQueue } from './updateQueue.js';
 
 export type { LatticeTarget } from './latticeTarget.js';
 
-
-/** What a pointer drag does: move lattice nodes, or drag the mesh's surface. */
-export type LatticeControlsMode = 'nodes' | 'surface';
-
-/** A lattice axis a drag is locked to (`null`: free in the view plane). */
-export type LatticeAxis = 'x' | 'y' | 'z' | null;
-
-/** Options of {@link LatticeControls} (every one has a default). */
-export interface LatticeControlsOptions {
-  /** The helper to draw into and to take the geometry's world matrix from (default: a new `LatticeHelper(target, helperOptions)`). */
-  helper?: LatticeHelper;
-  /** Options of the helper made when `helper` is not given. */
-  helperOptions?: LatticeHelperOptions;
-  /** A three.js `WebGPURenderer` to pass to `target.update({ renderer })` (GPU-resident frames; default: read back). */
-  renderer?: unknown;
-  /** Keys X, Y, Z (axis lock) and Escape (cancel), listened to on the element's document (default `true`). */
-  keyboard?: boolean;
-  /** How far from a node's centre a pointer still picks it, in CSS pixels (default: node radius + 4). */
-  pickRadius?: number;
-}
-
-/** What an edit was, in an `edit-end` event. */
-export type LatticeEditKind = 'nodes' | 'surface' | 'pin';
-
-/** The events of {@link LatticeControls}. */
-export interface LatticeControlsEventMap {
-  /** The geometry or the helper changed (a frame was applied, the selection or hover changed): render. */
-  change: object;
-  /** A drag (of nodes, the surface, or a selection box) started (`true`) or ended (`false`). */
-  'dragging-changed': { value: boolean };
-  /** The selection changed; `selection` holds the selected node indices, ascending. */
-  select: { selection: Uint32Array };
-  /**
-   * An edit finished: the lattice's points (x, y, z per node) before and after it — enough for
-   * an undo stack (`target.lattice.setPoints(e.before); controls.update()`). For `pin`, before
-   * and after are equal (the pin is added to the deformer).
-   */
-  'edit-end': { kind: LatticeEditKind; before: Float64Array; after: Float64Array };
-  /** An update failed (the lattice is kept; `error` is an `IsovolError`). Without a listener it goes to `console.error`. */
-  error: { error: unknown };
-}
+export type {
+  LatticeAxis,
+  LatticeControlsEventMap,
+  LatticeControlsMode,
+  LatticeControlsOptions,
+  LatticeEditKind,
+} from './latticeControlsTypes.js';
 
 type Gesture =
   | { kind: 'nodes'; pointer: number; origin: Float64Array; start: Float64Array; center: Vector3; plane: Plane; hit0: Vector3 | null; axis: Vector3 | null; t0: number; arrow: Axis | null; moved: boolean }
@@ -86,12 +55,6 @@ type Gesture =
   | { kind: 'box'; pointer: number; x0: number; y0: number; add: boolean; box: HTMLElement | null }
   | { kind: 'click'; pointer: number; x0: number; y0: number };
 
-type Axis = 'x' | 'y' | 'z';
-
-/** How far from an arrow's shaft a pointer still grabs it, in CSS pixels. */
-const ARROW_PICK_PX = 7;
-
-const AXES: Record<Axis, Vector3> = { x: new Vector3(1, 0, 0), y: new Vector3(0, 1, 0), z: new Vector3(0, 0, 1) };
 
 /**
  * The lattice gizmo's pointer gestures (see the module docs). A three.js `Controls`: `object`
@@ -126,18 +89,18 @@ export class LatticeControls extends Controls<LatticeControlsEventMap, Perspecti
   /** The element's `touch-action` before {@link LatticeControls.connect} set it (restored on disconnect). */
   #touchAction: string | null = null;
   #errorListeners = 0;
-  // Scratch objects of the pointer paths (no allocation per move).
-  readonly #raycaster = new Raycaster();
+  /** Projections, rays and planes on the element and camera. */
+  readonly #screen: GizmoScreen;
+  /** The one update in flight (and the one more wanted). */
+  readonly #updates: UpdateQueue;
+  // Scratch matrix of the pointer paths (no allocation per move).
   readonly #inverse = new Matrix4();
-  readonly #ndc = new Vector2();
   #gesture: Gesture | null = null;
   /** The last pointer position of a gesture (client pixels), to re-anchor a drag on an axis key. */
   #pointer = { x: 0, y: 0 };
   #pins: Array<[number, number, number]> = [];
-  #queued = false;
   /** A surface drag is being turned into a lattice edit: no new gesture until it is. */
   #settling = false;
-  #running: Promise<void> | null = null;
   #disposed = false;
 
   constructor(target: LatticeTarget, camera: Camera, domElement: HTMLElement, options: LatticeControlsOptions = {}) {
@@ -154,6 +117,8 @@ export class LatticeControls extends Controls<LatticeControlsEventMap, Perspecti
     this.#ownsHelper = o.helper === undefined;
     this.helper = o.helper ?? new LatticeHelper(target, { ...o.helperOptions, camera: this.object });
     this.helper.camera = this.object;
+    this.#screen = new GizmoScreen(() => this.object, () => this.domElement as HTMLElement, this.helper);
+    this.#updates = new UpdateQueue(() => this.#updateOnce(), () => !this.#disposed && !this.target.deformer.disposed);
     this.#renderer = o.renderer;
     this.#pickRadius = o.pickRadius;
     this.#keyboard = o.keyboard !== false;
@@ -272,12 +237,12 @@ export class LatticeControls extends Controls<LatticeControlsEventMap, Perspecti
 
   /** Whether an update is in flight or queued. */
   get updating(): boolean {
-    return this.#running !== null;
+    return this.#updates.busy;
   }
 
   /** Resolves when no update is in flight or queued (without asking for one). */
   idle(): Promise<void> {
-    return this.#running ?? Promise.resolve();
+    return this.#updates.idle();
   }
 
   /** What the drag in progress moves: `nodes`, `surface` or a selection `box`; `null` without one. */
@@ -300,26 +265,14 @@ export class LatticeControls extends Controls<LatticeControlsEventMap, Perspecti
    */
   override update(): Promise<void> {
     this.#check();
-    this.#queued = true;
-    if (this.#running === null) this.#running = this.#drain();
-    return this.#running;
+    return this.#updates.ask();
   }
 
   /** The lattice node drawn under the client point (`clientX`, `clientY`), nearest to the eye, or -1. */
   pickNode(clientX: number, clientY: number): number {
     this.#check();
     if (!this.helper.visible) return -1;
-    const { x, y } = this.#local(clientX, clientY);
-    const r = this.#pickRadius ?? this.helper.nodeSize / 2 + 4;
-    let best = -1;
-    let depth = Infinity;
-    this.#nodesOnScreen().forEach((s, n) => {
-      if (s !== null && Math.hypot(s.x - x, s.y - y) <= r && s.z < depth) {
-        best = n;
-        depth = s.z;
-      }
-    });
-    return best;
+    return this.#screen.nodeAt(this.target.lattice.points(), clientX, clientY, this.#pickRadius ?? this.helper.nodeSize / 2 + 4);
   }
 
   /** Where node `n` is drawn, in client (CSS pixel) coordinates; `null` behind the camera. */
@@ -327,9 +280,7 @@ export class LatticeControls extends Controls<LatticeControlsEventMap, Perspecti
     this.#check();
     const pts = this.target.lattice.points();
     if (!Number.isInteger(n) || n < 0 || 3 * n >= pts.length) throw invalidArgument('n', `${n} is not a node index (lattice has ${pts.length / 3})`);
-    const { project, rect } = this.#projector();
-    const s = project(pts[3 * n] as number, pts[3 * n + 1] as number, pts[3 * n + 2] as number);
-    return s === null ? null : { x: rect.left + s.x, y: rect.top + s.y };
+    return this.#screen.clientPosition(pts[3 * n] as number, pts[3 * n + 1] as number, pts[3 * n + 2] as number);
   }
 
   /**
@@ -339,37 +290,14 @@ export class LatticeControls extends Controls<LatticeControlsEventMap, Perspecti
    */
   pickAxis(clientX: number, clientY: number): Axis | null {
     this.#check();
-    const arrows = this.#arrowsOnScreen();
-    if (arrows === null) return null;
-    const { x, y } = this.#local(clientX, clientY);
-    const { center: c } = arrows;
-    let best: Axis | null = null;
-    let bestDistance = ARROW_PICK_PX;
-    for (const a of ['x', 'y', 'z'] as const) {
-      const tip = arrows[a];
-      if (tip === null) continue;
-      // Distance to the drawn shaft, past its first 15 % (near the centre the three meet).
-      const dx = tip.x - c.x, dy = tip.y - c.y;
-      const l2 = dx * dx + dy * dy;
-      const t = l2 > 0 ? Math.max(0, Math.min(1, ((x - c.x) * dx + (y - c.y) * dy) / l2)) : 0;
-      const d = Math.hypot(c.x + t * dx - x, c.y + t * dy - y);
-      if (t > 0.15 && d < bestDistance) {
-        best = a;
-        bestDistance = d;
-      }
-    }
-    return best;
+    return this.#screen.arrowAt(clientX, clientY);
   }
 
   /** Where the tip of the selection's `axis` arrow is drawn, in client (CSS pixel) coordinates; `null` without arrows. */
   axisHandleClientPosition(axis: Axis): { x: number; y: number } | null {
     this.#check();
     if (axis !== 'x' && axis !== 'y' && axis !== 'z') throw invalidArgument('axis', `\`${String(axis)}\`: use x, y or z`);
-    const arrows = this.#arrowsOnScreen();
-    const tip = arrows?.[axis] ?? null;
-    if (tip === null) return null;
-    const rect = this.#element().getBoundingClientRect();
-    return { x: rect.left + tip.x, y: rect.top + tip.y };
+    return this.#screen.arrowTip(axis);
   }
 
   /**
@@ -379,13 +307,7 @@ export class LatticeControls extends Controls<LatticeControlsEventMap, Perspecti
    */
   pickSurface(clientX: number, clientY: number): { point: [number, number, number]; source: [number, number, number]; face: number } | null {
     this.#check();
-    const ray = this.#ray(clientX, clientY).applyMatrix4(this.#inverse.copy(this.#matrix()).invert());
-    const idx = this.target.deformer.indices();
-    const hit = raycastTriangles(ray.origin.toArray(), ray.direction.toArray(), this.target.deformer.positions(), idx);
-    if (hit === null) return null;
-    const source = pointOnTriangle(hit, idx, this.target.restPositions);
-    const p = ray.at(hit.t, new Vector3());
-    return { point: [p.x, p.y, p.z], source, face: hit.face };
+    return this.#screen.surfaceAt(clientX, clientY, this.target.deformer.positions(), this.target.deformer.indices(), this.target.restPositions);
   }
 
   /** Removes every listener it added, ends a drag, and disposes the helper it made. Idempotent; later calls throw `disposed`. */
@@ -423,10 +345,10 @@ export class LatticeControls extends Controls<LatticeControlsEventMap, Perspecti
         this.dispatchEvent({ type: 'edit-end', kind: 'pin', before: points, after: points.slice() });
         return;
       }
-      const m = this.#matrix();
+      const m = this.#screen.matrix();
       const hitWorld = new Vector3(...hit.point).applyMatrix4(m);
       const index = this.target.deformer.drag(hit.source, hit.point);
-      this.#start(e, { kind: 'surface', pointer: e.pointerId, start: this.target.lattice.points(), index, hit: hitWorld, plane: this.#viewPlane(hitWorld), point: hit.point, moved: false });
+      this.#start(e, { kind: 'surface', pointer: e.pointerId, start: this.target.lattice.points(), index, hit: hitWorld, plane: this.#screen.viewPlane(hitWorld), point: hit.point, moved: false });
       return;
     }
     if (!this.helper.visible) return;
@@ -439,7 +361,7 @@ export class LatticeControls extends Controls<LatticeControlsEventMap, Perspecti
     }
     const n = this.pickNode(e.clientX, e.clientY);
     if (n < 0) {
-      const { x, y } = this.#local(e.clientX, e.clientY);
+      const { x, y } = this.#screen.local(e.clientX, e.clientY);
       if (box) {
         this.boxSelect = false;
         this.#start(e, { kind: 'box', pointer: e.pointerId, x0: x, y0: y, add: shift, box: null });
@@ -471,10 +393,10 @@ export class LatticeControls extends Controls<LatticeControlsEventMap, Perspecti
     const sel = this.target.lattice.selection;
     const center = new Vector3();
     for (const i of sel) center.add(new Vector3(start[3 * i], start[3 * i + 1], start[3 * i + 2]));
-    center.divideScalar(Math.max(sel.length, 1)).applyMatrix4(this.#matrix());
-    const plane = this.#viewPlane(center);
-    const ray = this.#ray(clientX, clientY);
-    const axis = this.#axisWorld(arrow ?? this.axis);
+    center.divideScalar(Math.max(sel.length, 1)).applyMatrix4(this.#screen.matrix());
+    const plane = this.#screen.viewPlane(center);
+    const ray = this.#screen.ray(clientX, clientY);
+    const axis = this.#screen.axisWorld(arrow ?? this.axis);
     return { start, center, plane, hit0: ray.intersectPlane(plane, new Vector3()), axis, t0: axis === null ? 0 : lineParameter(ray, center, axis) };
   }
 
@@ -491,15 +413,15 @@ export class LatticeControls extends Controls<LatticeControlsEventMap, Perspecti
       this.#endGesture(true);
       return;
     }
-    const ray = this.#ray(e.clientX, e.clientY);
+    const ray = this.#screen.ray(e.clientX, e.clientY);
     switch (g.kind) {
       case 'click':
         break;
       case 'box': {
-        const { x, y } = this.#local(e.clientX, e.clientY);
-        g.box ??= this.#boxElement();
+        const { x, y } = this.#screen.local(e.clientX, e.clientY);
+        g.box ??= this.#screen.boxElement();
         if (g.box !== null) {
-          const rect = this.#element().getBoundingClientRect();
+          const rect = this.#screen.element().getBoundingClientRect();
           Object.assign(g.box.style, {
             display: 'block',
             left: `${rect.left + Math.min(g.x0, x)}px`,
@@ -516,13 +438,13 @@ export class LatticeControls extends Controls<LatticeControlsEventMap, Perspecti
         if (g.axis !== null && along !== null) {
           // Along the arrow's or the locked axis, in the geometry's coordinates exactly (the other two stay).
           const t = lineParameter(ray, g.center, g.axis);
-          const scale = this.#axisScale(along);
+          const scale = this.#screen.axisScale(along);
           if (Number.isFinite(t) && Number.isFinite(g.t0) && scale > 0) d = AXES[along].clone().multiplyScalar((t - g.t0) / scale);
         } else if (g.hit0 !== null) {
           const p = ray.intersectPlane(g.plane, new Vector3());
           if (p !== null) {
             // The world-space move, in the geometry's coordinates.
-            const inv = this.#inverse.copy(this.#matrix()).invert();
+            const inv = this.#inverse.copy(this.#screen.matrix()).invert();
             const a = g.center.clone().applyMatrix4(inv);
             d = g.center.clone().add(p.sub(g.hit0)).applyMatrix4(inv).sub(a);
           }
@@ -540,7 +462,7 @@ export class LatticeControls extends Controls<LatticeControlsEventMap, Perspecti
         break;
       }
       case 'surface': {
-        const axis = this.#axisWorld(this.axis);
+        const axis = this.#screen.axisWorld(this.axis);
         let p: Vector3 | null;
         if (axis !== null) {
           const t = lineParameter(ray, g.hit, axis);
@@ -549,7 +471,7 @@ export class LatticeControls extends Controls<LatticeControlsEventMap, Perspecti
           p = ray.intersectPlane(g.plane, new Vector3());
         }
         if (p === null) break;
-        p.applyMatrix4(this.#inverse.copy(this.#matrix()).invert());
+        p.applyMatrix4(this.#inverse.copy(this.#screen.matrix()).invert());
         g.point = [p.x, p.y, p.z];
         this.target.deformer.setDragTarget(g.index, g.point);
         g.moved = true;
@@ -568,15 +490,15 @@ export class LatticeControls extends Controls<LatticeControlsEventMap, Perspecti
     }
     if (g.kind === 'click') {
       this.#gesture = null;
-      const { x, y } = this.#local(e.clientX, e.clientY);
+      const { x, y } = this.#screen.local(e.clientX, e.clientY);
       // A click (not a camera drag) on empty space clears the selection (a Shift-click keeps it: no gesture).
       if (Math.hypot(x - g.x0, y - g.y0) < 4 && this.target.lattice.selection.length > 0) this.select([]);
       return;
     }
     if (g.kind === 'box') {
-      const { x, y } = this.#local(e.clientX, e.clientY);
+      const { x, y } = this.#screen.local(e.clientX, e.clientY);
       const chosen = new Set(g.add ? this.target.lattice.selection : []);
-      const screen = this.#nodesOnScreen().flatMap((s) => (s === null ? [Number.NaN, Number.NaN] : [s.x, s.y]));
+      const screen = this.#screen.nodesOnScreen(this.target.lattice.points()).flatMap((s) => (s === null ? [Number.NaN, Number.NaN] : [s.x, s.y]));
       for (const n of inRectangle(screen, g.x0, g.y0, x, y)) chosen.add(n);
       this.target.lattice.select(ascending(chosen));
       this.#endGesture(false);
@@ -617,7 +539,7 @@ export class LatticeControls extends Controls<LatticeControlsEventMap, Perspecti
   #start(e: PointerEvent, g: Gesture): void {
     this.#gesture = g;
     try {
-      this.#element().setPointerCapture?.(e.pointerId);
+      this.#screen.element().setPointerCapture?.(e.pointerId);
     } catch {
       // A synthetic or already released pointer: the drag works without capture.
     }
@@ -631,7 +553,7 @@ export class LatticeControls extends Controls<LatticeControlsEventMap, Perspecti
     this.#gesture = null;
     if (g.kind === 'click') return;
     try {
-      this.#element().releasePointerCapture?.(g.pointer);
+      this.#screen.element().releasePointerCapture?.(g.pointer);
     } catch {
       // Not captured.
     }
@@ -670,24 +592,18 @@ export class LatticeControls extends Controls<LatticeControlsEventMap, Perspecti
     }
   }
 
-  async #drain(): Promise<void> {
+  /** One update of the target, then the helper and a `change`; a failure goes to `error`. */
+  async #updateOnce(): Promise<void> {
     try {
-      while (this.#queued && !this.#disposed && !this.target.deformer.disposed) {
-        this.#queued = false;
-        try {
-          await (this.#renderer === undefined ? this.target.update() : this.target.update({ renderer: this.#renderer }));
-        } catch (error) {
-          // Never silent: to the app's `error` listener, else to the console.
-          if (!this.#hasErrorListener()) console.error('isovol LatticeControls: update failed', error);
-          this.dispatchEvent({ type: 'error', error });
-        }
-        if (this.#disposed || this.target.deformer.disposed) break;
-        this.helper.update();
-        this.dispatchEvent({ type: 'change' });
-      }
-    } finally {
-      this.#running = null;
+      await (this.#renderer === undefined ? this.target.update() : this.target.update({ renderer: this.#renderer }));
+    } catch (error) {
+      // Never silent: to the app's `error` listener, else to the console.
+      if (!this.#hasErrorListener()) console.error('isovol LatticeControls: update failed', error);
+      this.dispatchEvent({ type: 'error', error });
     }
+    if (this.#disposed || this.target.deformer.disposed) return;
+    this.helper.update();
+    this.dispatchEvent({ type: 'change' });
   }
 
   #hasErrorListener(): boolean {
@@ -714,27 +630,6 @@ export class LatticeControls extends Controls<LatticeControlsEventMap, Perspecti
     if (this.target.deformer.disposed) throw new IsovolError('disposed', 'the deformer was disposed');
   }
 
-  /** Geometry (lattice) coordinates → world. */
-  #matrix(): Matrix4 {
-    this.helper.updateWorldMatrix(true, false);
-    return this.helper.matrixWorld;
-  }
-
-  /** Lattice axis `axis` in world space (unit), or null. */
-  #axisWorld(axis: Axis | null): Vector3 | null {
-    if (axis === null) return null;
-    const m = this.#matrix();
-    const o = new Vector3().applyMatrix4(m);
-    const d = AXES[axis].clone().applyMatrix4(m).sub(o);
-    return d.lengthSq() > 0 ? d.normalize() : null;
-  }
-
-  /** World length of one unit along lattice axis `axis` (the geometry's scale along it). */
-  #axisScale(axis: Axis): number {
-    const m = this.#matrix();
-    return AXES[axis].clone().applyMatrix4(m).sub(new Vector3().applyMatrix4(m)).length();
-  }
-
   /** The axis the helper highlights: the dragged arrow's, else the locked one. */
   #showActiveAxis(): void {
     const g = this.#gesture;
@@ -745,130 +640,9 @@ export class LatticeControls extends Controls<LatticeControlsEventMap, Perspecti
     }
   }
 
-  /** The selection's arrows on the element (centre and tips, element pixels), as the helper draws them; null without. */
-  #arrowsOnScreen(): { center: Vector3; x: Vector3 | null; y: Vector3 | null; z: Vector3 | null } | null {
-    if (!this.helper.visible) return null;
-    const rect = this.#element().getBoundingClientRect();
-    const arrows = this.helper.arrows(rect.height);
-    if (arrows === null) return null;
-    const { project } = this.#projector();
-    const at = (p: Vector3): Vector3 | null => project(p.x, p.y, p.z);
-    const center = at(arrows.center);
-    if (center === null) return null;
-    return { center, x: at(arrows.x), y: at(arrows.y), z: at(arrows.z) };
-  }
-
-  /** The plane through `p` facing the camera. */
-  #viewPlane(p: Vector3): Plane {
-    this.camera.updateMatrixWorld();
-    const n = this.camera.getWorldDirection(new Vector3());
-    return new Plane().setFromNormalAndCoplanarPoint(n, p);
-  }
-
-  #local(clientX: number, clientY: number): { x: number; y: number } {
-    const r = this.#element().getBoundingClientRect();
-    return { x: clientX - r.left, y: clientY - r.top };
-  }
-
-  /** The world-space ray through a client point. */
-  #ray(clientX: number, clientY: number): Ray {
-    const r = this.#element().getBoundingClientRect();
-    const ndc = this.#ndc.set(((clientX - r.left) / Math.max(r.width, 1)) * 2 - 1, -((clientY - r.top) / Math.max(r.height, 1)) * 2 + 1);
-    this.camera.updateMatrixWorld();
-    this.#raycaster.setFromCamera(ndc, this.camera);
-    return this.#raycaster.ray.clone();
-  }
-
-  /**
-   * Maps points in the geometry's coordinates to element pixels (x, y) and NDC depth (z); null
-   * behind the camera or past its far plane. The camera, the matrices and the element's rect
-   * (`rect`) are read once, for every point projected with it.
-   */
-  #projector(): { project: (x: number, y: number, z: number) => Vector3 | null; rect: DOMRect } {
-    const toWorld = this.#matrix();
-    this.camera.updateMatrixWorld();
-    const { matrixWorldInverse: toView, projectionMatrix: projection } = this.camera;
-    const perspective = (this.camera as PerspectiveCamera).isPerspectiveCamera === true;
-    const rect = this.#element().getBoundingClientRect();
-    const v = new Vector3();
-    const project = (x: number, y: number, z: number): Vector3 | null => {
-      v.set(x, y, z).applyMatrix4(toWorld).applyMatrix4(toView);
-      if (perspective && v.z >= 0) return null;
-      v.applyMatrix4(projection);
-      if (!(v.z >= -1 && v.z <= 1)) return null;
-      return new Vector3(((v.x + 1) / 2) * rect.width, ((1 - v.y) / 2) * rect.height, v.z);
-    };
-    return { project, rect };
-  }
-
-  /** Every node of the lattice through one {@link LatticeControls.#projector}, in node order. */
-  /** The element listened to (the constructor and `connect` checked it). */
-  #element(): HTMLElement {
-    return this.domElement as HTMLElement;
-  }
-
-  #nodesOnScreen(): Array<Vector3 | null> {
-    const { project } = this.#projector();
-    const pts = this.target.lattice.points();
-    return Array.from({ length: pts.length / 3 }, (_, n) => project(pts[3 * n] as number, pts[3 * n + 1] as number, pts[3 * n + 2] as number));
-  }
-
-  #boxElement(): HTMLElement | null {
-    const doc = this.#element().ownerDocument as Document | null | undefined;
-    if (doc === null || doc === undefined || typeof doc.createElement !== 'function' || doc.body === null) return null;
-    const el = doc.createElement('div');
-    el.className = 'isovol-selection-box';
-    Object.assign(el.style, {
-      position: 'fixed',
-      pointerEvents: 'none',
-      border: '1px dashed #ffb020',
-      background: 'rgba(255, 176, 32, 0.08)',
-      zIndex: '10',
-      display: 'none',
-    });
-    doc.body.appendChild(el);
-    return el;
-  }
-}
-
-/** Input types whose focus takes no typed letters (the gizmo's keys still apply over them). */
-const KEYLESS_INPUTS = new Set(['checkbox', 'radio', 'range', 'button', 'submit', 'reset', 'color', 'file', 'image']);
-
-/** Whether a key event goes to a field that takes typing (text, a select's letter search, editable content). */
-function typingInto(target: EventTarget | null): boolean {
-  const el = target as { tagName?: string; type?: string; isContentEditable?: boolean } | null;
-  if (el === null || typeof el !== 'object') return false;
-  if (el.tagName === 'TEXTAREA' || el.tagName === 'SELECT' || el.isContentEditable === true) return true;
-  return el.tagName === 'INPUT' && !KEYLESS_INPUTS.has(String(el.type ?? 'text').toLowerCase());
 }
 
 function ascending(nodes: Iterable<number>): Uint32Array {
   return Uint32Array.from(new Set(nodes)).sort();
 }
 
-function checkElement(domElement: HTMLElement): HTMLElement {
-  if (
-    domElement === null ||
-    typeof domElement !== 'object' ||
-    (domElement as { nodeType?: unknown }).nodeType !== 1 ||
-    typeof domElement.addEventListener !== 'function' ||
-    typeof domElement.getBoundingClientRect !== 'function'
-  ) {
-    throw invalidArgument('domElement', 'must be a DOM element (e.g. renderer.domElement)');
-  }
-  return domElement;
-}
-
-function checkCamera(camera: Camera): PerspectiveCamera | OrthographicCamera {
-  const c = camera as Partial<PerspectiveCamera & OrthographicCamera> | null;
-  if (c === null || typeof c !== 'object' || (c.isPerspectiveCamera !== true && c.isOrthographicCamera !== true)) {
-    const kind = c !== null && typeof c === 'object' ? String((c as { type?: unknown }).type ?? c.constructor?.name) : String(c);
-    throw invalidArgument('camera', `must be a PerspectiveCamera or an OrthographicCamera, got ${kind}`);
-  }
-  return camera as PerspectiveCamera | OrthographicCamera;
-}
-
-/** The parameter along the line `origin + t dir` of its point closest to the ray (NaN when parallel). */
-function lineParameter(ray: Ray, origin: Vector3, dir: Vector3): number {
-  return closestOnLine(ray.origin.toArray(), ray.direction.toArray(), origin.toArray(), dir.toArray());
-}

@@ -11,24 +11,37 @@ import { attachGizmo } from './gizmo.js';
 import { attachPointer } from './pointer.js';
 import { app } from './state.js';
 
-/** Opens a renderer on a fresh canvas (the first backend in order that works). */
+/** The kind of context the current canvas holds (a canvas keeps its first kind). */
+let canvasKind: 'webgpu' | 'webgl2' | null = null;
+
+/**
+ * Opens a renderer (the first backend in order that works). A WebGPU canvas is reused for a
+ * new WebGPU renderer (its context takes the new device), so a drag survives a lost device;
+ * any other try starts on a fresh canvas.
+ */
 export async function openViewer(): Promise<Viewer> {
   const wanted = params.get('render') ?? (params.get('backend') === 'cpu' ? 'webgl2' : 'auto');
   const order = wanted === 'webgl2' ? ['webgl2'] : wanted === 'webgpu' ? ['webgpu'] : (await gpuSupported()) ? ['webgpu', 'webgl2'] : ['webgl2'];
   let last: unknown = null;
   for (const backend of order) {
-    // A canvas that had one kind of context cannot get another: start each try on a fresh one.
-    const fresh = app.canvas.cloneNode(false) as HTMLCanvasElement;
-    app.canvas.replaceWith(fresh);
-    app.canvas = fresh;
+    if (!(backend === 'webgpu' && canvasKind === 'webgpu')) {
+      // A canvas that had one kind of context cannot get another (nor a lost WebGL one back).
+      const fresh = app.canvas.cloneNode(false) as HTMLCanvasElement;
+      app.canvas.replaceWith(fresh);
+      app.canvas = fresh;
+      canvasKind = null;
+      attachPointer();
+      app.controls?.connect(fresh);
+    }
     resizeCanvas();
     try {
       const opened = await Viewer.create(app.canvas, backend as 'webgpu' | 'webgl2');
+      canvasKind = opened.backend;
       opened.resize(app.canvas.width, app.canvas.height);
-      attachPointer();
       return opened;
     } catch (e) {
       last = e;
+      canvasKind = backend as 'webgpu' | 'webgl2';
     }
   }
   throw new Error(`no renderer: ${describeError(last)}`);
