@@ -1,6 +1,7 @@
-// What crosses from Rust to JS as JSON (the frame report, the mesh validation) against the
-// TypeScript declarations of the package (dist/types.d.ts): a field Rust sends that TypeScript
-// does not declare, or a declared field Rust no longer sends, fails here.
+// What crosses between Rust and JS as JSON (the frame report and the mesh validation Rust sends,
+// the options it reads) against the TypeScript declarations of the package (dist/types.d.ts): a
+// field or value one side has and the other lacks fails here. The options' fields and values
+// Rust accepts are read from its own refusals (serde names what it expected).
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { readFileSync } from 'node:fs';
@@ -65,5 +66,53 @@ test('the validation Rust sends has exactly the fields Validation declares', asy
     sameFields('Validation', d.validation);
   } finally {
     d.dispose();
+  }
+});
+
+/** The names serde lists in a refusal: "expected one of `a`, `b`" or "expected `a` or `b`". */
+async function rustExpects(options) {
+  try {
+    (await Deformer.create(icosphere(1), { backend: 'cpu', ...options })).dispose();
+  } catch (e) {
+    assert.equal(e.code, 'invalid_argument', e.message);
+    const list = e.message.match(/expected (?:one of )?(.*?)(?: at line|$)/);
+    assert.ok(list !== null, e.message);
+    return [...list[1].matchAll(/`([^`]+)`/g)].map((m) => m[1]).sort();
+  }
+  assert.fail(`Rust accepted ${JSON.stringify(options)}`);
+}
+
+/** The string literals a declared type allows, following `export type` aliases. */
+function literals(typeText) {
+  const out = new Set();
+  for (const part of typeText.split('|').map((t) => t.trim())) {
+    const lit = part.match(/^'([^']*)'$/);
+    if (lit !== null) out.add(lit[1]);
+    else {
+      const alias = dts.match(new RegExp(`export type ${part} =([^;]*);`));
+      assert.ok(alias !== null, `type ${part} in dist/types.d.ts`);
+      for (const v of literals(alias[1])) out.add(v);
+    }
+  }
+  return [...out].sort();
+}
+
+/** The declared type of `field` in interface `name` (or the one it extends). */
+function fieldType(name, field) {
+  const start = dts.search(new RegExp(`export interface ${name}\\b`));
+  const body = dts.slice(start, dts.indexOf('\n}', start)).replace(/\/\*[\s\S]*?\*\//g, '');
+  const m = body.match(new RegExp(`\\b${field}\\??:\\s*([^;]+);`));
+  if (m !== null) return m[1];
+  const parent = dts.slice(start, dts.indexOf('{', start)).match(/extends\s+(\w+)/);
+  assert.ok(parent !== null, `${name}.${field} declared`);
+  return fieldType(parent[1], field);
+}
+
+test('the options Rust reads are the options DeformerOptions declares (bar the JS-only name and device), with the same values', async () => {
+  const jsOnly = ['name', 'device'];
+  const ts = [...declared('DeformerOptions').all].filter((k) => !jsOnly.includes(k)).sort();
+  assert.deepEqual(await rustExpects({ notAnOption: 1 }), ts, 'option fields: Rust (left) against TypeScript (right)');
+  for (const field of ['backend', 'basis', 'knots', 'volume']) {
+    assert.deepEqual(await rustExpects({ [field]: 'not-a-value' }), literals(fieldType('DeformerOptions', field)), `options.${field}: Rust (left) against TypeScript (right)`);
   }
 });
