@@ -25,7 +25,9 @@ cp "$three"/examples/jsm/utils/{BufferGeometryUtils,SkeletonUtils}.js build/thre
 cp index.html style.css build/
 cp "$root/assets/bunny.off" build/assets/
 gz() { cat "$@" | gzip -9 | wc -c; }
-lib=$(( $(gz build/lib/index.js build/lib/types.js build/lib/arguments.js build/lib/deformer.js build/lib/lattice.js build/lib/wasm.js build/lib/errors.js build/lib/device.js build/lib/surface.js build/lib/three.js build/lib/geometryBinding.js build/lib/sceneBinding.js) ))
+lib=$(( $(gz build/lib/index.js build/lib/types.js build/lib/arguments.js build/lib/deformer.js build/lib/lattice.js build/lib/wasm.js build/lib/errors.js build/lib/device.js build/lib/surface.js build/lib/three.js build/lib/geometryBinding.js build/lib/sceneBinding.js \
+  build/lib/latticeHelper.js build/lib/latticeControls.js build/lib/latticeControlsTypes.js build/lib/gizmoScreen.js build/lib/updateQueue.js \
+  build/lib/latticeTarget.js build/lib/picking.js build/lib/gestures.js) ))
 page=$(gz build/app/*.js build/index.html build/style.css)
 core=$(gz build/three/three.core.js)
 loaders=$(gz build/three/addons/loaders/*.js build/three/addons/utils/*.js)
