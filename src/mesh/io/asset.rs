@@ -30,6 +30,8 @@ pub struct Asset {
     scene: Option<Scene>,
     /// An OBJ's own text, rewritten on output (`vt`, `vn`, materials and groups kept).
     obj_source: Option<Vec<u8>>,
+    /// A PLY's own bytes, rewritten on output (extra properties, polygons, other elements kept).
+    ply_source: Option<Vec<u8>>,
 }
 
 impl std::fmt::Debug for Asset {
@@ -90,6 +92,7 @@ fn read_with_base(
         format,
         scene,
         obj_source: (format == MeshFormat::Obj).then(|| bytes.to_vec()),
+        ply_source: (format == MeshFormat::Ply).then(|| bytes.to_vec()),
     })
 }
 
@@ -131,8 +134,10 @@ impl Asset {
 
     /// The file, deformed: `positions` are the surface's (one per welded vertex). A glTF
     /// input written as glTF/GLB keeps its document (docs/assets.md lists what is kept), an OBJ
-    /// written as OBJ its own text (`vt`, `vn` recomputed, `mtllib`, `usemtl`, groups); any
-    /// other combination writes the stored layout as one mesh of `format`.
+    /// written as OBJ its own text (`vt`, `vn` recomputed, `mtllib`, `usemtl`, groups), a PLY
+    /// written as PLY its own layout (extra vertex properties, polygons, other elements and the
+    /// encoding kept; `nx ny nz` recomputed); any other combination writes the stored layout as
+    /// one mesh of `format`.
     pub fn write_bytes(&self, positions: &[DVec3], format: MeshFormat) -> Result<Vec<u8>> {
         let mesh = self.stored_mesh(positions)?;
         match (&self.scene, format) {
@@ -143,6 +148,10 @@ impl Asset {
             (None, MeshFormat::Obj) if self.obj_source.is_some() => {
                 mesh.check()?;
                 super::obj::rewrite(self.obj_source.as_deref().unwrap_or_default(), &mesh)
+            }
+            (None, MeshFormat::Ply) if self.ply_source.is_some() => {
+                mesh.check()?;
+                super::ply_rewrite::rewrite(self.ply_source.as_deref().unwrap_or_default(), &mesh)
             }
             _ => write_mesh_bytes(&mesh, format),
         }

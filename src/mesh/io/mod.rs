@@ -17,6 +17,7 @@ mod gltf_scene;
 mod obj;
 mod off;
 mod ply;
+mod ply_rewrite;
 mod stl;
 mod text;
 
