@@ -16,29 +16,21 @@
 use std::sync::{Arc, Mutex};
 
 use glam::DVec3;
-use wgpu::util::DeviceExt;
 
+use super::buffers::{Buffers, ReduceLevel, SLOTS, Timer, reduce_levels};
+use super::checks::{check_frame, check_limits, check_volume, degenerate_status};
 use super::kernels::{self, Buf, K, KERNELS};
-use super::layout::{MAX_DRAGS, MAX_ORDER, Params, ReduceParams, State};
+use super::layout::{MAX_DRAGS, Params, State};
 use super::readback::read_buffers;
 use super::setup::{Plan, derivative_weights};
+use super::{GpuFrameCheck, GpuOutputs, GpuReport, GpuSolution};
 use crate::corrector::{Correction, Deformer, SolveInputs, StageTimes, relative_error};
 use crate::ffd::Lattice;
 use crate::mesh::TriMesh;
-use crate::{Axis, DegenerateKind, Error, Result};
+use crate::{Axis, Error, Result};
 
-/// A GPU frame whose volume, measured in f64 from its positions, misses the reference by more
-/// than this (relative) is refused with [`Error::GpuInaccurate`]. f32 frames reach ~1e-7.
-pub const GPU_VOLUME_TOLERANCE: f64 = 1e-5;
-/// A GPU frame whose drag misses its target by more than this fraction of the mesh diagonal
-/// plus the drag's length is refused with [`Error::GpuInaccurate`] (the CPU's bound, 1e-8,
-/// scaled for f32; f32 frames reach ~1e-7).
-pub const GPU_DRAG_TOLERANCE: f64 = 1e-5;
-/// Timestamp queries (two per dispatch).
-const TIMER_QUERIES: u32 = 256;
-/// Parameter slots: one per pass (at most 3 drag-only + 3 volume), one for the final
-/// measurement, one for measuring the plain FFD when no pass does.
-const SLOTS: usize = 8;
+/// The uniform slots of the final measurement and of the plain FFD's own (the others hold one
+/// pass each; [`SLOTS`] in all).
 const FINAL_SLOT: usize = 6;
 const PLAIN_SLOT: usize = 7;
 /// The passes of a frame in order: (axis, carries the volume constraint).
@@ -68,333 +60,6 @@ pub struct GpuFault {
     pub offset: f64,
 }
 
-/// What a GPU solve did.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-#[non_exhaustive]
-pub struct GpuReport {
-    /// Volume of the rest mesh (f64, from set-up).
-    pub rest_volume: f64,
-    /// Volume the correction aimed for.
-    pub reference_volume: f64,
-    /// Volume after the plain FFD (before any correction pass, drag-only ones included), as
-    /// the GPU measured it (f32).
-    pub plain_volume: f64,
-    /// Volume after correction as the GPU measured it (f32).
-    pub gpu_volume: f64,
-    /// Volume of the read-back positions, measured on the CPU in f64.
-    pub corrected_volume: f64,
-    /// `|corrected - reference| / |reference|` (f64 measurement).
-    pub relative_error: f64,
-    /// Largest distance between a drag's surface point and its target (f64 measurement).
-    pub constraint_residual: f64,
-    /// `Σ α²/ω` of each volume pass (f32).
-    pub sum_alpha2: Vec<f64>,
-    /// Vertices where the corrected deformation folds (Jacobian determinant ≤ 0, f32).
-    pub folds: u32,
-    /// GPU time per stage, summed over the frame's kernels, from timestamp queries (`None`
-    /// where the adapter has none). The f64 check of the read-back positions is not a GPU
-    /// stage and is not counted.
-    pub stages: Option<StageTimes>,
-}
-
-/// The frame's outputs on the GPU, for drawing with no read-back: world space, the mesh's own
-/// vertex order, three `f32` per vertex (a `float32x3` attribute, 12-byte stride). Written by
-/// every frame; before the first they hold the rest mesh.
-#[derive(Debug, Clone, Copy)]
-#[non_exhaustive]
-pub struct GpuOutputs<'a> {
-    /// The device the buffers live on (draw with it).
-    pub device: &'a wgpu::Device,
-    /// Positions. Usage `STORAGE | VERTEX | COPY_SRC`.
-    pub positions: &'a wgpu::Buffer,
-    /// Unit normals. Usage `STORAGE | VERTEX | COPY_SRC`.
-    pub normals: &'a wgpu::Buffer,
-    /// The mesh's triangles, a `u32` triangle list. Usage `INDEX | STORAGE | COPY_SRC`.
-    pub indices: &'a wgpu::Buffer,
-    /// The fold check: the Jacobian determinant of the corrected deformation per vertex, one
-    /// `f32` each (≤ 0: the lattice folds there). Usage `STORAGE | VERTEX | COPY_SRC`.
-    pub jacobians: &'a wgpu::Buffer,
-    /// Vertices in `positions` and `normals`.
-    pub vertex_count: u32,
-    /// Entries of `indices` (three per triangle).
-    pub index_count: u32,
-}
-
-/// What [`GpuDeformer::solve_on_gpu`] measured without reading positions back: the GPU's own
-/// f32 volumes.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-#[non_exhaustive]
-pub struct GpuFrameCheck {
-    /// Volume of the rest mesh (f64, from set-up).
-    pub rest_volume: f64,
-    /// Volume the correction aimed for.
-    pub reference_volume: f64,
-    /// Volume after the plain FFD (f32, GPU).
-    pub plain_volume: f64,
-    /// Volume after correction (f32, GPU).
-    pub gpu_volume: f64,
-    /// `|gpu_volume − reference| / |reference|` (absolute for a zero reference).
-    pub relative_error: f64,
-    /// Vertices where the corrected deformation folds (Jacobian determinant ≤ 0, f32).
-    pub folds: u32,
-}
-
-/// The result of [`GpuDeformer::solve`].
-#[derive(Debug, Clone)]
-pub struct GpuSolution {
-    /// Deformed vertex positions (world, original vertex order).
-    pub positions: Vec<DVec3>,
-    /// Unit vertex normals computed on the GPU (world, original vertex order).
-    pub normals: Vec<DVec3>,
-    /// The corrected lattice.
-    pub lattice: Lattice,
-    /// Volumes, residuals, GPU stage times.
-    pub report: GpuReport,
-}
-
-/// The device buffers of one mesh and lattice, by role ([`Buf`]).
-struct Buffers {
-    rest: wgpu::Buffer,
-    x: wgpu::Buffer,
-    vbase: wgpu::Buffer,
-    vweights: wgpu::Buffer,
-    disp: wgpu::Buffer,
-    tri: wgpu::Buffer,
-    inc_offset: wgpu::Buffer,
-    inc_face: wgpu::Buffer,
-    g: wgpu::Buffer,
-    chunks: wgpu::Buffer,
-    partial: wgpu::Buffer,
-    node_source: wgpu::Buffer,
-    alpha: wgpu::Buffer,
-    winv: wgpu::Buffer,
-    drag_rows: wgpu::Buffer,
-    drag_info: wgpu::Buffer,
-    drag_ids: wgpu::Buffer,
-    state: wgpu::Buffer,
-    delta: wgpu::Buffer,
-    normals: wgpu::Buffer,
-    world: wgpu::Buffer,
-    order: wgpu::Buffer,
-    rest_world: wgpu::Buffer,
-    out_positions: wgpu::Buffer,
-    out_normals: wgpu::Buffer,
-    out_indices: wgpu::Buffer,
-    vderivs: wgpu::Buffer,
-    jacobian: wgpu::Buffer,
-    folds: wgpu::Buffer,
-    /// Per pass slot.
-    params: Vec<wgpu::Buffer>,
-    /// The reduction's levels ping-pong between these two.
-    scratch: [wgpu::Buffer; 2],
-}
-
-impl Buffers {
-    fn upload(device: &wgpu::Device, plan: &Plan, derivs: &[f32], nodes: usize) -> Buffers {
-        let zeros = |n: usize| vec![0u8; 4 * n.max(1)];
-        let vertices = plan.rest32.len();
-        Buffers {
-            rest: storage(device, "rest", bytemuck::cast_slice(&plan.rest32)),
-            x: storage(device, "x", bytemuck::cast_slice(&plan.rest32)),
-            vbase: storage(device, "vbase", bytemuck::cast_slice(&plan.bases)),
-            vweights: storage(device, "vweights", bytemuck::cast_slice(&plan.weights)),
-            disp: storage(device, "disp", &zeros(4 * nodes)),
-            tri: storage(device, "tri", bytemuck::cast_slice(&plan.triangles)),
-            inc_offset: storage(device, "inc_offset", bytemuck::cast_slice(&plan.inc_offset)),
-            inc_face: storage(device, "inc_face", bytemuck::cast_slice(&plan.inc_face)),
-            g: storage(device, "g", &zeros(vertices)),
-            chunks: storage(device, "chunks", bytemuck::cast_slice(&plan.chunks)),
-            partial: storage(device, "partial", &zeros(plan.vol_base + plan.chunks.len())),
-            node_source: storage(
-                device,
-                "node_source",
-                bytemuck::cast_slice(&plan.node_source),
-            ),
-            alpha: storage(device, "alpha", &zeros(nodes + 1)),
-            winv: storage(device, "winv", &zeros(nodes)),
-            drag_rows: storage(device, "drag_rows", &zeros(MAX_DRAGS * nodes)),
-            drag_info: storage(device, "drag_info", &zeros(4 * 2 * MAX_DRAGS)),
-            drag_ids: storage(device, "drag_ids", &zeros(4 * MAX_DRAGS)),
-            state: storage(device, "state", bytemuck::bytes_of(&State::default())),
-            delta: storage(device, "delta", &zeros(nodes)),
-            normals: storage(device, "normals", &zeros(4 * vertices)),
-            world: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("world"),
-                contents: bytemuck::bytes_of(&plan.world),
-                usage: wgpu::BufferUsages::UNIFORM,
-            }),
-            order: storage(device, "order", bytemuck::cast_slice(&plan.order)),
-            rest_world: storage(device, "rest_world", bytemuck::cast_slice(&plan.rest_world)),
-            out_positions: output(device, "positions", bytemuck::cast_slice(&plan.rest_world)),
-            out_normals: output(
-                device,
-                "normals (world)",
-                bytemuck::cast_slice(&plan.rest_normals),
-            ),
-            out_indices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("indices"),
-                contents: padded(bytemuck::cast_slice(&plan.indices)),
-                usage: wgpu::BufferUsages::INDEX
-                    | wgpu::BufferUsages::STORAGE
-                    | wgpu::BufferUsages::COPY_SRC,
-            }),
-            vderivs: storage(device, "vderivs", bytemuck::cast_slice(derivs)),
-            jacobian: output(
-                device,
-                "jacobian",
-                bytemuck::cast_slice(&vec![1.0f32; vertices]),
-            ),
-            folds: storage(device, "folds", &zeros(4)),
-            params: (0..SLOTS)
-                .map(|_| {
-                    device.create_buffer(&wgpu::BufferDescriptor {
-                        label: Some("params"),
-                        size: std::mem::size_of::<Params>() as u64,
-                        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-                        mapped_at_creation: false,
-                    })
-                })
-                .collect(),
-            scratch: [
-                storage(device, "reduce scratch a", &zeros(plan.scratch_len())),
-                storage(device, "reduce scratch b", &zeros(plan.scratch_len())),
-            ],
-        }
-    }
-
-    /// The buffer bound as `role` by the kernels of pass slot `slot` (`None` for the
-    /// reduction's per-level roles).
-    fn get(&self, role: Buf, slot: usize) -> Option<&wgpu::Buffer> {
-        Some(match role {
-            Buf::Params => self.params.get(slot)?,
-            Buf::Rest => &self.rest,
-            Buf::X => &self.x,
-            Buf::VBase => &self.vbase,
-            Buf::VWeights => &self.vweights,
-            Buf::Disp => &self.disp,
-            Buf::Tri => &self.tri,
-            Buf::IncOffset => &self.inc_offset,
-            Buf::IncFace => &self.inc_face,
-            Buf::G => &self.g,
-            Buf::Chunks => &self.chunks,
-            Buf::Partial => &self.partial,
-            Buf::Alpha => &self.alpha,
-            Buf::WInv => &self.winv,
-            Buf::DragRows => &self.drag_rows,
-            Buf::DragInfo => &self.drag_info,
-            Buf::DragIds => &self.drag_ids,
-            Buf::State => &self.state,
-            Buf::Delta => &self.delta,
-            Buf::Normals => &self.normals,
-            Buf::World => &self.world,
-            Buf::Order => &self.order,
-            Buf::RestWorld => &self.rest_world,
-            Buf::OutPositions => &self.out_positions,
-            Buf::OutNormals => &self.out_normals,
-            Buf::VDerivs => &self.vderivs,
-            Buf::Jacobian => &self.jacobian,
-            Buf::Folds => &self.folds,
-            Buf::NodeSource => &self.node_source,
-            Buf::ReduceParams | Buf::Segments | Buf::ReduceIn | Buf::ReduceOut => return None,
-        })
-    }
-}
-
-/// One level of the segmented reduction: its segments, parameters and bindings.
-struct ReduceLevel {
-    segments: u32,
-    // Kept alive for the bind group.
-    _params: wgpu::Buffer,
-    _segments: wgpu::Buffer,
-    bind_group: wgpu::BindGroup,
-}
-
-/// The bind groups of a reduction's `levels`: the first reads the partials through the node
-/// lists, each next one the previous level's outputs (ping-pong scratch), and the last writes α
-/// (and the volume after it) from `out_offset`, divided by 6.
-fn reduce_levels(
-    device: &wgpu::Device,
-    layout: &wgpu::BindGroupLayout,
-    b: &Buffers,
-    levels: &[Vec<[u32; 2]>],
-    out_offset: usize,
-) -> Result<Vec<ReduceLevel>> {
-    let last = levels.len().saturating_sub(1);
-    levels
-        .iter()
-        .enumerate()
-        .map(|(i, segments)| {
-            let params = ReduceParams {
-                segments: segments.len() as u32,
-                gather: u32::from(i == 0),
-                out_offset: if i == last { out_offset as u32 } else { 0 },
-                scale: if i == last { 1.0 / 6.0 } else { 1.0 },
-            };
-            let params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("reduce params"),
-                contents: bytemuck::bytes_of(&params),
-                usage: wgpu::BufferUsages::UNIFORM,
-            });
-            let segment_buffer = storage(device, "reduce segments", bytemuck::cast_slice(segments));
-            let input = if i == 0 {
-                &b.partial
-            } else {
-                &b.scratch[(i - 1) % 2]
-            };
-            let output = if i == last {
-                &b.alpha
-            } else {
-                &b.scratch[i % 2]
-            };
-            let bind_group =
-                kernels::bind_group(device, K::AlphaReduce.kernel(), layout, |role| match role {
-                    Buf::ReduceParams => Some(&params),
-                    Buf::Segments => Some(&segment_buffer),
-                    Buf::ReduceIn => Some(input),
-                    Buf::ReduceOut => Some(output),
-                    other => b.get(other, 0),
-                })?;
-            Ok(ReduceLevel {
-                segments: segments.len() as u32,
-                _params: params,
-                _segments: segment_buffer,
-                bind_group,
-            })
-        })
-        .collect()
-}
-
-struct Timer {
-    queries: wgpu::QuerySet,
-    resolve: wgpu::Buffer,
-    capacity: u32,
-    period_ns: f64,
-}
-
-impl Timer {
-    /// Timestamp queries where the device has them.
-    fn new(device: &wgpu::Device, queue: &wgpu::Queue) -> Option<Timer> {
-        device
-            .features()
-            .contains(wgpu::Features::TIMESTAMP_QUERY)
-            .then(|| Timer {
-                queries: device.create_query_set(&wgpu::QuerySetDescriptor {
-                    label: Some("stage timestamps"),
-                    ty: wgpu::QueryType::Timestamp,
-                    count: TIMER_QUERIES,
-                }),
-                resolve: device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some("timestamp resolve"),
-                    size: 8 * u64::from(TIMER_QUERIES),
-                    usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
-                    mapped_at_creation: false,
-                }),
-                capacity: TIMER_QUERIES,
-                period_ns: f64::from(queue.get_timestamp_period()),
-            })
-    }
-}
-
 /// A mesh and lattice on the GPU. Work functions take the device and queue it was built with
 /// (tests, the CLI and the browser share this one code path).
 pub struct GpuDeformer {
@@ -416,100 +81,6 @@ pub struct GpuDeformer {
     timer: Option<Timer>,
     max_groups: u32,
     fault: Option<GpuFault>,
-}
-
-/// `bytes`, or one zero word for empty contents (empty bindings are not allowed).
-fn padded(bytes: &[u8]) -> &[u8] {
-    const EMPTY: [u8; 16] = [0; 16];
-    if bytes.is_empty() { &EMPTY } else { bytes }
-}
-
-fn storage(device: &wgpu::Device, label: &str, bytes: &[u8]) -> wgpu::Buffer {
-    device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-        label: Some(label),
-        contents: padded(bytes),
-        usage: wgpu::BufferUsages::STORAGE
-            | wgpu::BufferUsages::COPY_DST
-            | wgpu::BufferUsages::COPY_SRC,
-    })
-}
-
-/// An output buffer: written by the `world` kernel, bound as a vertex buffer by whoever draws.
-fn output(device: &wgpu::Device, label: &str, bytes: &[u8]) -> wgpu::Buffer {
-    device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-        label: Some(label),
-        contents: padded(bytes),
-        usage: wgpu::BufferUsages::STORAGE
-            | wgpu::BufferUsages::VERTEX
-            | wgpu::BufferUsages::COPY_SRC,
-    })
-}
-
-/// Refuses, before anything is allocated, what the device cannot hold: a per-axis order past
-/// the chunk kernel's workgroup memory, a buffer past the binding limit, a dispatch past the
-/// 2-D grid.
-fn check_limits(device: &wgpu::Device, plan: &Plan, nodes: usize) -> Result<()> {
-    if let Some(&o) = plan.orders.iter().find(|&&o| o > MAX_ORDER) {
-        return Err(Error::GpuLimit {
-            what: "weights per lattice axis (degree + 1)".into(),
-            needed: o as u64,
-            limit: MAX_ORDER as u64,
-        });
-    }
-    let limits = device.limits();
-    let max_binding = limits
-        .max_storage_buffer_binding_size
-        .min(limits.max_buffer_size);
-    let vertices = plan.rest32.len();
-    for (what, bytes) in [
-        (
-            "vertex positions (16 bytes per vertex)",
-            16 * vertices as u64,
-        ),
-        (
-            "vertex weights (4 bytes per weight)",
-            4 * plan.weights.len() as u64,
-        ),
-        (
-            "triangles (12 bytes per face)",
-            4 * plan.triangles.len() as u64,
-        ),
-        (
-            "α partials (4 bytes per chunk and node)",
-            4 * (plan.vol_base + plan.chunks.len()) as u64,
-        ),
-        (
-            "drag rows (4 bytes per node and drag)",
-            4 * (MAX_DRAGS * nodes) as u64,
-        ),
-    ] {
-        if bytes > max_binding {
-            return Err(Error::GpuLimit {
-                what: format!("{what}, max_storage_buffer_binding_size"),
-                needed: bytes,
-                limit: max_binding,
-            });
-        }
-    }
-    // Dispatches run on a 2-D grid of at most max² workgroups.
-    let max_groups = u64::from(limits.max_compute_workgroups_per_dimension);
-    let widest = [
-        vertices.div_ceil(CHUNK),
-        plan.chunks.len(),
-        nodes.div_ceil(CHUNK),
-        plan.scratch_len().div_ceil(CHUNK),
-    ]
-    .into_iter()
-    .max()
-    .unwrap_or(0) as u64;
-    if widest > max_groups * max_groups {
-        return Err(Error::GpuLimit {
-            what: "workgroups per dispatch, max_compute_workgroups_per_dimension squared".into(),
-            needed: widest,
-            limit: max_groups * max_groups,
-        });
-    }
-    Ok(())
 }
 
 /// Records device loss and uncaptured errors into the returned slot (read by every call).
@@ -624,22 +195,6 @@ impl GpuDeformer {
         (self.device.clone(), self.queue.clone())
     }
 
-    /// The CPU deformer built at set-up (the f64 reference; same mesh, lattice and order).
-    pub fn cpu(&self) -> &Deformer {
-        &self.cpu
-    }
-
-    /// The device's current positions (local, centred, working order; `vec4<f32>`), for
-    /// rendering straight from the GPU.
-    pub fn positions_buffer(&self) -> &wgpu::Buffer {
-        &self.b.x
-    }
-
-    /// Unit vertex normals (working order; `vec4<f32>`), for rendering.
-    pub fn normals_buffer(&self) -> &wgpu::Buffer {
-        &self.b.normals
-    }
-
     fn check_lost(&self) -> Result<()> {
         match self.lost.lock().ok().and_then(|s| s.clone()) {
             Some(message) => Err(Error::DeviceLost(message)),
@@ -682,7 +237,7 @@ impl GpuDeformer {
 
     /// Runs a frame that stays on the GPU: the outputs ([`GpuDeformer::outputs`]) are written
     /// and only the frame state (144 bytes) is read back. Degenerate systems are refused as by
-    /// [`GpuDeformer::solve`]; so is a volume past [`GPU_VOLUME_TOLERANCE`] by the GPU's own f32
+    /// [`GpuDeformer::solve`]; so is a volume past [`GPU_VOLUME_TOLERANCE`](super::GPU_VOLUME_TOLERANCE) by the GPU's own f32
     /// measurement (`GpuInaccurate`). Drags and the f64 volume are checked by `solve` only,
     /// which reads the positions back.
     pub async fn solve_on_gpu(
@@ -747,52 +302,16 @@ impl GpuDeformer {
                 limit: MAX_DRAGS as u64,
             });
         }
-        self.upload_inputs(lattice, &prepared);
+        self.b.write_inputs(
+            &self.queue,
+            lattice,
+            &prepared,
+            self.cpu.working().orientation,
+        );
         let plan = self.write_plan(&prepared);
         let labels = self.encode_frame(&plan);
         self.check_lost()?;
         Ok((labels, prepared.passes))
-    }
-
-    /// Uploads a frame's inputs: the lattice displacements, inverse weights, drag rows,
-    /// sources and targets, and the reset frame state.
-    fn upload_inputs(&self, lattice: &Lattice, prepared: &SolveInputs) {
-        let nodes = prepared.nodes;
-        let disp: Vec<[f32; 4]> = lattice
-            .local_displacements()
-            .iter()
-            .map(|d| [d.x as f32, d.y as f32, d.z as f32, 0.0])
-            .collect();
-        let winv: Vec<f32> = prepared.inv_w.iter().map(|&w| w as f32).collect();
-        let mut rows = vec![0f32; MAX_DRAGS * nodes];
-        for (k, r) in prepared.rows.iter().enumerate() {
-            for (d, &v) in rows[k * nodes..(k + 1) * nodes].iter_mut().zip(r) {
-                *d = v as f32;
-            }
-        }
-        let mut info = vec![[0f32; 4]; 2 * MAX_DRAGS];
-        // Vertex ids as u32, never as f32 bit patterns (a GPU may flush subnormal ones to 0).
-        let mut ids = vec![[0u32; 4]; MAX_DRAGS];
-        for (k, (src, t)) in prepared.sources.iter().zip(&prepared.targets).enumerate() {
-            info[2 * k] = [t.x as f32, t.y as f32, t.z as f32, 0.0];
-            for (q, &(v, w)) in src.iter().take(3).enumerate() {
-                info[2 * k + 1][q] = w as f32;
-                ids[k][q] = v;
-            }
-            ids[k][3] = src.len().min(3) as u32;
-        }
-        let state = State {
-            v_ref: (self.cpu.working().orientation * prepared.reference) as f32,
-            ..Default::default()
-        };
-        let q = &self.queue;
-        q.write_buffer(&self.b.disp, 0, bytemuck::cast_slice(&disp));
-        q.write_buffer(&self.b.winv, 0, bytemuck::cast_slice(&winv));
-        q.write_buffer(&self.b.drag_rows, 0, bytemuck::cast_slice(&rows));
-        q.write_buffer(&self.b.drag_info, 0, bytemuck::cast_slice(&info));
-        q.write_buffer(&self.b.drag_ids, 0, bytemuck::cast_slice(&ids));
-        q.write_buffer(&self.b.state, 0, bytemuck::bytes_of(&state));
-        q.write_buffer(&self.b.folds, 0, &[0u8; 16]);
     }
 
     /// Writes each pass' parameters (and the plain and final measurements') to their uniform
@@ -1032,7 +551,7 @@ impl GpuDeformer {
         let corrected = self.corrected_lattice(lattice, &bytemuck::pod_collect_to_vec(&bytes[2]));
         let w = self.cpu.working();
         let reference = correction.reference_volume.unwrap_or(w.rest_volume);
-        let checked = self.check_frame(&positions, correction, reference)?;
+        let checked = check_frame(w.mesh, &positions, correction, reference)?;
         let normals = self.world_normals(&bytemuck::pod_collect_to_vec(&bytes[3]));
         let stages = self.stage_times(&labels, bytes.get(5));
         let sum_alpha2 = prepared_passes
@@ -1104,50 +623,6 @@ impl GpuDeformer {
         normals
     }
 
-    /// Never return a frame that fails its own invariants: f32 rounding on an unlucky input, a
-    /// driver bug or a broken kernel shows up here, measured in f64 from the positions.
-    fn check_frame(
-        &self,
-        positions: &[DVec3],
-        correction: &Correction,
-        reference: f64,
-    ) -> Result<CheckedFrame> {
-        let mesh = self.cpu.working().mesh;
-        let corrected_volume =
-            crate::mesh::signed_volume(positions, &mesh.triangles, mesh.centroid());
-        let relative_error = relative_error(corrected_volume, reference);
-        let non_finite = positions.iter().filter(|p| !p.is_finite()).count();
-        if non_finite > 0 {
-            return Err(Error::GpuInaccurate {
-                what: "non-finite positions".into(),
-                measured: non_finite as f64,
-                bound: 0.0,
-            });
-        }
-        check_volume(correction, "relative volume error", relative_error)?;
-        let diagonal = mesh.bounds().map_or(0.0, |(lo, hi)| lo.distance(hi));
-        let mut constraint_residual: f64 = 0.0;
-        for (k, c) in correction.constraints.iter().enumerate() {
-            let p = c.source.position(mesh, positions)?;
-            let residual = p.distance(c.target);
-            let scale = diagonal + c.source.position(mesh, &mesh.positions)?.distance(c.target);
-            let slack = 64.0 * f64::from(f32::EPSILON) * c.target.abs().max_element();
-            if residual.is_nan() || residual > GPU_DRAG_TOLERANCE * scale + slack {
-                return Err(Error::GpuInaccurate {
-                    what: format!("drag {k} residual (over the diagonal plus the drag's length)"),
-                    measured: residual / scale.max(f64::MIN_POSITIVE),
-                    bound: GPU_DRAG_TOLERANCE,
-                });
-            }
-            constraint_residual = constraint_residual.max(residual);
-        }
-        Ok(CheckedFrame {
-            corrected_volume,
-            relative_error,
-            constraint_residual,
-        })
-    }
-
     /// GPU time per stage from the resolved timestamps (`None` without timestamp queries).
     fn stage_times(&self, labels: &[&'static str], raw: Option<&Vec<u8>>) -> Option<StageTimes> {
         let (t, raw) = (self.timer.as_ref()?, raw?);
@@ -1161,48 +636,4 @@ impl GpuDeformer {
         }
         Some(stages)
     }
-}
-
-/// Refuses a frame whose volume (`what`, measured either way) misses the reference by more
-/// than [`GPU_VOLUME_TOLERANCE`] when the correction keeps the volume.
-fn check_volume(correction: &Correction, what: &str, relative_error: f64) -> Result<()> {
-    if !correction.axes.is_empty()
-        && (relative_error.is_nan() || relative_error > GPU_VOLUME_TOLERANCE)
-    {
-        return Err(Error::GpuInaccurate {
-            what: what.into(),
-            measured: relative_error,
-            bound: GPU_VOLUME_TOLERANCE,
-        });
-    }
-    Ok(())
-}
-
-/// What [`GpuDeformer::check_frame`] measured in f64 from the read-back positions.
-struct CheckedFrame {
-    corrected_volume: f64,
-    relative_error: f64,
-    constraint_residual: f64,
-}
-
-/// The frame state's status as an error: a pass found no volume gradient, an unreachable drag
-/// or dependent rows (the same [`DegenerateKind`]s as the CPU).
-fn degenerate_status(state: &State, passes: &PassPlan) -> Result<()> {
-    if state.status == 0 {
-        return Ok(());
-    }
-    let pass = state.status_pass as usize;
-    let axis = passes.get(pass).map(|p| p.0).unwrap_or(Axis::U);
-    let volume = passes.get(pass).is_some_and(|p| p.1);
-    let row = state.status_row as usize;
-    let kind = match state.status {
-        1 => DegenerateKind::ZeroVolumeGradient,
-        2 => DegenerateKind::UnreachableConstraint {
-            constraint: row - usize::from(volume),
-        },
-        _ => DegenerateKind::DependentConstraints {
-            row: row + usize::from(!volume),
-        },
-    };
-    Err(Error::Degenerate { axis, kind })
 }

@@ -12,17 +12,19 @@
 //! - Kernels live in `src/gpu/shaders/`, one file per kernel; [`kernels::KERNELS`] declares each one's
 //!   bindings, from which layouts, pipelines and bind groups are built.
 
+mod buffers;
+mod checks;
 mod deformer;
 pub mod kernels;
 pub mod layout;
 mod readback;
+mod report;
 mod setup;
 pub mod shaders;
 
-pub use deformer::{
-    GPU_DRAG_TOLERANCE, GPU_VOLUME_TOLERANCE, GpuDeformer, GpuFault, GpuFrameCheck, GpuOutputs,
-    GpuReport, GpuSolution,
-};
+pub use checks::{GPU_DRAG_TOLERANCE, GPU_VOLUME_TOLERANCE};
+pub use deformer::{GpuDeformer, GpuFault};
+pub use report::{GpuFrameCheck, GpuOutputs, GpuReport, GpuSolution};
 
 use crate::{Error, Result};
 
