@@ -3,9 +3,7 @@
 //! the corrected lattices of the parity matrix and on lattices made to fold.
 #![cfg(not(target_arch = "wasm32"))]
 
-mod common;
-#[path = "common/parity.rs"]
-mod parity;
+use crate::common::parity;
 
 use isovol::Axis;
 use isovol::corrector::{Correction, Deformer};

@@ -3,11 +3,9 @@
 //! Without an adapter the tests fail, unless ISOVOL_ALLOW_NO_GPU=1 says skipping is fine.
 #![cfg(all(feature = "gpu", not(target_arch = "wasm32")))]
 
-mod common;
-#[path = "common/parity.rs"]
-mod parity;
+use crate::common::parity;
 
-use common::*;
+use crate::common::*;
 use isovol::corrector::{Correction, Deformer, NodeWeights, PointConstraint, SurfacePoint};
 use isovol::ffd::{Lattice, LatticeOptions, presets};
 use isovol::gpu::{GpuContext, GpuDeformer, GpuFault, request_device};
@@ -51,7 +49,7 @@ fn device_with(limits: impl FnOnce(wgpu::Limits) -> wgpu::Limits) -> (wgpu::Devi
 
 /// Meshes of `data/meshes/` in the parity matrix (fetched by `scripts/fetch-meshes.sh`).
 fn real_meshes() -> Vec<(String, TriMesh)> {
-    let Some(dir) = common::real_mesh_dir() else {
+    let Some(dir) = crate::common::real_mesh_dir() else {
         return Vec::new();
     };
     [

@@ -6,10 +6,12 @@
 //! wasm32-unknown-unknown -p isovol --features gpu --test gpu_browser`.
 #![cfg(all(feature = "gpu", target_arch = "wasm32"))]
 
+// This binary runs the parity matrix and a few GPU cases; the native tests' other helpers in
+// `common` are compiled here but not called.
+#[allow(dead_code, reason = "helpers of the native test binary")]
 mod common;
-#[path = "common/parity.rs"]
-mod parity;
 
+use common::parity;
 use common::*;
 use isovol::corrector::{Correction, Deformer};
 use isovol::ffd::{LatticeOptions, presets};

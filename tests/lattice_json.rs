@@ -2,9 +2,7 @@
 //! that name the offending field, no panics on malformed input. (The CLI's `--save-lattice` and
 //! `--lattice` files: cli/tests/lattice_json.rs.)
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use glam::{DQuat, EulerRot};
 use isovol::corrector::Deformer;
 use isovol::ffd::json::{MAX_LATTICE_JSON_BYTES, from_json, to_json};

@@ -6,11 +6,9 @@
 //! `vec![0; n]` of zeroable types is `calloc`, i.e. untouched zero pages, so they cost address
 //! space but (almost) no memory, and the checks refuse them by length before reading them.
 
-mod common;
-
 use std::sync::OnceLock;
 
-use common::*;
+use crate::common::*;
 use isovol::corrector::{Correction, Deformer, MAX_CONSTRAINTS, PointConstraint, SurfacePoint};
 use isovol::ffd::{Lattice, LatticeOptions, json, presets};
 use isovol::mesh::io::{MAX_ELEMENTS, MAX_FILE_BYTES, MeshFormat, read_mesh_bytes};

@@ -657,5 +657,4 @@ fn gltf_malformed_documents_are_errors() {
     );
 }
 
-#[path = "mesh_io/textured_scene.rs"]
 mod textured_scene;

@@ -3,9 +3,7 @@
 //! meshes, disconnected shells, nested and intersecting shells, a self-intersecting shell,
 //! vertices outside the lattice, and lattices that fold.
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use isovol::corrector::{Correction, Deformer};
 use isovol::ffd::{Frame, Lattice, LatticeOptions, presets};
 use isovol::mesh::io::{MeshFormat, read_mesh_bytes, write_mesh_bytes};

@@ -13,9 +13,7 @@
 //! Case counts keep the file well under a minute in release mode.
 #![cfg(not(target_arch = "wasm32"))]
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use isovol::corrector::{Correction, Deformer, NodeWeights, PointConstraint, SurfacePoint};
 use isovol::ffd::{Lattice, LatticeOptions};
 use isovol::mesh::TriMesh;

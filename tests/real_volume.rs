@@ -5,11 +5,9 @@
 //! Set `ISOVOL_SKIP_REAL_MESHES=1` to skip when the meshes cannot be fetched. Run with
 //! `--nocapture` to see the table.
 
-mod common;
-
 use std::path::{Path, PathBuf};
 
-use common::*;
+use crate::common::*;
 use isovol::corrector::{Correction, Deformer, NodeWeights, PointConstraint, SurfacePoint};
 use isovol::ffd::{Lattice, LatticeOptions, presets};
 use isovol::mesh::io::read_mesh;

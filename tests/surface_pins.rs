@@ -10,9 +10,7 @@ use isovol::surface::{
 };
 use isovol::{DVec3, DegenerateKind, Error};
 
-#[path = "common/quadrature.rs"]
-mod quadrature;
-use quadrature::quadrature_volume;
+use crate::common::quadrature::quadrature_volume;
 
 fn pin(patch: usize, u: f64, v: f64) -> SurfacePoint {
     SurfacePoint { patch, u, v }

@@ -4,9 +4,7 @@
 //! and the volume, measured here from the output positions, is the one asked for.
 #![cfg(all(feature = "parallel", not(target_arch = "wasm32")))]
 
-mod common;
-#[path = "common/parity.rs"]
-mod parity;
+use crate::common::parity;
 
 use isovol::corrector::{Correction, Deformer};
 use isovol::ffd::Lattice;
@@ -66,7 +64,7 @@ fn run(threads: usize, mesh: &TriMesh, lattice: &Lattice, correction: &Correctio
 }
 
 fn real_meshes() -> Vec<(String, TriMesh)> {
-    let Some(dir) = common::real_mesh_dir() else {
+    let Some(dir) = crate::common::real_mesh_dir() else {
         return Vec::new();
     };
     let armadillo = isovol::mesh::io::read_mesh(&dir.join("armadillo.off")).unwrap();

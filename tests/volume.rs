@@ -1,9 +1,7 @@
 //! The volume corrector against the paper's definitions: exact volume, minimal norm (KKT),
 //! constraints, axis subsets, weights, degenerate systems.
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use isovol::corrector::{Correction, Deformer, NodeWeights, PointConstraint, SurfacePoint};
 use isovol::ffd::{Frame, Lattice, LatticeOptions, presets};
 use isovol::mesh::TriMesh;

@@ -2,13 +2,10 @@
 //! subsets, drags, weights, lattice files, open meshes, bad input and its error codes), `demo`
 //! and `bench`. Every run's stderr is checked for panics.
 
-#[path = "../../tests/common/mod.rs"]
-mod common;
-
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use common::*;
+use crate::common::*;
 use isovol::DVec3;
 use isovol::corrector::SurfacePoint;
 use isovol::mesh::TriMesh;

@@ -1,12 +1,9 @@
 //! Lattice files (`.lattice.json`) through the `isovol` command line: `deform --save-lattice` /
 //! `--lattice` round trips, and a rotated lattice file deforming like the library.
 
-#[path = "../../tests/common/mod.rs"]
-mod common;
-
 use std::process::Command;
 
-use common::*;
+use crate::common::*;
 use glam::{DQuat, EulerRot};
 use isovol::corrector::Deformer;
 use isovol::ffd::json::{from_json, to_json};

@@ -1,10 +1,7 @@
 //! `isovol info` and `isovol deform` on hostile meshes: several shells, one inside out,
 //! overlapping shells, and a lattice that folds.
 
-#[path = "../../tests/common/mod.rs"]
-mod common;
-
-use common::*;
+use crate::common::*;
 use isovol::DVec3;
 use isovol::mesh::io::write_mesh;
 use isovol::mesh::primitives::icosphere;

@@ -1,14 +1,11 @@
 //! `isovol surface …` run as a process: writing the examples, edits (surface points, control
 //! points, two-scale knots, pins by patch index or name), `info`, and one-line errors with a code.
 
-#[path = "../../tests/common/quadrature.rs"]
-mod quadrature;
-
 use std::path::PathBuf;
 use std::process::Command;
 
+use crate::quadrature::quadrature_volume;
 use isovol::surface::examples::cube;
-use quadrature::quadrature_volume;
 
 fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_isovol"))

@@ -3,8 +3,7 @@
 //! and WebGPU in Chromium and Firefox (`tests/gpu_browser.rs`) — and compared with numbers
 //! measured here, from the output positions, never taken from the backends' reports.
 //!
-//! Included with `#[path]` by those two test files, so both run this very table.
-#![allow(dead_code)]
+//! A module of `tests/common`, so that both test binaries run this very table.
 
 use std::rc::Rc;
 

@@ -1,7 +1,7 @@
 //! A surface's volume measured independently of the editor: Gauss–Legendre quadrature of the
 //! divergence theorem over every knot span (exact for polynomial patches up to rounding).
 //!
-//! Included with `#[path]` by tests/surface_pins.rs and cli/tests/surface.rs.
+//! Used by tests/surface_pins.rs, and included by the CLI's tests for cli/tests/surface.rs.
 
 use isovol::surface::Surface;
 
