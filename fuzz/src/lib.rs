@@ -632,3 +632,29 @@ pub fn scene_round_trip(data: &[u8]) {
         );
     }
 }
+
+/// A PLY read as an asset, moved, and written back in its own layout
+/// (`Asset::write_bytes(Ply)`): no panic, no internal error, and the file reads back with the
+/// same vertices (bit-exact: written as `double`) and triangles.
+pub fn ply_asset_round_trip(data: &[u8]) {
+    use isovol::mesh::io::{ReadOptions, read_asset_bytes};
+    let Ok(asset) = read_asset_bytes(data, MeshFormat::Ply, &ReadOptions::default()) else {
+        return;
+    };
+    let moved: Vec<DVec3> = asset
+        .surface()
+        .positions
+        .iter()
+        .map(|p| *p * DVec3::new(1.25, 0.8, 1.0) + DVec3::new(0.5, 0.0, -0.25))
+        .collect();
+    let bytes = match asset.write_bytes(&moved, MeshFormat::Ply) {
+        Ok(b) => b,
+        Err(Error::Internal(m)) => panic!("PLY rewrite: internal error: {m}"),
+        // Non-finite moved coordinates and the like: typed refusals.
+        Err(_) => return,
+    };
+    let back = read_asset_bytes(&bytes, MeshFormat::Ply, &ReadOptions::default())
+        .unwrap_or_else(|e| panic!("a PLY written by isovol does not read back: {e}"));
+    assert_eq!(back.stored().triangles, asset.stored().triangles);
+    assert_eq!(back.stored().positions, asset.stored_mesh(&moved).unwrap().positions);
+}
