@@ -34,6 +34,14 @@ pub(super) fn read(bytes: &[u8]) -> Result<TriMesh> {
     let header = Parser::<Skip>::new()
         .read_header(&mut reader)
         .map_err(|e| Error::parse(FORMAT, format!("header: {e}")))?;
+    // The parser keys elements and properties by name: a name declared twice would be read
+    // with another layout than the bytes have.
+    if let Some(what) = super::ply_rewrite::duplicate_name(bytes) {
+        return Err(Error::parse(
+            FORMAT,
+            format!("header: {what} declared twice"),
+        ));
+    }
     for (name, def) in &header.elements {
         check_count(FORMAT, &format!("`{name}` elements"), def.count as u64)?;
     }

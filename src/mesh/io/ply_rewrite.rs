@@ -235,6 +235,28 @@ fn push_binary(out: &mut Vec<u8>, t: Scalar, v: f64, enc: Encoding) {
     }
 }
 
+/// The first element or property name a header declares twice (`element` or `element.property`):
+/// the PLY reader keys both by name and would silently read such a file with another layout
+/// than the one its bytes have, so the reader refuses it.
+pub(super) fn duplicate_name(source: &[u8]) -> Option<String> {
+    let (lines, _) = split_header(source).ok()?;
+    let (_, elements) = parse_header(&lines).ok()?;
+    let mut seen = std::collections::HashSet::new();
+    for e in &elements {
+        if !seen.insert(e.name.as_str()) {
+            return Some(format!("element `{}`", e.name));
+        }
+        let mut names = std::collections::HashSet::new();
+        for p in &e.properties {
+            let (Property::Scalar(_, n) | Property::List(_, _, n)) = p;
+            if !names.insert(n.as_str()) {
+                return Some(format!("property `{n}` of element `{}`", e.name));
+            }
+        }
+    }
+    None
+}
+
 /// `source` (a PLY) with its vertices moved to `mesh.positions` and its normals recomputed.
 /// `mesh` is the file's stored mesh (its vertices in the file's order).
 pub(super) fn rewrite(source: &[u8], mesh: &TriMesh) -> Result<Vec<u8>> {
@@ -278,9 +300,14 @@ pub(super) fn rewrite(source: &[u8], mesh: &TriMesh) -> Result<Vec<u8>> {
         Encoding::Ascii => {
             let text = std::str::from_utf8(&source[body..])
                 .map_err(|_| bad("an ASCII body that is not text".to_owned()))?;
-            let mut tokens = text.split_ascii_whitespace();
+            // One element per line, as the reader takes them; tokens past the properties stay.
+            let mut lines = text.split('\n');
             for (ei, e) in elements.iter().enumerate() {
                 for r in 0..e.count {
+                    let line = lines
+                        .next()
+                        .ok_or_else(|| short(&format!("`{}` {r}", e.name)))?;
+                    let mut tokens = line.split_ascii_whitespace();
                     let mut record: Vec<String> = Vec::new();
                     for (pi, p) in e.properties.iter().enumerate() {
                         match p {
@@ -320,6 +347,7 @@ pub(super) fn rewrite(source: &[u8], mesh: &TriMesh) -> Result<Vec<u8>> {
                             }
                         }
                     }
+                    record.extend(tokens.map(str::to_owned));
                     out.extend_from_slice(record.join(" ").as_bytes());
                     out.push(b'\n');
                 }
@@ -537,6 +565,51 @@ mod tests {
             let vol = reread.surface().signed_volume();
             assert!((vol - 1.0).abs() < 1e-12, "{encoding}: volume {vol}");
         }
+    }
+
+    #[test]
+    fn a_header_that_declares_a_property_twice_is_refused_by_the_reader() {
+        // A fuzz find: `x` twice made the reader's layout (names unique) differ from the bytes'.
+        let src = b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n\
+            property float x\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\n\
+            end_header\n0 0 0 0\n1 0 1 0\n0 1 0 0\n3 0 1 2\n";
+        let e = read_asset_bytes(src, MeshFormat::Ply, &ReadOptions::default()).unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("property `x` of element `vertex` declared twice"),
+            "{e}"
+        );
+        let twice =
+            b"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n\
+            property float z\nelement vertex 1\nproperty float x\nend_header\n0 0 0\n0\n";
+        assert!(
+            read_asset_bytes(twice, MeshFormat::Ply, &ReadOptions::default())
+                .unwrap_err()
+                .to_string()
+                .contains("element `vertex` declared twice")
+        );
+    }
+
+    #[test]
+    fn an_ascii_body_is_walked_line_by_line_as_the_reader_reads_it() {
+        // A fuzz find: a vertex line with a fourth token (the reader ignores it) shifted a
+        // token-by-token walk into the faces.
+        let src = b"ply\nformat ascii 1.0\nelement vertex 4\nproperty double x\nproperty double y\n\
+            property double z\nelement face 2\nproperty list uchar uint vertex_indices\nend_header\n\
+            0 0 0\n1 0 0 7\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n";
+        let asset = read_asset_bytes(src, MeshFormat::Ply, &ReadOptions::default()).unwrap();
+        let moved: Vec<DVec3> = asset.surface().positions.iter().map(|p| *p * 2.0).collect();
+        let out = asset.write_bytes(&moved, MeshFormat::Ply).unwrap();
+        let back = read_asset_bytes(&out, MeshFormat::Ply, &ReadOptions::default()).unwrap();
+        assert_eq!(back.stored().triangles, asset.stored().triangles);
+        assert_eq!(
+            back.stored().positions,
+            asset.stored_mesh(&moved).unwrap().positions
+        );
+        assert!(
+            String::from_utf8_lossy(&out).contains("\n2 0 0 7\n"),
+            "the extra token stays on its line"
+        );
     }
 
     #[test]
