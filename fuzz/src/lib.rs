@@ -604,17 +604,9 @@ pub fn scene_round_trip(data: &[u8]) {
         Err(_) => return,
     };
     check_mesh(asset.surface());
-    let moved: Vec<DVec3> = asset
-        .surface()
-        .positions
-        .iter()
-        .map(|p| *p * DVec3::new(1.25, 0.8, 1.0) + DVec3::new(0.5, 0.0, -0.25))
-        .collect();
-    let bytes = match asset.write_bytes(&moved, MeshFormat::Glb) {
-        Ok(b) => b,
-        Err(Error::Internal(m)) => panic!("scene writer: internal error: {m}"),
-        // Coordinates beyond f32, singular node matrices, external images: typed refusals.
-        Err(_) => return,
+    // Coordinates beyond f32, singular node matrices, external images: typed refusals.
+    let Some((moved, bytes)) = move_and_write(&asset, MeshFormat::Glb, "scene writer") else {
+        return;
     };
     let back = read_asset_bytes(&bytes, MeshFormat::Glb, &ReadOptions::default())
         .unwrap_or_else(|e| panic!("a scene written by isovol does not read back: {e}"));
@@ -633,6 +625,26 @@ pub fn scene_round_trip(data: &[u8]) {
     }
 }
 
+/// The asset's surface stretched and moved, and the asset written with it in `format`; `None`
+/// for a typed refusal, a panic (naming `writer`) for an internal error.
+fn move_and_write(
+    asset: &isovol::mesh::io::Asset,
+    format: MeshFormat,
+    writer: &str,
+) -> Option<(Vec<DVec3>, Vec<u8>)> {
+    let moved: Vec<DVec3> = asset
+        .surface()
+        .positions
+        .iter()
+        .map(|p| *p * DVec3::new(1.25, 0.8, 1.0) + DVec3::new(0.5, 0.0, -0.25))
+        .collect();
+    match asset.write_bytes(&moved, format) {
+        Ok(bytes) => Some((moved, bytes)),
+        Err(Error::Internal(m)) => panic!("{writer}: internal error: {m}"),
+        Err(_) => None,
+    }
+}
+
 /// A PLY read as an asset, moved, and written back in its own layout
 /// (`Asset::write_bytes(Ply)`): no panic, no internal error, and the file reads back with the
 /// same vertices (bit-exact: written as `double`) and triangles.
@@ -641,20 +653,15 @@ pub fn ply_asset_round_trip(data: &[u8]) {
     let Ok(asset) = read_asset_bytes(data, MeshFormat::Ply, &ReadOptions::default()) else {
         return;
     };
-    let moved: Vec<DVec3> = asset
-        .surface()
-        .positions
-        .iter()
-        .map(|p| *p * DVec3::new(1.25, 0.8, 1.0) + DVec3::new(0.5, 0.0, -0.25))
-        .collect();
-    let bytes = match asset.write_bytes(&moved, MeshFormat::Ply) {
-        Ok(b) => b,
-        Err(Error::Internal(m)) => panic!("PLY rewrite: internal error: {m}"),
-        // Non-finite moved coordinates and the like: typed refusals.
-        Err(_) => return,
+    // Non-finite moved coordinates and the like: typed refusals.
+    let Some((moved, bytes)) = move_and_write(&asset, MeshFormat::Ply, "PLY rewrite") else {
+        return;
     };
     let back = read_asset_bytes(&bytes, MeshFormat::Ply, &ReadOptions::default())
         .unwrap_or_else(|e| panic!("a PLY written by isovol does not read back: {e}"));
     assert_eq!(back.stored().triangles, asset.stored().triangles);
-    assert_eq!(back.stored().positions, asset.stored_mesh(&moved).unwrap().positions);
+    assert_eq!(
+        back.stored().positions,
+        asset.stored_mesh(&moved).unwrap().positions
+    );
 }

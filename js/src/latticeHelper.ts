@@ -357,6 +357,8 @@ export class LatticeHelper extends Object3D {
     if (this.#disposed) throw new IsovolError('disposed', 'the LatticeHelper was disposed');
     checkTarget(this.target);
     this.#highlight();
+    // The arrows follow the selection now; `update()` lays them out with the nodes.
+    this.#layoutArrows(this.#viewportHeight);
   }
 
   /** Node colours: the selection's, the hovered node's, the rest plain; the arrows' centre and colours. */
@@ -393,7 +395,6 @@ export class LatticeHelper extends Object3D {
     }
     colors.needsUpdate = true;
     if (this.axisTips.instanceColor !== null) this.axisTips.instanceColor.needsUpdate = true;
-    this.#layoutArrows(this.#viewportHeight);
   }
 
   /** Writes (or clears) the fold tint in the geometry's `color` attribute. */
