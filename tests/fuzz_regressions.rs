@@ -34,6 +34,25 @@ fn fuzz_gltf_position_accessor_out_of_range() {
     );
 }
 
+/// A node matrix whose last row is not `0 0 0 1` (projective): read as one transform and
+/// written back through another, the scene round trip moved the vertices. The specification
+/// allows only affine matrices; now a parse error naming the node.
+#[test]
+fn fuzz_scene_node_matrix_not_affine() {
+    let input = br#"{"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],
+"nodes":[{"mesh":0,"matrix":[-1,0,0,0,0,1,0,0,0,0,1,0,0,0,0,2]}],
+"meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":1}]}],
+"accessors":[{"bufferView":0,"componentType":5126,"count":4,"type":"VEC3","min":[0,0,0],"max":[1,1,1]},
+{"bufferView":1,"componentType":5123,"count":6,"type":"SCALAR"}],
+"bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":48},{"buffer":0,"byteOffset":48,"byteLength":12}],
+"buffers":[{"byteLength":60,"uri":"data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAAAAAAAAAAAAAAAIA/AAACAAEAAAABAAMA"}]}"#;
+    let m = parse_message(read_mesh_bytes(input, MeshFormat::Gltf));
+    assert!(
+        m.contains("node 0 matrix has last row [0.0, 0.0, 0.0, 2.0]"),
+        "{m}"
+    );
+}
+
 /// The same document in a GLB container (the GLB target found it independently).
 #[test]
 fn fuzz_glb_position_accessor_out_of_range() {

@@ -385,6 +385,18 @@ fn local_matrix(node: &Node<'_>) -> Result<DMat4> {
     let wide = |v: [f32; 3]| DVec3::from_array(v.map(f64::from));
     Ok(match node.transform() {
         Transform::Matrix { matrix } => {
+            // The specification's matrices are affine (last row 0 0 0 1: decomposable to TRS);
+            // a projective one would be applied one way when read and another when written.
+            let row = [matrix[0][3], matrix[1][3], matrix[2][3], matrix[3][3]];
+            if row != [0.0, 0.0, 0.0, 1.0] {
+                return Err(Error::parse(
+                    FORMAT,
+                    format!(
+                        "node {} matrix has last row {row:?}, not [0, 0, 0, 1] (not affine)",
+                        node.index()
+                    ),
+                ));
+            }
             DMat4::from_cols_array_2d(&matrix.map(|c| c.map(f64::from)))
         }
         Transform::Decomposed {
