@@ -27,11 +27,13 @@ import {
   Quaternion,
   Scene,
   SRGBColorSpace,
+  type Texture,
   UnsignedByteType,
   Vector3,
   type WebGLRenderer,
 } from 'three';
 import type { WebGPURenderer } from 'three/webgpu';
+import { RoomEnvironment } from 'three/addons/environments/RoomEnvironment.js';
 import type { OrbitCamera } from './camera.js';
 
 /** A drawn mesh and, for fold flags, the deformer vertex each of its vertices shows (null: the same index). */
@@ -110,9 +112,18 @@ export class Viewer {
   #rims: InstancedMesh;
   #cores: InstancedMesh;
   #points = new Float32Array(0);
+  /** Prefilters a scene into an environment map on this renderer (its backend's PMREMGenerator). */
+  readonly #prefilter: (scene: Scene) => Texture;
 
-  private constructor(renderer: Renderer, backend: 'webgpu' | 'webgl2', adapter: string, device: GpuDevice | undefined) {
+  private constructor(
+    renderer: Renderer,
+    backend: 'webgpu' | 'webgl2',
+    adapter: string,
+    device: GpuDevice | undefined,
+    prefilter: (scene: Scene) => Texture,
+  ) {
     this.renderer = renderer;
+    this.#prefilter = prefilter;
     this.backend = backend;
     this.adapter = adapter;
     this.resolution = SOFTWARE.test(adapter) ? 0.5 : 1;
@@ -153,7 +164,7 @@ export class Viewer {
         if (typeof v === 'number') requiredLimits[k] = v;
       }
       const device = await adapter.requestDevice({ requiredFeatures: [...adapter.features], requiredLimits });
-      const { WebGPURenderer } = (await import(WEBGPU_MODULE)) as typeof import('three/webgpu');
+      const { WebGPURenderer, PMREMGenerator } = (await import(WEBGPU_MODULE)) as typeof import('three/webgpu');
       const info = adapter.info;
       const name = [info.vendor, info.architecture, info.description].filter((s) => s !== '').join(' ') || 'WebGPU adapter';
       // No MSAA on a software adapter: it would multiply the rasteriser's work on the CPU.
@@ -161,16 +172,16 @@ export class Viewer {
       const software = SOFTWARE.test(name);
       const renderer = new WebGPURenderer({ canvas, device: device as never, antialias: !software, ...(software ? { outputBufferType: UnsignedByteType } : {}) });
       await renderer.init();
-      const viewer = new Viewer(renderer, 'webgpu', name, device);
+      const viewer = new Viewer(renderer, 'webgpu', name, device, (scene) => new PMREMGenerator(renderer).fromScene(scene, 0.04).texture);
       void device.lost.then(() => {
         viewer.lost = true;
       });
       return viewer;
     }
-    const { WebGLRenderer } = (await import(WEBGL_MODULE)) as { WebGLRenderer: typeof import('three').WebGLRenderer };
+    const { WebGLRenderer, PMREMGenerator } = (await import(WEBGL_MODULE)) as typeof import('three');
     const name = webglRendererName();
     const renderer = new WebGLRenderer({ canvas, antialias: !SOFTWARE.test(name) });
-    const viewer = new Viewer(renderer, 'webgl2', name, undefined);
+    const viewer = new Viewer(renderer, 'webgl2', name, undefined, (scene) => new PMREMGenerator(renderer).fromScene(scene, 0.04).texture);
     canvas.addEventListener('webglcontextlost', () => {
       viewer.lost = true;
     });
@@ -195,6 +206,27 @@ export class Viewer {
     this.#content = root;
     this.#parts = parts;
     this.#scene.add(root);
+    this.#lightMetals(root);
+  }
+
+  /**
+   * Gives the scene an environment map (three's `RoomEnvironment`, prefiltered once) when `root`
+   * has a metal/roughness material, as glTF assets do: lights alone leave a metal with nothing
+   * to reflect, and it draws almost black. Plain meshes (Blinn-Phong) never pay for it.
+   */
+  #lightMetals(root: Object3D): void {
+    if (this.#scene.environment !== null) return;
+    let pbr = false;
+    root.traverse((o) => {
+      const m = (o as Partial<Mesh>).material;
+      for (const x of Array.isArray(m) ? m : m !== undefined ? [m] : []) if ((x as { isMeshStandardMaterial?: boolean }).isMeshStandardMaterial === true) pbr = true;
+    });
+    if (!pbr) return;
+    const room = new RoomEnvironment();
+    this.#scene.environment = this.#prefilter(room);
+    // The page's lights stay on (a dielectric keeps its look); the room adds what metals reflect.
+    this.#scene.environmentIntensity = 0.6;
+    room.dispose();
   }
 
   /** Draws a plain mesh of these arrays (the viewer's own; replaces what was drawn). */
@@ -400,6 +432,7 @@ export class Viewer {
   /** Frees the renderer (what was handed to it stays the caller's). */
   dispose(): void {
     this.#clearTint();
+    this.#scene.environment?.dispose();
     this.renderer.dispose();
   }
 }
