@@ -70,6 +70,7 @@ mod par;
 pub mod session;
 pub mod spline;
 pub mod surface;
+pub mod take;
 mod time;
 
 pub use error::{DegenerateKind, Error, Result};

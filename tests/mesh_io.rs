@@ -657,4 +657,5 @@ fn gltf_malformed_documents_are_errors() {
     );
 }
 
+mod baked_take;
 mod textured_scene;

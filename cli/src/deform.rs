@@ -48,21 +48,8 @@ pub struct DeformArgs {
     /// Box axis the presets act along.
     #[arg(long, default_value = "z")]
     pub axis: String,
-    /// Control points per axis: N or NU,NV,NW (for a fitted lattice).
-    #[arg(long, default_value = "10")]
-    pub dims: String,
-    /// Basis of a fitted lattice.
-    #[arg(long, value_enum, default_value = "bspline")]
-    pub basis: BasisArg,
-    /// B-spline degree: D or DU,DV,DW.
-    #[arg(long, default_value = "3")]
-    pub degree: String,
-    /// B-spline knot layout.
-    #[arg(long, value_enum, default_value = "uniform")]
-    pub knots: KnotsArg,
-    /// Margin of a fitted lattice box around the mesh, as a fraction of its largest extent.
-    #[arg(long, default_value_t = 0.05)]
-    pub margin: f64,
+    #[command(flatten)]
+    pub fit: FitArgs,
     /// Axes of the volume-correcting passes, in order: xyz, xy, z, zx, ... or none.
     #[arg(long, default_value = "xyz")]
     pub preserve: String,
@@ -101,13 +88,45 @@ pub struct DeformArgs {
     pub threads: Option<usize>,
 }
 
+/// How a lattice is fitted to the mesh when none is given.
+#[derive(Args)]
+pub struct FitArgs {
+    /// Control points per axis: N or NU,NV,NW (for a fitted lattice).
+    #[arg(long, default_value = "10")]
+    pub dims: String,
+    /// Basis of a fitted lattice.
+    #[arg(long, value_enum, default_value = "bspline")]
+    pub basis: BasisArg,
+    /// B-spline degree: D or DU,DV,DW.
+    #[arg(long, default_value = "3")]
+    pub degree: String,
+    /// B-spline knot layout.
+    #[arg(long, value_enum, default_value = "uniform")]
+    pub knots: KnotsArg,
+    /// Margin of a fitted lattice box around the mesh, as a fraction of its largest extent.
+    #[arg(long, default_value_t = 0.05)]
+    pub margin: f64,
+}
+
+impl FitArgs {
+    /// The lattice these options fit around `mesh`'s bounding box.
+    pub fn options(&self) -> Result<LatticeOptions> {
+        let mut options = LatticeOptions::default();
+        options.dims = parse::triple(&self.dims, "--dims")?;
+        options.degree = parse::triple(&self.degree, "--degree")?;
+        options.margin = self.margin;
+        options.basis = BasisKind::of(self.basis.into(), self.knots.into());
+        Ok(options)
+    }
+}
+
 impl DeformArgs {
     pub fn report_json(&self) -> bool {
         self.report == ReportArg::Json
     }
 }
 
-fn axis_arg(text: &str) -> Result<Axis> {
+pub fn axis_arg(text: &str) -> Result<Axis> {
     let mut chars = text.trim().chars();
     match (chars.next().and_then(Axis::from_char), chars.next()) {
         (Some(a), None) => Ok(a),
@@ -161,15 +180,10 @@ fn fitted_lattice(mesh: &TriMesh, args: &DeformArgs) -> Result<Lattice> {
     let (lo, hi) = mesh
         .bounds()
         .ok_or_else(|| Error::InvalidMesh("the mesh has no vertices".into()))?;
-    let mut options = LatticeOptions::default();
-    options.dims = parse::triple(&args.dims, "--dims")?;
-    options.degree = parse::triple(&args.degree, "--degree")?;
-    options.margin = args.margin;
-    options.basis = BasisKind::of(args.basis.into(), args.knots.into());
-    Lattice::fit(lo, hi, &options)
+    Lattice::fit(lo, hi, &args.fit.options()?)
 }
 
-fn read_file(path: &PathBuf) -> Result<String> {
+pub fn read_file(path: &PathBuf) -> Result<String> {
     std::fs::read_to_string(path).map_err(|source| Error::Io {
         path: path.display().to_string(),
         source,

@@ -1,5 +1,6 @@
 //! `isovol`: volume-preserving free-form deformation from the command line.
 
+mod bake;
 mod common;
 mod deform;
 mod gpu_process;
@@ -31,6 +32,9 @@ enum Command {
     Info(info::InfoArgs),
     /// Deform a mesh with a lattice (from a file or presets) and keep its volume.
     Deform(Box<deform::DeformArgs>),
+    /// Bake a take (a .take.json, presets over time, or the bounce) into a glTF animation of
+    /// morph targets, every sample volume-exact.
+    Bake(Box<bake::BakeArgs>),
     /// Deform the embedded Stanford bunny (twist, squash) with and without volume correction.
     Demo(deform::DemoArgs),
     /// Benchmark the corrector against the paper's own scheme on icospheres and real meshes.
@@ -52,6 +56,10 @@ fn main() -> ExitCode {
         Command::Deform(a) => {
             let json = a.report_json();
             (deform::run(*a), json)
+        }
+        Command::Bake(a) => {
+            let json = a.report_json();
+            (bake::run(*a), json)
         }
         Command::Demo(a) => (deform::demo(a), false),
         Command::Bench(a) => (bench(a), false),

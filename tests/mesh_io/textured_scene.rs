@@ -143,7 +143,7 @@ impl Builder {
 
 /// The scene and its document. Mesh 0: a sphere in two primitives (flat, smooth), two
 /// materials; mesh 1: a torus drawn by two mirrored/scaled nodes; mesh 2: a skinned sphere.
-fn textured_scene() -> (Vec<u8>, Value) {
+pub(super) fn textured_scene() -> (Vec<u8>, Value) {
     let mut b = Builder::default();
     let sphere = icosphere(2, 1.0, DVec3::new(0.2, -0.1, 0.3));
     let half = sphere.triangles.len() / 2;
@@ -204,7 +204,7 @@ fn textured_scene() -> (Vec<u8>, Value) {
 }
 
 /// A node's local matrix in f64, from the file's TRS or matrix.
-fn local(node: &gltf::Node<'_>) -> DMat4 {
+pub(super) fn local(node: &gltf::Node<'_>) -> DMat4 {
     match node.transform() {
         gltf::scene::Transform::Matrix { matrix } => {
             DMat4::from_cols_array_2d(&matrix.map(|c| c.map(f64::from)))
@@ -226,19 +226,19 @@ fn local(node: &gltf::Node<'_>) -> DMat4 {
 }
 
 /// The file as the test reads it, independently of isovol's reader.
-struct Read {
-    doc: gltf::Document,
-    buffers: Vec<gltf::buffer::Data>,
+pub(super) struct Read {
+    pub(super) doc: gltf::Document,
+    pub(super) buffers: Vec<gltf::buffer::Data>,
 }
 
-fn read(bytes: &[u8]) -> Read {
+pub(super) fn read(bytes: &[u8]) -> Read {
     let (doc, buffers, _images) = gltf::import_slice(bytes).expect("the gltf crate reads the file");
     Read { doc, buffers }
 }
 
 impl Read {
     /// Every drawn (node, world matrix), skinned nodes at their bind pose (the identity here).
-    fn drawn(&self) -> Vec<(gltf::Node<'_>, DMat4)> {
+    pub(super) fn drawn(&self) -> Vec<(gltf::Node<'_>, DMat4)> {
         let mut out = Vec::new();
         let mut stack: Vec<_> = self
             .doc

@@ -157,6 +157,52 @@ impl Asset {
         }
     }
 
+    /// The file with `frames` (each one position per surface vertex) baked in as morph targets
+    /// and an animation named `name` that shows frame `k` at `times[k]` seconds, target `k`
+    /// named `target_names[k]`; glTF or GLB only. A glTF input keeps its document, any other
+    /// input becomes one mesh. What is written is in `gltf_bake`'s docs (docs/bake.md).
+    pub fn write_animation_bytes(
+        &self,
+        frames: &[Vec<DVec3>],
+        times: &[f64],
+        target_names: &[String],
+        name: &str,
+        format: MeshFormat,
+    ) -> Result<Vec<u8>> {
+        if !matches!(format, MeshFormat::Gltf | MeshFormat::Glb) {
+            return Err(Error::UnsupportedFormat(format!(
+                "an animation is written as glTF (.glb or .gltf), not {}",
+                format.name()
+            )));
+        }
+        let stored = frames
+            .iter()
+            .map(|f| self.weld.expand(f))
+            .collect::<Result<Vec<_>>>()?;
+        let animation = super::gltf_bake::Animation {
+            name,
+            times,
+            target_names,
+        };
+        match &self.scene {
+            Some(scene) => super::gltf_bake::write(
+                scene,
+                &self.stored,
+                &stored,
+                &self.weld,
+                &animation,
+                format,
+            ),
+            None => {
+                // One mesh in a document of its own, read back as a scene (its rest positions
+                // rounded to the f32 that glTF stores).
+                let bytes = gltf::write(&self.stored, MeshFormat::Glb)?;
+                let (rest, scene) = gltf::read_scene(&bytes, MeshFormat::Glb, None)?;
+                super::gltf_bake::write(&scene, &rest, &stored, &self.weld, &animation, format)
+            }
+        }
+    }
+
     /// [`Asset::write_bytes`] to a file, the format chosen by its extension.
     pub fn write(&self, positions: &[DVec3], path: &Path) -> Result<()> {
         let format = super::output_format(path)?;

@@ -205,13 +205,19 @@ pub(super) fn write(
 }
 
 /// Sets `meshes[mesh].primitives[prim].attributes[name] = accessor`.
-fn set_attribute(json: &mut Value, mesh: usize, prim: usize, name: &str, accessor: usize) {
+pub(super) fn set_attribute(
+    json: &mut Value,
+    mesh: usize,
+    prim: usize,
+    name: &str,
+    accessor: usize,
+) {
     json["meshes"][mesh]["primitives"][prim]["attributes"][name] = accessor.into();
 }
 
 /// World positions back in mesh coordinates; `None` for a singular matrix. The identity is
 /// skipped so positions stay bit for bit what the deformation gave.
-fn local_positions(world: DMat4, positions: &[DVec3]) -> Option<Vec<DVec3>> {
+pub(super) fn local_positions(world: DMat4, positions: &[DVec3]) -> Option<Vec<DVec3>> {
     if world == DMat4::IDENTITY {
         return Some(positions.to_vec());
     }
@@ -232,7 +238,7 @@ fn local_positions(world: DMat4, positions: &[DVec3]) -> Option<Vec<DVec3>> {
 /// same surface vertex that had the same input normal: a UV seam stays smooth, a hard edge
 /// (vertices split by their normals) stays hard. A vertex without an input normal, or whose
 /// faces have no area, keeps its input normal (or `+z`).
-fn recompute_normals(
+pub(super) fn recompute_normals(
     local: &[DVec3],
     old: &[Option<[f32; 3]>],
     welded: &[u32],
@@ -451,14 +457,14 @@ impl bevy_mikktspace::Geometry for Tangents<'_> {
 }
 
 /// The JSON being written and the one buffer it will refer to.
-struct Output {
-    json: Value,
-    bin: Vec<u8>,
+pub(super) struct Output {
+    pub(super) json: Value,
+    pub(super) bin: Vec<u8>,
 }
 
 impl Output {
     /// The document with every buffer view copied into one buffer.
-    fn new(scene: &Scene) -> Result<Output> {
+    pub(super) fn new(scene: &Scene) -> Result<Output> {
         let mut json = scene.json.clone();
         let views = scene.document.views().collect::<Vec<_>>();
         // Room for every view and the rewritten positions, normals and tangents (40 bytes a
@@ -496,7 +502,7 @@ impl Output {
     }
 
     /// Images stored as external files become buffer views (`data:` URIs stay as they are).
-    fn embed_images(&mut self, scene: &Scene) -> Result<()> {
+    pub(super) fn embed_images(&mut self, scene: &Scene) -> Result<()> {
         let count = self
             .json
             .get("images")
@@ -538,7 +544,7 @@ impl Output {
     }
 
     /// Appends a buffer view of `bytes` and returns its index.
-    fn push_view(&mut self, bytes: &[u8], target: Option<u32>) -> Result<usize> {
+    pub(super) fn push_view(&mut self, bytes: &[u8], target: Option<u32>) -> Result<usize> {
         align(&mut self.bin);
         let mut view =
             json!({ "buffer": 0, "byteOffset": self.bin.len(), "byteLength": bytes.len() });
@@ -584,7 +590,7 @@ impl Output {
     }
 
     /// The file: the JSON with its one buffer, as GLB or as `.gltf` with a data URI.
-    fn finish(mut self, format: MeshFormat) -> Result<Vec<u8>> {
+    pub(super) fn finish(mut self, format: MeshFormat) -> Result<Vec<u8>> {
         // The GLB container counts its length in a u32; keep well inside it.
         if self.bin.len() as u64 > u64::from(u32::MAX) - (1 << 20) {
             return Err(Error::InvalidMesh(format!(
@@ -617,7 +623,7 @@ fn align(bin: &mut Vec<u8>) {
 }
 
 /// The top-level array `name`, created if the document has none.
-fn array_mut<'a>(json: &'a mut Value, name: &str) -> Result<&'a mut Vec<Value>> {
+pub(super) fn array_mut<'a>(json: &'a mut Value, name: &str) -> Result<&'a mut Vec<Value>> {
     let root = json
         .as_object_mut()
         .ok_or_else(|| Error::parse(FORMAT, "the document is not a JSON object"))?;

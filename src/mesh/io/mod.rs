@@ -13,6 +13,7 @@
 
 mod asset;
 mod gltf;
+mod gltf_bake;
 mod gltf_scene;
 mod obj;
 mod off;
@@ -245,7 +246,7 @@ pub fn write_mesh(mesh: &TriMesh, path: &Path) -> Result<()> {
 }
 
 /// The format an output path's extension asks for.
-fn output_format(path: &Path) -> Result<MeshFormat> {
+pub fn output_format(path: &Path) -> Result<MeshFormat> {
     MeshFormat::from_path(path).ok_or_else(|| {
         Error::UnsupportedFormat(format!(
             "cannot choose an output format for {}: use .gltf, .glb, .obj, .stl, .ply or .off",
