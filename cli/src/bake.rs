@@ -47,6 +47,11 @@ pub struct BakeArgs {
     /// [default: the take's own, else 30].
     #[arg(long)]
     pub rate: Option<f64>,
+    /// Worst relative volume error allowed in a player's linear blend of two neighbouring
+    /// samples: intervals that miss by more get samples in between (0: none)
+    /// [default: the take's own, else 1e-4].
+    #[arg(long)]
+    pub tolerance: Option<f64>,
     /// Box axis the presets act along.
     #[arg(long, default_value = "z")]
     pub axis: String,
@@ -180,6 +185,9 @@ fn take_of(args: &BakeArgs) -> Result<Take> {
     }
     if let Some(name) = &args.name {
         take.name = name.clone();
+    }
+    if let Some(t) = args.tolerance {
+        take.tolerance = t;
     }
     Ok(take)
 }

@@ -8,6 +8,7 @@ mod common;
 #[path = "../../tests/common/quadrature.rs"]
 mod quadrature;
 
+mod bake;
 mod cli;
 mod lattice_json;
 mod nasty_meshes;

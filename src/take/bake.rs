@@ -4,7 +4,7 @@
 use glam::DVec3;
 use serde::Serialize;
 
-use super::Take;
+use super::{MAX_SAMPLES, Take};
 use crate::corrector::{Correction, Deformer};
 use crate::ffd::{Lattice, LatticeOptions};
 use crate::mesh::io::{Asset, MeshFormat};
@@ -93,12 +93,13 @@ pub fn bake(
             format.name()
         )));
     }
-    let samples = take.samples(lattice)?;
+    let mut samples = take.samples(lattice)?;
     let mesh = asset.surface();
     // Each sample is a morph target of every stored vertex (positions and normals).
-    let bytes = samples.len() as u64 * asset.stored().vertex_count() as u64 * 24;
-    let limit = u64::from(u32::MAX) / 2;
-    if bytes > limit {
+    let per_sample = asset.stored().vertex_count().max(1) as u64 * 24;
+    let bytes = samples.len() as u64 * per_sample;
+    let byte_limit = u64::from(u32::MAX) / 2;
+    if bytes > byte_limit {
         return Err(Error::arg(
             "keys",
             format!(
@@ -107,25 +108,25 @@ pub fn bake(
                 samples.len(),
                 asset.stored().vertex_count(),
                 bytes >> 20,
-                limit >> 20
+                byte_limit >> 20
             ),
         ));
     }
 
     let started = now_ms();
     let mut deformer = Deformer::new(mesh, lattice)?;
-    let mut frames = Vec::with_capacity(samples.len());
     let mut folded_samples = 0;
-    for s in &samples {
+    let mut solve = |s: &super::Sample| -> Result<Vec<DVec3>> {
         let solution = deformer
             .solve(&s.lattice, correction)
             .map_err(|e| at(s, e))?;
         if !deformer.fold_check(&solution.lattice)?.folded.is_empty() {
             folded_samples += 1;
         }
-        frames.push(solution.positions);
-    }
-    let solve_ms = now_ms() - started;
+        Ok(solution.positions)
+    };
+    let mut frames = samples.iter().map(&mut solve).collect::<Result<Vec<_>>>()?;
+    let mut solve_ms = now_ms() - started;
 
     let started = now_ms();
     let center = mesh.centroid();
@@ -134,27 +135,76 @@ pub fn bake(
         .reference_volume
         .unwrap_or_else(|| volume(&mesh.positions));
     let error = |v: f64| ((v - reference) / reference).abs();
-    let worst_sample_error = frames.iter().map(|f| error(volume(f))).fold(0.0, f64::max);
-    let (mut worst_blend_error, mut worst_blend_time) = (0.0, samples[0].time);
-    let mut blend = vec![DVec3::ZERO; mesh.positions.len()];
-    for (w, s) in frames.windows(2).zip(samples.windows(2)) {
+    let preserving = !correction.axes.is_empty();
+    // Nothing silently wrong: a solved sample that misses the volume is an error.
+    let checked = |e: f64| {
+        if preserving && (e.is_nan() || e > 1e-9) {
+            return Err(Error::Internal(format!(
+                "a baked sample misses the volume by {e:.3e} (relative)"
+            )));
+        }
+        Ok(e)
+    };
+    let mut worst_sample_error = 0.0f64;
+    for f in &frames {
+        worst_sample_error = worst_sample_error.max(checked(error(volume(f)))?);
+    }
+    // The blend between samples i and i + 1: its worst error over the probes, and where.
+    let mut scratch = vec![DVec3::ZERO; mesh.positions.len()];
+    let mut blend = |a: &[DVec3], b: &[DVec3]| -> (f64, f64) {
+        let mut worst = (0.0, 0.5);
         for t in BLEND_PROBES {
-            for ((b, p), q) in blend.iter_mut().zip(&w[0]).zip(&w[1]) {
-                *b = p.lerp(*q, t);
+            for ((x, p), q) in scratch.iter_mut().zip(a).zip(b) {
+                *x = p.lerp(*q, t);
             }
-            let e = error(volume(&blend));
-            if e > worst_blend_error {
-                worst_blend_error = e;
-                worst_blend_time = s[0].time + t * (s[1].time - s[0].time);
+            let e = error(volume(&scratch));
+            if e > worst.0 {
+                worst = (e, t);
             }
         }
-    }
+        worst
+    };
+    let mut blends: Vec<(f64, f64)> = frames.windows(2).map(|w| blend(&w[0], &w[1])).collect();
     let measure_ms = now_ms() - started;
-    let preserving = !correction.axes.is_empty();
-    if preserving && (worst_sample_error.is_nan() || worst_sample_error > 1e-9) {
-        return Err(Error::Internal(format!(
-            "a baked sample misses the volume by {worst_sample_error:.3e} (relative)"
-        )));
+
+    // Halve the intervals whose blend misses by more than the tolerance (volume-preserving
+    // takes only: without preservation the volume is not kept anywhere), up to 16 times the
+    // rate's samples, MAX_SAMPLES, and what glTF's buffer holds. Counted as solving time.
+    let limit = MAX_SAMPLES
+        .min(samples.len().max(1) * 16)
+        .min((byte_limit / per_sample) as usize);
+    while preserving && take.tolerance > 0.0 && samples.len() < limit {
+        let over: Vec<usize> = (0..blends.len())
+            .filter(|&i| blends[i].0 > take.tolerance)
+            .collect();
+        if over.is_empty() {
+            break;
+        }
+        let started = now_ms();
+        for &i in over.iter().rev().take(limit - samples.len()) {
+            let time = 0.5 * (samples[i].time + samples[i + 1].time);
+            let k = take.interval_of(time);
+            let sample = super::Sample {
+                time,
+                key: None,
+                lattice: take.pose_between(lattice, k, time),
+            };
+            let frame = solve(&sample)?;
+            worst_sample_error = worst_sample_error.max(checked(error(volume(&frame)))?);
+            samples.insert(i + 1, sample);
+            frames.insert(i + 1, frame);
+            blends[i] = blend(&frames[i], &frames[i + 1]);
+            let next = blend(&frames[i + 1], &frames[i + 2]);
+            blends.insert(i + 1, next);
+        }
+        solve_ms += now_ms() - started;
+    }
+    let (mut worst_blend_error, mut worst_blend_time) = (0.0, samples[0].time);
+    for (i, &(e, t)) in blends.iter().enumerate() {
+        if e > worst_blend_error {
+            worst_blend_error = e;
+            worst_blend_time = samples[i].time + t * (samples[i + 1].time - samples[i].time);
+        }
     }
 
     let started = now_ms();

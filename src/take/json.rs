@@ -13,6 +13,9 @@
 //! - `format` and `version` are required: `"isovol.take"` and `1`.
 //! - `name`: the animation's name in the baked file (default `"isovol take"`).
 //! - `rate`: in-between samples per second, 0 to 1000 (default 30; 0 bakes the keys only).
+//! - `tolerance`: the worst relative volume error a player's linear blend of two neighbouring
+//!   samples may have, in [0, 1) (default 1e-4): a bake halves the intervals that miss by more
+//!   (0: the rate's samples only).
 //! - `lattice`: a `.lattice.json` object ([`crate::ffd::json`]): the lattice the keys pose,
 //!   its points the pose of a key that gives none. Without it the lattice is fitted to the
 //!   asset as `isovol deform` fits one.
@@ -27,7 +30,7 @@
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
-use super::{DEFAULT_RATE, Key, Pose, PresetStep, Take};
+use super::{DEFAULT_RATE, DEFAULT_TOLERANCE, Key, Pose, PresetStep, Take};
 use crate::ffd::json as lattice_json;
 use crate::ffd::presets::Preset;
 use crate::{Axis, Error, Result};
@@ -50,6 +53,8 @@ struct TakeFile {
     name: Option<String>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     rate: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    tolerance: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     lattice: Option<serde_json::Value>,
     keys: Vec<KeyFile>,
@@ -142,6 +147,7 @@ pub fn from_json(text: &str) -> Result<Take> {
     Ok(Take {
         name: file.name.unwrap_or_else(|| "isovol take".into()),
         rate: file.rate.unwrap_or(DEFAULT_RATE),
+        tolerance: file.tolerance.unwrap_or(DEFAULT_TOLERANCE),
         lattice,
         keys,
     })
@@ -155,6 +161,7 @@ pub fn to_json(take: &Take) -> String {
         version: VERSION,
         name: Some(take.name.clone()),
         rate: Some(take.rate),
+        tolerance: Some(take.tolerance),
         lattice: take
             .lattice
             .as_ref()

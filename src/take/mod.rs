@@ -28,6 +28,10 @@ use crate::{Axis, Error, Result};
 /// Samples per second between keys unless a take says otherwise.
 pub const DEFAULT_RATE: f64 = 30.0;
 
+/// The worst relative volume error a player's blend between two samples may have unless a
+/// take says otherwise: intervals whose blend misses by more get samples in between.
+pub const DEFAULT_TOLERANCE: f64 = 1e-4;
+
 /// At most this many keys in a take.
 pub const MAX_KEYS: usize = 10_000;
 
@@ -42,6 +46,10 @@ pub struct Take {
     pub name: String,
     /// In-between samples per second (0: the keys only).
     pub rate: f64,
+    /// The worst relative volume error allowed in a player's linear blend of two neighbouring
+    /// samples: a bake halves an interval whose blend misses by more, until none does or
+    /// [`MAX_SAMPLES`] are reached (0: no refinement, the rate's samples only).
+    pub tolerance: f64,
     /// The lattice the keys pose (its frame, basis and control-point count), with the points a
     /// key without its own starts from; `None`: a lattice fitted to the asset.
     pub lattice: Option<Lattice>,
@@ -97,6 +105,7 @@ impl Take {
         Take {
             name: "isovol take".into(),
             rate: DEFAULT_RATE,
+            tolerance: DEFAULT_TOLERANCE,
             lattice: None,
             keys,
         }
@@ -133,6 +142,7 @@ impl Take {
         Ok(Take {
             name: "Bounce".into(),
             rate: 0.0,
+            tolerance: DEFAULT_TOLERANCE,
             lattice: None,
             keys,
         })
@@ -143,6 +153,15 @@ impl Take {
     /// name the key and field (`keys[3].time`).
     pub fn check(&self, lattice: &Lattice) -> Result<()> {
         check_rate(self.rate, "rate")?;
+        if !(self.tolerance.is_finite() && (0.0..1.0).contains(&self.tolerance)) {
+            return Err(Error::arg(
+                "tolerance",
+                format!(
+                    "{} is not a relative volume error in [0, 1)",
+                    self.tolerance
+                ),
+            ));
+        }
         if self.keys.is_empty() {
             return Err(Error::arg("keys", "a take needs at least one key"));
         }
@@ -238,49 +257,60 @@ impl Take {
     /// (see the [module docs](self)). `lattice` is the take's own lattice or the fitted one.
     pub fn samples(&self, lattice: &Lattice) -> Result<Vec<Sample>> {
         self.check(lattice)?;
-        let posed: Vec<Lattice> = self.keys.iter().map(|k| pose(lattice, &k.pose)).collect();
         let mut out = Vec::with_capacity(self.sample_count());
         for (k, key) in self.keys.iter().enumerate() {
             out.push(Sample {
                 time: key.time,
                 key: Some(k),
-                lattice: posed[k].clone(),
+                lattice: pose(lattice, &key.pose),
             });
             let Some(next) = self.keys.get(k + 1) else {
                 break;
             };
             let n = self.inbetweens(key.time, next.time) + 1;
             for i in 1..n {
-                let s = i as f64 / n as f64;
-                let time = key.time + (next.time - key.time) * s;
-                let lattice = match (&key.pose, &next.pose) {
-                    (Pose::Presets(a), Pose::Presets(b)) if same_presets(a, b) => {
-                        let steps: Vec<PresetStep> = a
-                            .iter()
-                            .zip(b)
-                            .map(|(x, y)| PresetStep {
-                                amount: x.amount + (y.amount - x.amount) * s,
-                                ..*x
-                            })
-                            .collect();
-                        pose(lattice, &Pose::Presets(steps))
-                    }
-                    _ => {
-                        let mut l = posed[k].clone();
-                        for (p, q) in l.points_mut().iter_mut().zip(posed[k + 1].points()) {
-                            *p = p.lerp(*q, s);
-                        }
-                        l
-                    }
-                };
+                let time = key.time + (next.time - key.time) * (i as f64 / n as f64);
                 out.push(Sample {
                     time,
                     key: None,
-                    lattice,
+                    lattice: self.pose_between(lattice, k, time),
                 });
             }
         }
         Ok(out)
+    }
+
+    /// The lattice at `time`, between keys `k` and `k + 1` (see the [module docs](self)).
+    pub(crate) fn pose_between(&self, lattice: &Lattice, k: usize, time: f64) -> Lattice {
+        let (a, b) = (&self.keys[k], &self.keys[k + 1]);
+        let s = ((time - a.time) / (b.time - a.time)).clamp(0.0, 1.0);
+        match (&a.pose, &b.pose) {
+            (Pose::Presets(x), Pose::Presets(y)) if same_presets(x, y) => {
+                let steps: Vec<PresetStep> = x
+                    .iter()
+                    .zip(y)
+                    .map(|(p, q)| PresetStep {
+                        amount: p.amount + (q.amount - p.amount) * s,
+                        ..*p
+                    })
+                    .collect();
+                pose(lattice, &Pose::Presets(steps))
+            }
+            _ => {
+                let mut l = pose(lattice, &a.pose);
+                let to = pose(lattice, &b.pose);
+                for (p, q) in l.points_mut().iter_mut().zip(to.points()) {
+                    *p = p.lerp(*q, s);
+                }
+                l
+            }
+        }
+    }
+
+    /// The key interval `time` lies in (`k` with `keys[k].time ≤ time < keys[k + 1].time`).
+    pub(crate) fn interval_of(&self, time: f64) -> usize {
+        let after = self.keys.partition_point(|k| k.time <= time);
+        after.clamp(1, self.keys.len().max(2) - 1) - 1
     }
 }
 

@@ -118,6 +118,8 @@ fn a_baked_twist_of_a_textured_scene_plays_back_exact_at_every_sample_and_within
     let asset = read_asset_bytes(&input, MeshFormat::Glb, &ReadOptions::default()).unwrap();
     let mut take = Take::new(vec![twist_key(0.0, 0.0), twist_key(1.0, 90.0)]);
     take.rate = 20.0;
+    // The rate's samples only (no refinement), so the blends' error is there to measure.
+    take.tolerance = 0.0;
     let lattice = take
         .lattice_for(&asset, &LatticeOptions::default())
         .unwrap();
@@ -205,6 +207,38 @@ fn a_baked_twist_of_a_textured_scene_plays_back_exact_at_every_sample_and_within
     assert!(worst_mid <= reported + 1e-6, "{worst_mid} vs {reported}");
     assert!(worst_mid > 0.1 * reported, "{worst_mid} vs {reported}");
     assert!(reported < 1e-3, "{reported}");
+}
+
+#[test]
+fn a_bake_refines_the_intervals_whose_played_blend_misses_the_tolerance() {
+    let (input, _) = textured_scene();
+    let asset = read_asset_bytes(&input, MeshFormat::Glb, &ReadOptions::default()).unwrap();
+    let mut take = Take::new(vec![twist_key(0.0, 0.0), twist_key(1.0, 90.0)]);
+    take.rate = 10.0;
+    take.tolerance = 2e-5;
+    let lattice = take
+        .lattice_for(&asset, &LatticeOptions::default())
+        .unwrap();
+    let baked = bake(
+        &asset,
+        &take,
+        &lattice,
+        &Correction::default(),
+        MeshFormat::Glb,
+    )
+    .unwrap();
+    assert!(baked.report.samples > 11, "{}", baked.report.samples);
+    let (a, b) = (read(&input), read(&baked.bytes));
+    let rest = played_volume(&a, None);
+    // Played at nine points of every interval of the file's own keyframe times.
+    let worst = baked
+        .report
+        .times
+        .windows(2)
+        .flat_map(|w| (1..10).map(move |i| w[0] + (w[1] - w[0]) * f64::from(i) / 10.0))
+        .map(|t| ((played_volume(&b, Some(t as f32)) - rest) / rest).abs())
+        .fold(0.0, f64::max);
+    assert!(worst <= 1.05 * take.tolerance, "{worst}");
 }
 
 #[test]
