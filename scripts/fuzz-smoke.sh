@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Bounded fuzzing of every cargo-fuzz target in fuzz/ (one reader per mesh format, format
-# detection, .lattice.json, .surface.json, and the whole deform path), starting from the committed seeds in
+# detection, .lattice.json, .take.json, .surface.json, and the whole deform path), starting from the committed seeds in
 # fuzz/corpus/<target>/. Exits non-zero if any target crashes, hangs, leaks past the RSS limit or
 # times out on an input; the offending input is kept under fuzz/artifacts/<target>/.
 #
@@ -25,7 +25,7 @@ if ! cargo +nightly fuzz --version >/dev/null 2>&1; then
   exit 0
 fi
 
-all=(gltf glb scene obj stl ply off detect lattice_json surface_json deform)
+all=(gltf glb scene obj stl ply off detect lattice_json take_json surface_json deform)
 targets=("$@")
 ((${#targets[@]})) || targets=("${all[@]}")
 
@@ -34,7 +34,7 @@ targets=("$@")
 max_len() {
   case "$1" in
     deform) echo 4096 ;;
-    lattice_json | surface_json) echo 16384 ;;
+    lattice_json | take_json | surface_json) echo 16384 ;;
     *) echo 32768 ;;
   esac
 }

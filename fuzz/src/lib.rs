@@ -11,6 +11,51 @@ use isovol::mesh::{TriMesh, shell_volumes, validate};
 use isovol::spline::{BasisKind, KnotKind};
 use isovol::{Axis, DVec3, Error};
 
+/// `isovol::take::json::from_json`: no panic; an accepted take round-trips bit-exactly, and a
+/// small one that checks against a fitted lattice bakes a GLB that reads back, every sample
+/// keeping the volume.
+pub fn take_json(data: &[u8]) {
+    use isovol::mesh::io::{ReadOptions, read_asset_bytes};
+    use isovol::take::{bake::bake, json as take_json};
+    let Ok(text) = std::str::from_utf8(data) else {
+        return;
+    };
+    let Ok(take) = take_json::from_json(text) else {
+        return;
+    };
+    let back = take_json::from_json(&take_json::to_json(&take)).expect("to_json output must parse");
+    assert_eq!(back, take, "take JSON round trip is not bit-exact");
+    let mesh = icosphere(1, 1.0, DVec3::new(0.1, 0.2, 0.3));
+    let lattice = match &take.lattice {
+        Some(l) => l.clone(),
+        None => {
+            let mut options = LatticeOptions::default();
+            options.dims = [4, 4, 4];
+            let (lo, hi) = mesh.bounds().unwrap();
+            Lattice::fit(lo, hi, &options).unwrap()
+        }
+    };
+    if take.check(&lattice).is_err() || take.sample_count() > 24 {
+        return;
+    }
+    let samples = take.samples(&lattice).expect("a checked take has samples");
+    assert_eq!(samples.len(), take.sample_count());
+    assert!(samples.windows(2).all(|w| w[1].time > w[0].time));
+    let bytes = write_mesh_bytes(&mesh, MeshFormat::Off).unwrap();
+    let asset = read_asset_bytes(&bytes, MeshFormat::Off, &ReadOptions::default()).unwrap();
+    let mut take = take;
+    take.tolerance = 0.0;
+    match bake(&asset, &take, &lattice, &Correction::default(), MeshFormat::Glb) {
+        Ok(baked) => {
+            assert!(baked.report.worst_sample_error <= 1e-9, "{:?}", baked.report);
+            read_asset_bytes(&baked.bytes, MeshFormat::Glb, &ReadOptions::default())
+                .expect("a baked GLB reads back");
+        }
+        Err(Error::Internal(m)) => panic!("bake: internal error: {m}"),
+        Err(_) => {}
+    }
+}
+
 /// Reads `data` as `format`; on success checks the mesh and round-trips it through the writer.
 pub fn read_and_check(data: &[u8], format: MeshFormat) {
     match read_mesh_bytes(data, format) {

@@ -9,7 +9,7 @@ import { lendDevice } from './device.js';
 import { IsovolError, callLive, checkAborted, invalidArgument, toIsovolError } from './errors.js';
 import { isArrayLike, vec3, float64, uint32, plainObject } from './arguments.js';
 import { type Core, LatticeImpl } from './lattice.js';
-import type { Vec3, Backend, VolumeScope, PreserveAxes, MeshFormat, DeformerOptions, MeshInput, VolumeSummary, Report, UpdateOptions, GpuOutputs, Validation, WeightOptions, Lattice } from './types.js';
+import type { Vec3, Backend, VolumeScope, PreserveAxes, MeshFormat, DeformerOptions, MeshInput, VolumeSummary, Report, UpdateOptions, GpuOutputs, Validation, WeightOptions, Lattice, Take, BakeReport } from './types.js';
 
 /**
  * A mesh, its control lattice, the volume-correction settings (axes, reference volume, drags,
@@ -19,6 +19,7 @@ import type { Vec3, Backend, VolumeScope, PreserveAxes, MeshFormat, DeformerOpti
 export class Deformer {
   #raw: WasmDeformer | undefined;
   #report: Report | null = null;
+  #bakeReport: BakeReport | null = null;
   #inFlight = 0;
   #tail: Promise<unknown> = Promise.resolve();
   readonly #core: Core;
@@ -347,6 +348,31 @@ export class Deformer {
       if (typeof format !== 'string') throw invalidArgument('format', 'must be glb, gltf, obj, stl, ply or off');
       return r.exportMesh(format);
     });
+  }
+
+  /**
+   * Bakes a take into a glTF animation and returns the file: the deformer's asset (for a glTF,
+   * its whole document, as {@link Deformer.export} keeps it) with one morph target per sample,
+   * each solved exactly with the current settings (preserved axes, volume scope, weights, drags
+   * and pins), and an animation on the morph weights that plays them (three's `GLTFLoader` +
+   * `AnimationMixer`, Blender, Babylon.js). A take without a `lattice` poses the current one.
+   * What was measured is {@link Deformer.bakeReport}. Bad takes throw `IsovolError` naming the
+   * key and field (`keys[2].time`), and nothing is returned. Runs on the CPU, synchronously.
+   */
+  bake(take: Take | string, format: 'glb' | 'gltf' = 'glb'): Uint8Array {
+    return this.#call((r) => {
+      const text = typeof take === 'string' ? take : JSON.stringify(take);
+      if (typeof text !== 'string') throw invalidArgument('take', 'must be a take object or its JSON text');
+      const [bytes, report] = r.bakeTake(text, format) as [Uint8Array, string];
+      this.#bakeReport = JSON.parse(report) as BakeReport;
+      return bytes;
+    });
+  }
+
+  /** What the last {@link Deformer.bake} measured (`null` before one). */
+  get bakeReport(): BakeReport | null {
+    this.#call(() => undefined);
+    return this.#bakeReport === null ? null : { ...this.#bakeReport, times: [...this.#bakeReport.times] };
   }
 
   /** The vertices where the current deformation folds (Jacobian determinant ≤ 0), ascending: what a CPU update found, or checked now per lattice cell (per vertex only where the cell's bound cannot decide: cheap). */

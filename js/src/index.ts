@@ -52,4 +52,8 @@ export type {
   WeightOptions,
   LatticeFile,
   Lattice,
+  Take,
+  TakeKey,
+  TakePreset,
+  BakeReport,
 } from './types.js';

@@ -202,6 +202,63 @@ export interface LatticeFile {
   points: Array<[number, number, number]>;
 }
 
+/** One preset of a take's key, applied to the take's lattice points. */
+export interface TakePreset {
+  preset: PresetName;
+  axis: Axis;
+  /** Degrees (twist, bend) or a factor (taper, squash). */
+  amount: number;
+}
+
+/**
+ * One key of a {@link Take}: a time and, at most one of, the control points (every node,
+ * world space) or presets applied in order to the take's lattice; neither: the lattice as it is.
+ */
+export interface TakeKey {
+  /** Seconds from the start, ≥ 0, increasing from key to key. */
+  time: number;
+  points?: Array<[number, number, number]>;
+  presets?: TakePreset[];
+}
+
+/** A take (`.take.json`, version 1): a deformation over time, baked by {@link Deformer.bake}. */
+export interface Take {
+  format: 'isovol.take';
+  version: 1;
+  /** The animation's name in the baked file (default `"isovol take"`). */
+  name?: string;
+  /** In-between samples per second, 0–1000 (default 30; 0: the keys only). */
+  rate?: number;
+  /** The worst relative volume error a player's linear blend of two neighbouring samples may have (default 1e-4): intervals that miss by more are halved; 0: none. */
+  tolerance?: number;
+  /** The lattice the keys pose; default: the deformer's current lattice. */
+  lattice?: LatticeFile;
+  keys: TakeKey[];
+}
+
+/** What {@link Deformer.bake} measured (volumes from the solved positions, errors relative to the reference volume). */
+export interface BakeReport {
+  keys: number;
+  /** Frames solved and written, one morph target each (keys, the rate's in-betweens, refinements). */
+  samples: number;
+  /** Each sample's time, seconds. */
+  times: number[];
+  referenceVolume: number;
+  /** The worst relative volume error of a sample. */
+  worstSampleError: number;
+  /** The worst relative volume error of a player's linear blend between two neighbouring samples. */
+  worstBlendError: number;
+  /** When that blend plays, seconds. */
+  worstBlendTime: number;
+  /** Samples whose corrected lattice folds somewhere. */
+  foldedSamples: number;
+  solveMs: number;
+  measureMs: number;
+  writeMs: number;
+  /** Size of the file. */
+  bytes: number;
+}
+
 /**
  * The deformer's control lattice. Node `(i, j, k)` is stored at `i + nu * (j + nv * k)`;
  * point arrays are flat `x, y, z` per node, in world space.

@@ -60,6 +60,16 @@ test('the frame report Rust sends has exactly the fields Report declares', async
   }
 });
 
+test('the bake report Rust sends has exactly the fields BakeReport declares', async () => {
+  const d = await Deformer.create(icosphere(1), { dims: 4, backend: 'cpu' });
+  try {
+    d.bake({ format: 'isovol.take', version: 1, rate: 2, keys: [{ time: 0 }, { time: 1, presets: [{ preset: 'twist', axis: 'y', amount: 20 }] }] });
+    sameFields('BakeReport', d.bakeReport);
+  } finally {
+    d.dispose();
+  }
+});
+
 test('the validation Rust sends has exactly the fields Validation declares', async () => {
   const d = await Deformer.create(icosphere(1), { backend: 'cpu' });
   try {

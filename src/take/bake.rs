@@ -35,6 +35,7 @@ impl std::fmt::Debug for Baked {
 /// What a bake measured. Volumes are measured from the solved positions (`f64`); errors are
 /// relative to the reference volume.
 #[derive(Debug, Clone, Serialize)]
+#[serde(rename_all = "camelCase")]
 pub struct BakeReport {
     /// Keys in the take.
     pub keys: usize,

@@ -557,6 +557,50 @@ impl WasmDeformer {
     }
 }
 
+impl WasmDeformer {
+    /// The asset exports and bakes are written through: the file's, or the session's mesh as
+    /// one (a deformer made from arrays).
+    fn with_asset<T>(&self, f: impl FnOnce(&Asset) -> Result<T, Error>) -> Result<T, Error> {
+        match &self.asset {
+            Some(asset) => f(asset),
+            None => f(&Asset::from_surface(self.session.borrow().mesh().clone())?),
+        }
+    }
+}
+
+#[wasm_bindgen]
+impl WasmDeformer {
+    /// Bakes a take (`.take.json` text; without a `lattice` of its own it poses the session's
+    /// current lattice) with the session's correction (axes, volume scope, weights, drags and
+    /// pins) into a glTF animation, `glb` or `gltf`: `[bytes, report as camelCase JSON]`.
+    #[wasm_bindgen(js_name = bakeTake)]
+    pub fn bake_take(&self, take: &str, format: &str) -> Result<js_sys::Array, JsValue> {
+        let f = MeshFormat::from_extension(format)
+            .filter(|f| matches!(f, MeshFormat::Glb | MeshFormat::Gltf))
+            .ok_or_else(|| {
+                to_js(Error::UnsupportedFormat(format!(
+                    "`{format}`: a take is baked to glb or gltf"
+                )))
+            })?;
+        let take = isovol::take::json::from_json(take).map_err(to_js)?;
+        let (lattice, correction) = {
+            let session = self.session.borrow();
+            let lattice = take
+                .lattice
+                .clone()
+                .unwrap_or_else(|| session.lattice().clone());
+            (lattice, session.correction().map_err(to_js)?)
+        };
+        let baked = self
+            .with_asset(|a| isovol::take::bake::bake(a, &take, &lattice, &correction, f))
+            .map_err(to_js)?;
+        let out = js_sys::Array::new();
+        out.push(&Uint8Array::from(&baked.bytes[..]));
+        out.push(&JsValue::from_str(&wire::json(&baked.report)?));
+        Ok(out)
+    }
+}
+
 /// [`Validation`] in the JS package's spelling.
 #[derive(Serialize)]
 #[serde(rename_all = "camelCase")]

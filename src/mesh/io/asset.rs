@@ -97,6 +97,21 @@ fn read_with_base(
 }
 
 impl Asset {
+    /// A mesh that came from no file, as an asset: every vertex its own surface vertex (no
+    /// weld), written back as one mesh.
+    pub fn from_surface(mesh: TriMesh) -> Result<Asset> {
+        mesh.check()?;
+        Ok(Asset {
+            weld: Weld::identity(mesh.positions.len()),
+            stored: mesh.clone(),
+            surface: mesh,
+            format: MeshFormat::Off,
+            scene: None,
+            obj_source: None,
+            ply_source: None,
+        })
+    }
+
     /// The welded surface: what volumes, closedness and the deformer see.
     pub fn surface(&self) -> &TriMesh {
         &self.surface
