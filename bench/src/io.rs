@@ -234,7 +234,7 @@ fn run_case(case: &str, args: &BenchIoArgs) -> Result<()> {
 }
 
 /// The process's peak resident set (`VmHWM`), in MB; NaN where `/proc` has no answer.
-fn peak_rss_mb() -> f64 {
+pub(crate) fn peak_rss_mb() -> f64 {
     std::fs::read_to_string("/proc/self/status")
         .ok()
         .and_then(|s| {

@@ -1,4 +1,4 @@
-//! The benchmarks behind `isovol bench`, `isovol bench --backend gpu`, `isovol bench-io` and
+//! The benchmarks behind `isovol bench`, `isovol bench --backend gpu`, `isovol bench-io`, `isovol bench-bake` and
 //! `isovol surface bench`, and [`baseline`]: the paper's own scheme (its N×F CSR matrix, with
 //! the figures its tests check) that `isovol bench` times the corrector against. The `isovol`
 //! CLI (`isovol-cli`) parses their arguments and calls them; nothing here is part of the
@@ -6,6 +6,7 @@
 //!
 //! Native only: the benches read files, start child processes and thread pools.
 
+pub mod bake;
 pub mod baseline;
 pub mod common;
 pub mod gpu;

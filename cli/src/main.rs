@@ -41,6 +41,8 @@ enum Command {
     Bench(isovol_bench::mesh::BenchArgs),
     /// Benchmark reading and writing a seam-split textured glTF as an asset against a bare mesh.
     BenchIo(isovol_bench::io::BenchIoArgs),
+    /// Benchmark baking a take into a GLB animation against solving its samples alone.
+    BenchBake(isovol_bench::bake::BenchBakeArgs),
     /// Closed B-spline surfaces: examples, detail- and volume-preserving edits, bench.
     Surface(surface::SurfaceArgs),
 }
@@ -64,6 +66,7 @@ fn main() -> ExitCode {
         Command::Demo(a) => (deform::demo(a), false),
         Command::Bench(a) => (bench(a), false),
         Command::BenchIo(a) => (isovol_bench::io::run(a), false),
+        Command::BenchBake(a) => (isovol_bench::bake::run(a), false),
         Command::Surface(a) => {
             let json = a.report_json();
             (surface::run(a), json)
