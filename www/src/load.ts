@@ -13,6 +13,7 @@ import { applyFalloff, applyPreserve, latticeOptionsFromForm } from './form.js';
 import { onPresetKind } from './presets.js';
 import { SAMPLES } from './samples.js';
 import { snapshot, updateHistoryButtons } from './snapshots.js';
+import { clearTake } from './take.js';
 import { app } from './state.js';
 import { bounds, frameAll, showDeformerView } from './view.js';
 import { PLAIN } from './viewer.js';
@@ -119,6 +120,7 @@ export async function loadMesh(bytes: MeshSource, name: string, companions: Comp
   applyFalloff();
   onPresetKind(); // the slider starts at the neutral amount for the new lattice
   app.history.reset(snapshot());
+  clearTake();
   updateHistoryButtons();
   setText('load-ms', `${(performance.now() - t0).toFixed(0)} ms to load`);
   app.dirty = true;

@@ -2,6 +2,7 @@
 // what it does. Every finished change is one undo step (`commit`).
 
 import { startBounce, stopBounce } from './bounce.js';
+import { exportAnimation, saveTake, toggleRecord, togglePlay } from './take.js';
 import type { V3 } from './camera.js';
 import { $, describeError, fileInput, input, latticeInput, notice, select, viewport } from './dom.js';
 import { download, exportMesh, loadLatticeFile } from './files.js';
@@ -112,6 +113,10 @@ export function wirePanel(): void {
     if (app.deformer !== null) download(app.deformer.lattice.userJSON(), `${app.meshName}.lattice.json`, 'application/json');
   });
   $('load-lattice').addEventListener('click', () => latticeInput.click());
+  $('record').addEventListener('click', toggleRecord);
+  $('play-take').addEventListener('click', togglePlay);
+  $('export-animation').addEventListener('click', () => void exportAnimation());
+  $('save-take').addEventListener('click', saveTake);
   $('open').addEventListener('click', () => fileInput.click());
   select('sample').addEventListener('change', () => {
     const key = select('sample').value;

@@ -6,6 +6,7 @@ import type { V3 } from './camera.js';
 import { $, input } from './dom.js';
 import { applyFalloff, applyPreserve, preserveState, syncLatticeForm } from './form.js';
 import { syncGizmo } from './gizmo.js';
+import { recordKey } from './take.js';
 import { type Snapshot, app } from './state.js';
 
 /** The current edit state. */
@@ -25,6 +26,7 @@ export function commit(): void {
     snapshot(),
     (a, b) => a.lattice === b.lattice && a.preserve === b.preserve && a.falloff === b.falloff && JSON.stringify(a.pins) === JSON.stringify(b.pins),
   );
+  recordKey();
   updateHistoryButtons();
 }
 

@@ -78,8 +78,9 @@ export class AppState {
   /** Updates run since the page opened. */
   updateCount = 0;
 
-  // The bouncing animation.
+  // The bouncing animation, and a take's playback (take.ts).
   bouncing = false;
+  playing = false;
   bounceBase: Float64Array = new Float64Array(0);
   bounceT0 = 0;
   readonly frameTimes: number[] = [];
@@ -99,7 +100,7 @@ export class AppState {
   /** Resolves when no update is pending (the tests and the surface mode's entry use it). */
   async whenIdle(): Promise<void> {
     // A frame kept on the GPU is followed by a read-back one once the drag or bounce ends.
-    const settling = (): boolean => this.residentShown && this.controls?.dragging !== true && !this.bouncing && !this.keepOnGpu;
+    const settling = (): boolean => this.residentShown && this.controls?.dragging !== true && !this.bouncing && !this.playing && !this.keepOnGpu;
     while (this.dirty || this.controls?.updating === true || settling()) await new Promise((r) => setTimeout(r, 5));
   }
 }

@@ -3,6 +3,7 @@
 // asks), then draws if needed. One update itself (`runUpdate`) is the gizmo's target's.
 
 import { bounceFrame } from './bounce.js';
+import { playFrame } from './take.js';
 import { describeError, notice, noticeEl } from './dom.js';
 import { showReadouts } from './readouts.js';
 import { draw } from './render.js';
@@ -17,7 +18,7 @@ import type { Deformer } from 'isovol';
  */
 function staysOnGpu(d: Deformer): boolean {
   const viewer = app.viewer;
-  const animating = app.controls?.dragging === true || app.bouncing || app.keepOnGpu;
+  const animating = app.controls?.dragging === true || app.bouncing || app.playing || app.keepOnGpu;
   if (viewer === null || app.view === null || d.backend !== 'webgpu' || !animating) return false;
   const out = d.gpu;
   return out !== null && out.device === viewer.gpuDevice() && app.view.gpuReady(viewer.renderer);
@@ -98,9 +99,12 @@ export async function frame(now: number): Promise<void> {
 async function frameBody(now: number): Promise<void> {
   const controls = app.controls;
   const busy = controls?.updating === true;
-  if (!busy) bounceFrame(now);
+  if (!busy) {
+    bounceFrame(now);
+    playFrame(now);
+  }
   // The drag or bounce that kept frames on the GPU is over: one read-back frame.
-  if (app.residentShown && controls?.dragging !== true && !app.bouncing && !app.keepOnGpu) app.dirty = true;
+  if (app.residentShown && controls?.dragging !== true && !app.bouncing && !app.playing && !app.keepOnGpu) app.dirty = true;
   // The surface mode owns the viewer's mesh: mesh updates wait until the page is back on the mesh.
   if (app.dirty && !busy && controls !== null && !surf.active) {
     app.dirty = false;

@@ -17,6 +17,41 @@ import { uvSphere } from '../build/app/samples.js';
 import { readGlb, sceneVolume, seamSplitScene } from '../../js/test/glb.mjs';
 import { icosphere } from '../../js/test/helpers.mjs';
 import { LATTICE_GESTURES } from 'isovol/three';
+import * as THREE from '../../js/node_modules/three/build/three.module.js';
+import { GLTFLoader } from '../../js/node_modules/three/examples/jsm/loaders/GLTFLoader.js';
+
+/** An exported animation read by three.js (Node) and its played volume: `volumeAt(t)` drives an AnimationMixer to `t` seconds and sums the drawn triangles, morph targets applied as three's shader does. */
+async function playAnimation(buffer) {
+  const bytes = new Uint8Array(buffer);
+  const gltf = await new GLTFLoader().parseAsync(bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.byteLength), '');
+  const mixer = new THREE.AnimationMixer(gltf.scene);
+  const clip = gltf.animations[gltf.animations.length - 1];
+  mixer.clipAction(clip).play();
+  const volumeAt = (t) => {
+    if (t !== null) mixer.setTime(t);
+    gltf.scene.updateMatrixWorld(true);
+    let v = 0;
+    const p = [new THREE.Vector3(), new THREE.Vector3(), new THREE.Vector3()];
+    const d = new THREE.Vector3();
+    gltf.scene.traverse((mesh) => {
+      if (!mesh.isMesh) return;
+      const g = mesh.geometry;
+      const pos = g.getAttribute('position');
+      const morphs = t === null ? [] : (g.morphAttributes.position ?? []);
+      const at = (i, out) => {
+        out.fromBufferAttribute(pos, i);
+        morphs.forEach((m, k) => out.add(d.fromBufferAttribute(m, i).multiplyScalar(mesh.morphTargetInfluences[k])));
+        return out.applyMatrix4(mesh.matrixWorld);
+      };
+      for (let f = 0; f < g.index.count; f += 3) {
+        for (let k = 0; k < 3; k++) at(g.index.getX(f + k), p[k]);
+        v += p[0].dot(new THREE.Vector3().crossVectors(p[1], p[2])) / 6;
+      }
+    });
+    return v;
+  };
+  return { clip, volumeAt, times: [...clip.tracks[0].times] };
+}
 
 /** Two spheres of different sizes as one OBJ, and the face count of the first. */
 function twoSpheresObj() {
@@ -706,6 +741,47 @@ for (const mode of modes) {
       assert.match(await page.textContent('#counts'), /1,839 vertices · 3,674 faces/);
       const back = await report(page);
       assert.ok(Math.abs(back.rest - exported.corrected) <= 1e-9 * exported.corrected, `${back.rest} vs ${exported.corrected}`);
+    });
+
+    test('records a take of edits, plays it on the page and exports an animation three.js plays with the volume kept at every key', async () => {
+      await upload(page, 'bunny.off', bunny);
+      assert.equal(await page.isDisabled('#export-animation'), true);
+      await page.click('#record');
+      await page.check('#record-even');
+      await page.selectOption('#preset', 'twist');
+      await page.fill('#preset-amount', '40');
+      await idle(page);
+      await page.selectOption('#preset', 'squash');
+      await page.fill('#preset-amount', '0.7');
+      await idle(page);
+      await page.click('#record');
+      assert.match(await page.textContent('#take-keys'), /^3 keys over 2\.00 s$/);
+      // Played on the page: the lattice moves, and stopping puts it back.
+      const before = await lattice(page);
+      await page.click('#play-take');
+      await page.waitForTimeout(400);
+      await idle(page).catch(() => undefined);
+      await page.click('#play-take');
+      await idle(page);
+      assert.deepEqual(await lattice(page), before);
+      const take = JSON.parse((await download(page, '#save-take')).buffer.toString());
+      assert.deepEqual(take.keys.map((k) => k.time), [0, 1, 2]);
+      const anim = await download(page, '#export-animation');
+      assert.equal(anim.name, 'bunny-take.glb');
+      assert.match(await page.textContent('#take-status'), /^baked \d+ samples/);
+      await page.locator('#take-status').scrollIntoViewIfNeeded();
+      await shot('11-take-exported');
+      const { times, volumeAt } = await playAnimation(anim.buffer);
+      const rest = volumeAt(null);
+      assert.ok(times.length >= 61, `${times.length} samples for 2 s at 30 per second`);
+      for (const t of [0, 1, 2]) {
+        const v = volumeAt(t);
+        assert.ok(Math.abs(v - rest) / Math.abs(rest) < 1e-6, `key at ${t} s: ${v} vs ${rest}`);
+      }
+      // The lattice at the last key is the recorded one, so the shape there is not the rest.
+      let worst = 0;
+      for (let i = 1; i < times.length; i++) worst = Math.max(worst, Math.abs(volumeAt(0.5 * (times[i - 1] + times[i])) - rest) / Math.abs(rest));
+      assert.ok(worst > 0 && worst < 1.5e-4, `worst blend between samples ${worst}`);
     });
 
     test('a lattice box covering 60 % of the mesh (top layer sheared), loaded from a file, keeps the volume', async () => {
