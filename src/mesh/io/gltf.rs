@@ -762,18 +762,38 @@ pub(super) fn container(
     if format == MeshFormat::Gltf {
         return Ok(json);
     }
-    let glb = ::gltf::binary::Glb {
-        // `to_vec` computes the length itself.
-        header: ::gltf::binary::Header {
-            magic: *b"glTF",
-            version: 2,
-            length: 0,
-        },
-        json: Cow::Owned(json),
-        bin: bin.map(Cow::Owned),
-    };
-    glb.to_vec()
-        .map_err(|e| Error::Internal(format!("GLB container: {e}")))
+    let parts = bin.as_deref().map(|b| [b]);
+    Ok(glb(&json, parts.as_ref().map(|p| &p[..])))
+}
+
+/// A GLB of a JSON chunk and a binary chunk made of `parts` (each starting 4-byte aligned,
+/// zero-padded), written into one allocation: the buffer data is copied once.
+pub(super) fn glb(json: &[u8], parts: Option<&[&[u8]]>) -> Vec<u8> {
+    let bin_len = parts.map(|p| {
+        p.iter()
+            .fold(0usize, |n, b| n.next_multiple_of(4) + b.len())
+    });
+    let json_len = json.len().next_multiple_of(4);
+    let total = 12 + 8 + json_len + bin_len.map_or(0, |n| 8 + n.next_multiple_of(4));
+    let mut out = Vec::with_capacity(total);
+    out.extend_from_slice(b"glTF");
+    out.extend_from_slice(&2u32.to_le_bytes());
+    out.extend_from_slice(&(total as u32).to_le_bytes());
+    out.extend_from_slice(&(json_len as u32).to_le_bytes());
+    out.extend_from_slice(b"JSON");
+    out.extend_from_slice(json);
+    out.resize(20 + json_len, b' ');
+    if let (Some(parts), Some(n)) = (parts, bin_len) {
+        out.extend_from_slice(&(n.next_multiple_of(4) as u32).to_le_bytes());
+        out.extend_from_slice(b"BIN\0");
+        let start = out.len();
+        for part in parts {
+            out.resize(start + (out.len() - start).next_multiple_of(4), 0);
+            out.extend_from_slice(part);
+        }
+        out.resize(total, 0);
+    }
+    out
 }
 
 #[cfg(test)]

@@ -15,20 +15,27 @@
 //!   instance gets a copy of the mesh with its own accessors.
 //! - **Embedded**: every buffer goes into one (the GLB binary chunk, or a base64 `data:` URI
 //!   in `.gltf`), and images stored as external files (read from the glTF's directory only)
-//!   become buffer views, so the written file stands alone. The old position, normal and
-//!   tangent data stays in the buffer, unreferenced.
+//!   become buffer views, so the written file stands alone.
+//! - **Overwritten in place**: an `f32` accessor that only this mesh's drawn primitives read,
+//!   and only as this attribute, whose bytes nothing else reads (no other accessor, sparse
+//!   block, image or extension; interleaved attributes are fine), takes the new values where it
+//!   was, its `min`/`max` updated (`gltf_owners`): a single-instance asset keeps its size.
+//!   Anything else (a shared or sparse accessor, a later instance's copy) gets a new accessor
+//!   appended, and the old one stays for whatever else reads it.
 //! - **Not deformed**: line primitives (not read), and `EXT_mesh_gpu_instancing` copies (the
 //!   base mesh is deformed; the per-copy transforms are kept).
 
+use std::borrow::Cow;
 use std::collections::{HashMap, HashSet};
 
 use ::gltf::Semantic;
 use ::gltf::accessor::{DataType, Dimensions};
 use glam::{DMat4, DVec3};
-use serde_json::{Value, json};
+use serde_json::Value;
 
 use super::MeshFormat;
-use super::gltf::{FORMAT, Scene, check_accessor, container, push_f32_vec3, read_external};
+use super::gltf::{FORMAT, Scene, check_accessor};
+use super::gltf_output::{Bounds, Output, array_mut};
 use crate::mesh::TriMesh;
 use crate::mesh::weld::Weld;
 use crate::{Error, Result};
@@ -51,7 +58,7 @@ pub(super) fn write(
         )));
     }
     let mut out = Output::new(scene)?;
-    out.embed_images(scene)?;
+    out.embed_images()?;
 
     let mut drawn_meshes = HashSet::new();
     let mut written_nodes = HashSet::new();
@@ -146,20 +153,60 @@ pub(super) fn write(
                 .map(|&t| local_triangle(t)),
         );
 
+        // The first instance of a mesh writes its new values into the accessors it alone
+        // reads; a later instance (a copy) appends its own.
+        let in_place = target == inst.mesh;
+        let drawn: Vec<usize> = inst.primitives.iter().map(|s| s.index).collect();
+        let put = |out: &mut Output<'_>,
+                   acc: Option<usize>,
+                   semantic: &str,
+                   values: Values<'_>|
+         -> Result<usize> {
+            let components = match values {
+                Values::Vec3(..) => 3,
+                Values::Vec4(_) => 4,
+            };
+            let place = acc.filter(|_| in_place).and_then(|a| {
+                out.place(a, inst.mesh, &drawn, semantic, components)
+                    .map(|p| (a, p))
+            });
+            match (values, place) {
+                (Values::Vec3(v, bounds), Some((a, place))) => {
+                    let b = if bounds {
+                        Bounds::Always
+                    } else {
+                        Bounds::IfPresent
+                    };
+                    out.overwrite(a, place, v.iter().map(|p| p.as_vec3().to_array()), b)?;
+                    Ok(a)
+                }
+                (Values::Vec4(v), Some((a, place))) => {
+                    out.overwrite(a, place, v.iter().copied(), Bounds::IfPresent)?;
+                    Ok(a)
+                }
+                (Values::Vec3(v, bounds), None) => out.push_vec3(v, bounds),
+                (Values::Vec4(v), None) => out.push_vec4(v),
+            }
+        };
+
         // Accessors rewritten for this instance, by (attribute, input accessor): primitives
         // that share an accessor keep sharing its replacement.
         let mut rewritten: HashMap<(&str, usize), usize> = HashMap::new();
         for span in &inst.primitives {
             let p = &prims[span.index];
             let range = span.vertices.start - base..span.vertices.end - base;
-            let position = p
-                .get(&Semantic::Positions)
-                .map_or(usize::MAX, |a| a.index());
-            let new = match rewritten.get(&("POSITION", position)) {
+            let position = p.get(&Semantic::Positions).map(|a| a.index());
+            let key = ("POSITION", position.unwrap_or(usize::MAX));
+            let new = match rewritten.get(&key) {
                 Some(&a) => a,
-                None => out.push_vec3(&local[range.clone()], true)?,
+                None => put(
+                    &mut out,
+                    position,
+                    "POSITION",
+                    Values::Vec3(&local[range.clone()], true),
+                )?,
             };
-            rewritten.insert(("POSITION", position), new);
+            rewritten.insert(key, new);
             set_attribute(&mut out.json, target, span.index, "POSITION", new);
 
             let normals = p
@@ -168,7 +215,12 @@ pub(super) fn write(
             if let (Some(acc), Some(n)) = (p.get(&Semantic::Normals), normals) {
                 let new = match rewritten.get(&("NORMAL", acc.index())) {
                     Some(&a) => a,
-                    None => out.push_vec3(n, false)?,
+                    None => put(
+                        &mut out,
+                        Some(acc.index()),
+                        "NORMAL",
+                        Values::Vec3(n, false),
+                    )?,
                 };
                 rewritten.insert(("NORMAL", acc.index()), new);
                 set_attribute(&mut out.json, target, span.index, "NORMAL", new);
@@ -191,7 +243,9 @@ pub(super) fn write(
                             &triangles,
                             inst.mesh,
                         )?;
-                        tangents.map(|t| out.push_vec4(&t)).transpose()?
+                        tangents
+                            .map(|t| put(&mut out, Some(acc.index()), "TANGENT", Values::Vec4(&t)))
+                            .transpose()?
                     }
                 };
                 if let Some(new) = new {
@@ -204,6 +258,14 @@ pub(super) fn write(
     out.finish(format)
 }
 
+/// New values for one attribute: positions or normals (with `min`/`max` when `true`), or
+/// tangents.
+#[derive(Clone, Copy)]
+enum Values<'a> {
+    Vec3(&'a [DVec3], bool),
+    Vec4(&'a [[f32; 4]]),
+}
+
 /// Sets `meshes[mesh].primitives[prim].attributes[name] = accessor`.
 fn set_attribute(json: &mut Value, mesh: usize, prim: usize, name: &str, accessor: usize) {
     json["meshes"][mesh]["primitives"][prim]["attributes"][name] = accessor.into();
@@ -211,21 +273,21 @@ fn set_attribute(json: &mut Value, mesh: usize, prim: usize, name: &str, accesso
 
 /// World positions back in mesh coordinates; `None` for a singular matrix. The identity is
 /// skipped so positions stay bit for bit what the deformation gave.
-fn local_positions(world: DMat4, positions: &[DVec3]) -> Option<Vec<DVec3>> {
+fn local_positions(world: DMat4, positions: &[DVec3]) -> Option<Cow<'_, [DVec3]>> {
     if world == DMat4::IDENTITY {
-        return Some(positions.to_vec());
+        return Some(Cow::Borrowed(positions));
     }
     let det = world.determinant();
     if !(det.is_finite() && det != 0.0) {
         return None;
     }
     let inverse = world.inverse();
-    Some(
+    Some(Cow::Owned(
         positions
             .iter()
             .map(|&p| inverse.transform_point3(p))
             .collect(),
-    )
+    ))
 }
 
 /// Area-weighted vertex normals of the deformed faces, summed over every stored vertex at the
@@ -448,211 +510,6 @@ impl bevy_mikktspace::Geometry for Tangents<'_> {
             self.out[self.triangles[face][vert]] = t.tangent_encoded();
         }
     }
-}
-
-/// The JSON being written and the one buffer it will refer to.
-struct Output {
-    json: Value,
-    bin: Vec<u8>,
-}
-
-impl Output {
-    /// The document with every buffer view copied into one buffer.
-    fn new(scene: &Scene) -> Result<Output> {
-        let mut json = scene.json.clone();
-        let views = scene.document.views().collect::<Vec<_>>();
-        // Room for every view and the rewritten positions, normals and tangents (40 bytes a
-        // vertex), so the buffer is not copied as it grows.
-        let vertices = scene.instances.last().map_or(0, |i| i.vertices.end);
-        let capacity = views.iter().map(|v| v.length() + 3).sum::<usize>() + 40 * vertices;
-        let mut bin = Vec::with_capacity(capacity.min(super::MAX_FILE_BYTES as usize));
-        if let Some(list) = json.get_mut("bufferViews").and_then(Value::as_array_mut) {
-            for (i, view) in list.iter_mut().enumerate() {
-                let v = &views[i];
-                let data = &scene.buffers[v.buffer().index()];
-                let bytes = v
-                    .offset()
-                    .checked_add(v.length())
-                    .and_then(|end| data.get(v.offset()..end))
-                    .ok_or_else(|| {
-                        Error::parse(
-                            FORMAT,
-                            format!(
-                                "bufferViews[{i}]: bytes {}..{} lie outside buffer {} ({} bytes)",
-                                v.offset(),
-                                v.offset().saturating_add(v.length()),
-                                v.buffer().index(),
-                                data.len()
-                            ),
-                        )
-                    })?;
-                align(&mut bin);
-                view["buffer"] = 0.into();
-                view["byteOffset"] = bin.len().into();
-                bin.extend_from_slice(bytes);
-            }
-        }
-        Ok(Output { json, bin })
-    }
-
-    /// Images stored as external files become buffer views (`data:` URIs stay as they are).
-    fn embed_images(&mut self, scene: &Scene) -> Result<()> {
-        let count = self
-            .json
-            .get("images")
-            .and_then(Value::as_array)
-            .map_or(0, Vec::len);
-        for i in 0..count {
-            let Some(uri) = self.json["images"][i]
-                .get("uri")
-                .and_then(Value::as_str)
-                .map(str::to_owned)
-            else {
-                continue;
-            };
-            if uri.starts_with("data:") {
-                continue;
-            }
-            let Some(base) = &scene.base else {
-                return Err(Error::UnsupportedFormat(format!(
-                    "glTF images[{i}].uri {uri:?} is an external file, which cannot be read \
-                     when the glTF was given as bytes: embed the image (or use a .glb) so the \
-                     written file keeps its texture"
-                )));
-            };
-            let bytes = read_external(base, &uri, &format!("images[{i}].uri"))?;
-            let mime = image_mime(&bytes, &uri).ok_or_else(|| {
-                Error::UnsupportedFormat(format!(
-                    "glTF images[{i}].uri {uri:?}: not a PNG, JPEG, WebP or KTX2 image"
-                ))
-            })?;
-            let view = self.push_view(&bytes, None)?;
-            let image = self.json["images"][i]
-                .as_object_mut()
-                .ok_or_else(|| Error::parse(FORMAT, format!("images[{i}] is not an object")))?;
-            image.remove("uri");
-            image.insert("bufferView".into(), view.into());
-            image.insert("mimeType".into(), mime.into());
-        }
-        Ok(())
-    }
-
-    /// Appends a buffer view of `bytes` and returns its index.
-    fn push_view(&mut self, bytes: &[u8], target: Option<u32>) -> Result<usize> {
-        align(&mut self.bin);
-        let mut view =
-            json!({ "buffer": 0, "byteOffset": self.bin.len(), "byteLength": bytes.len() });
-        if let Some(t) = target {
-            view["target"] = t.into();
-        }
-        self.bin.extend_from_slice(bytes);
-        let list = array_mut(&mut self.json, "bufferViews")?;
-        list.push(view);
-        Ok(list.len() - 1)
-    }
-
-    /// Appends an `f32` VEC3 vertex accessor (with `min`/`max` when `bounds`) and returns its index.
-    fn push_vec3(&mut self, values: &[DVec3], bounds: bool) -> Result<usize> {
-        let mut bytes = Vec::new();
-        let (min, max) = push_f32_vec3(&mut bytes, values)?;
-        let view = self.push_view(&bytes, Some(34962))?;
-        let mut accessor = json!({
-            "bufferView": view, "componentType": 5126, "count": values.len(), "type": "VEC3",
-        });
-        if bounds && !values.is_empty() {
-            accessor["min"] = json!(min);
-            accessor["max"] = json!(max);
-        }
-        let list = array_mut(&mut self.json, "accessors")?;
-        list.push(accessor);
-        Ok(list.len() - 1)
-    }
-
-    /// Appends an `f32` VEC4 vertex accessor and returns its index.
-    fn push_vec4(&mut self, values: &[[f32; 4]]) -> Result<usize> {
-        let bytes: Vec<u8> = values
-            .iter()
-            .flatten()
-            .flat_map(|c| c.to_le_bytes())
-            .collect();
-        let view = self.push_view(&bytes, Some(34962))?;
-        let list = array_mut(&mut self.json, "accessors")?;
-        list.push(json!({
-            "bufferView": view, "componentType": 5126, "count": values.len(), "type": "VEC4",
-        }));
-        Ok(list.len() - 1)
-    }
-
-    /// The file: the JSON with its one buffer, as GLB or as `.gltf` with a data URI.
-    fn finish(mut self, format: MeshFormat) -> Result<Vec<u8>> {
-        // The GLB container counts its length in a u32; keep well inside it.
-        if self.bin.len() as u64 > u64::from(u32::MAX) - (1 << 20) {
-            return Err(Error::InvalidMesh(format!(
-                "{} bytes of buffer data exceed glTF's 4 GiB limit",
-                self.bin.len()
-            )));
-        }
-        align(&mut self.bin);
-        let has_data = !self.bin.is_empty();
-        if has_data {
-            let mut buffer = json!({ "byteLength": self.bin.len() });
-            if format == MeshFormat::Gltf {
-                buffer["uri"] = format!(
-                    "data:application/octet-stream;base64,{}",
-                    base64::encode(&self.bin)
-                )
-                .into();
-            }
-            self.json["buffers"] = json!([buffer]);
-        } else if let Some(root) = self.json.as_object_mut() {
-            root.remove("buffers");
-        }
-        container(&self.json, has_data.then_some(self.bin), format)
-    }
-}
-
-/// Pads to a multiple of 4 bytes: every accessor's component type then stays aligned.
-fn align(bin: &mut Vec<u8>) {
-    bin.resize(bin.len().next_multiple_of(4), 0);
-}
-
-/// The top-level array `name`, created if the document has none.
-fn array_mut<'a>(json: &'a mut Value, name: &str) -> Result<&'a mut Vec<Value>> {
-    let root = json
-        .as_object_mut()
-        .ok_or_else(|| Error::parse(FORMAT, "the document is not a JSON object"))?;
-    root.entry(name)
-        .or_insert_with(|| Value::Array(Vec::new()))
-        .as_array_mut()
-        .ok_or_else(|| Error::parse(FORMAT, format!("`{name}` is not an array")))
-}
-
-/// The MIME type glTF requires for an image in a buffer view, from its magic bytes (then from
-/// the URI's extension).
-fn image_mime(bytes: &[u8], uri: &str) -> Option<&'static str> {
-    if bytes.starts_with(b"\x89PNG") {
-        return Some("image/png");
-    }
-    if bytes.starts_with(b"\xFF\xD8\xFF") {
-        return Some("image/jpeg");
-    }
-    if bytes.len() >= 12 && &bytes[..4] == b"RIFF" && &bytes[8..12] == b"WEBP" {
-        return Some("image/webp");
-    }
-    if bytes.starts_with(b"\xABKTX 20\xBB") {
-        return Some("image/ktx2");
-    }
-    let lower = uri.to_ascii_lowercase();
-    [
-        (".png", "image/png"),
-        (".jpg", "image/jpeg"),
-        (".jpeg", "image/jpeg"),
-        (".webp", "image/webp"),
-        (".ktx2", "image/ktx2"),
-    ]
-    .into_iter()
-    .find(|(ext, _)| lower.ends_with(ext))
-    .map(|(_, mime)| mime)
 }
 
 #[cfg(test)]

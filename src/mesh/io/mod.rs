@@ -13,6 +13,8 @@
 
 mod asset;
 mod gltf;
+mod gltf_output;
+mod gltf_owners;
 mod gltf_scene;
 mod obj;
 mod off;
