@@ -671,7 +671,7 @@ pub(super) fn check_accessor(
 
 /// Appends `values` as little-endian `f32` triples and returns their `(min, max)`; a value
 /// beyond the `f32` range is refused by vertex.
-pub(super) fn push_f32_vec3(out: &mut Vec<u8>, values: &[DVec3]) -> Result<([f32; 3], [f32; 3])> {
+fn push_f32_vec3(out: &mut Vec<u8>, values: &[DVec3]) -> Result<([f32; 3], [f32; 3])> {
     let (mut min, mut max) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
     out.reserve(12 * values.len());
     for (i, p) in values.iter().enumerate() {
@@ -762,19 +762,21 @@ pub(super) fn container(
     if format == MeshFormat::Gltf {
         return Ok(json);
     }
-    let parts = bin.as_deref().map(|b| [b]);
-    Ok(glb(&json, parts.as_ref().map(|p| &p[..])))
+    let mut out = glb_start(&json, bin.as_ref().map(|b| b.len().next_multiple_of(4)));
+    if let Some(bin) = bin {
+        let end = out.len() + bin.len().next_multiple_of(4);
+        out.extend_from_slice(&bin);
+        out.resize(end, 0);
+    }
+    Ok(out)
 }
 
-/// A GLB of a JSON chunk and a binary chunk made of `parts` (each starting 4-byte aligned,
-/// zero-padded), written into one allocation: the buffer data is copied once.
-pub(super) fn glb(json: &[u8], parts: Option<&[&[u8]]>) -> Vec<u8> {
-    let bin_len = parts.map(|p| {
-        p.iter()
-            .fold(0usize, |n, b| n.next_multiple_of(4) + b.len())
-    });
+/// The start of a GLB: its header and JSON chunk (padded with spaces), and the header of a
+/// binary chunk of `bin_len` bytes (a multiple of 4) when there is one, in a vector with room
+/// for those bytes, so that the caller writes them once, in place.
+pub(super) fn glb_start(json: &[u8], bin_len: Option<usize>) -> Vec<u8> {
     let json_len = json.len().next_multiple_of(4);
-    let total = 12 + 8 + json_len + bin_len.map_or(0, |n| 8 + n.next_multiple_of(4));
+    let total = 12 + 8 + json_len + bin_len.map_or(0, |n| 8 + n);
     let mut out = Vec::with_capacity(total);
     out.extend_from_slice(b"glTF");
     out.extend_from_slice(&2u32.to_le_bytes());
@@ -783,15 +785,9 @@ pub(super) fn glb(json: &[u8], parts: Option<&[&[u8]]>) -> Vec<u8> {
     out.extend_from_slice(b"JSON");
     out.extend_from_slice(json);
     out.resize(20 + json_len, b' ');
-    if let (Some(parts), Some(n)) = (parts, bin_len) {
-        out.extend_from_slice(&(n.next_multiple_of(4) as u32).to_le_bytes());
+    if let Some(n) = bin_len {
+        out.extend_from_slice(&(n as u32).to_le_bytes());
         out.extend_from_slice(b"BIN\0");
-        let start = out.len();
-        for part in parts {
-            out.resize(start + (out.len() - start).next_multiple_of(4), 0);
-            out.extend_from_slice(part);
-        }
-        out.resize(total, 0);
     }
     out
 }

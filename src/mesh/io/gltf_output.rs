@@ -1,47 +1,133 @@
 //! The document a scene write-back produces: the input JSON and the one buffer it will refer
-//! to, kept as pieces (the input's buffer views, borrowed until one is overwritten, and what is
-//! appended) so that the input bytes are copied once, into the file.
+//! to. The buffer is assembled once, into the file itself: the input's buffer views are
+//! borrowed, new values (overwriting an accessor in place, or appended) are kept as they are
+//! and converted to `f32` where they land, so no buffer byte is copied twice.
+
+use std::borrow::Cow;
+use std::ops::Range;
+use std::rc::Rc;
 
 use glam::DVec3;
 use serde_json::{Value, json};
 
 use super::MeshFormat;
-use super::gltf::{FORMAT, Scene, glb, push_f32_vec3, read_external};
+use super::gltf::{FORMAT, Scene, glb_start, read_external};
 use super::gltf_owners::{Owners, Place};
 use crate::{Error, Result};
 
 /// A piece of the output buffer; each starts at a 4-byte aligned offset.
 enum Part<'a> {
+    /// An input buffer view.
     Input(&'a [u8]),
+    /// Bytes read from elsewhere (an external image).
     Owned(Vec<u8>),
+    /// An appended accessor of this many bytes, filled from its [`Values`].
+    New(usize),
 }
 
 impl Part<'_> {
-    fn bytes(&self) -> &[u8] {
+    fn len(&self) -> usize {
         match self {
-            Part::Input(b) => b,
-            Part::Owned(b) => b,
+            Part::Input(b) => b.len(),
+            Part::Owned(b) => b.len(),
+            Part::New(n) => *n,
         }
     }
+}
+
+/// New values for one accessor, converted to `f32` as the file is assembled.
+#[derive(Clone)]
+pub(super) enum Values<'a> {
+    /// `f64` vectors (positions, normals): `all[range]`.
+    Vec3(Rc<Cow<'a, [DVec3]>>, Range<usize>),
+    /// Tangents.
+    Vec4(Rc<Vec<[f32; 4]>>),
+}
+
+impl Values<'_> {
+    fn len(&self) -> usize {
+        match self {
+            Values::Vec3(_, r) => r.len(),
+            Values::Vec4(v) => v.len(),
+        }
+    }
+
+    pub fn components(&self) -> usize {
+        match self {
+            Values::Vec3(..) => 3,
+            Values::Vec4(_) => 4,
+        }
+    }
+
+    /// Per-component `(min, max)` of the stored `f32` values; a vector beyond the `f32` range
+    /// is refused by vertex.
+    fn bounds(&self) -> Result<(Vec<f32>, Vec<f32>)> {
+        let n = self.components();
+        let (mut min, mut max) = (vec![f32::INFINITY; n], vec![f32::NEG_INFINITY; n]);
+        let mut add = |v: &[f32]| {
+            for k in 0..n {
+                min[k] = min[k].min(v[k]);
+                max[k] = max[k].max(v[k]);
+            }
+        };
+        match self {
+            Values::Vec3(all, range) => {
+                for (i, p) in all[range.clone()].iter().enumerate() {
+                    let v = p.as_vec3().to_array();
+                    if !v.iter().all(|c| c.is_finite()) {
+                        return Err(Error::InvalidMesh(format!(
+                            "vertex {i} ({:?}) is outside the f32 range glTF stores",
+                            p.to_array()
+                        )));
+                    }
+                    add(&v);
+                }
+            }
+            Values::Vec4(all) => all.iter().for_each(|v| add(v)),
+        }
+        Ok((min, max))
+    }
+
+    /// Writes the values as little-endian `f32`, `stride` bytes apart, from the start of `dst`.
+    fn write(&self, dst: &mut [u8], stride: usize) {
+        fn put<const N: usize>(dst: &mut [u8], stride: usize, v: impl Iterator<Item = [f32; N]>) {
+            for (at, v) in dst.chunks_mut(stride).zip(v) {
+                for (out, c) in at[..4 * N].chunks_exact_mut(4).zip(v) {
+                    out.copy_from_slice(&c.to_le_bytes());
+                }
+            }
+        }
+        match self {
+            Values::Vec3(all, range) => put(
+                dst,
+                stride,
+                all[range.clone()].iter().map(|p| p.as_vec3().to_array()),
+            ),
+            Values::Vec4(all) => put(dst, stride, all.iter().copied()),
+        }
+    }
+}
+
+/// Which `min`/`max` an accessor gets.
+#[derive(Clone, Copy, PartialEq)]
+pub(super) enum Bounds {
+    /// Always (POSITION: the specification requires them).
+    Always,
+    /// Only where the input accessor had them (they must match the new values); none on an
+    /// appended accessor.
+    IfPresent,
 }
 
 /// The JSON being written and the one buffer it will refer to.
 pub(super) struct Output<'a> {
     pub json: Value,
     parts: Vec<Part<'a>>,
+    /// New values and where they go: (part, place in it, values).
+    writes: Vec<(usize, Place, Values<'a>)>,
     /// Bytes of the buffer so far (each part aligned).
     len: usize,
     owners: Owners,
     scene: &'a Scene,
-}
-
-/// Which `min`/`max` an accessor written in place gets.
-#[derive(Clone, Copy, PartialEq)]
-pub(super) enum Bounds {
-    /// Always (POSITION: the specification requires them).
-    Always,
-    /// Only where the input accessor had them (they must match the new values).
-    IfPresent,
 }
 
 impl<'a> Output<'a> {
@@ -81,6 +167,7 @@ impl<'a> Output<'a> {
         Ok(Output {
             json,
             parts,
+            writes: Vec::new(),
             len,
             owners,
             scene,
@@ -106,25 +193,13 @@ impl<'a> Output<'a> {
         )
     }
 
-    /// The bytes of input view `view`, made writable (copied out of the input once).
-    fn view_mut(&mut self, view: usize) -> Option<&mut Vec<u8>> {
-        let part = self.parts.get_mut(view)?;
-        if let Part::Input(b) = part {
-            *part = Part::Owned(b.to_vec());
-        }
-        match part {
-            Part::Owned(b) => Some(b),
-            Part::Input(_) => None,
-        }
-    }
-
-    /// Writes `values` as `f32` into accessor `accessor` at `place` and sets its `min`/`max`
-    /// per `bounds`. Values beyond the `f32` range are refused by vertex, as when appending.
-    pub fn overwrite<const N: usize>(
+    /// Puts `values` into input accessor `accessor` at `place` and sets its `min`/`max` per
+    /// `bounds`.
+    pub fn overwrite(
         &mut self,
         accessor: usize,
         place: Place,
-        values: impl ExactSizeIterator<Item = [f32; N]>,
+        values: Values<'a>,
         bounds: Bounds,
     ) -> Result<()> {
         if values.len() != place.count {
@@ -134,30 +209,43 @@ impl<'a> Output<'a> {
                 place.count
             )));
         }
-        let bytes = self
-            .view_mut(place.view)
-            .ok_or_else(|| Error::Internal(format!("no buffer view {}", place.view)))?;
-        let (mut min, mut max) = ([f32::INFINITY; N], [f32::NEG_INFINITY; N]);
-        let region = &mut bytes[place.offset..];
-        for (i, v) in values.enumerate() {
-            if !v.iter().all(|c| c.is_finite()) {
-                return Err(Error::InvalidMesh(format!(
-                    "vertex {i} ({v:?}) is outside the f32 range glTF stores"
-                )));
-            }
-            let at = &mut region[i * place.stride..i * place.stride + 4 * N];
-            for (k, (c, out)) in v.iter().zip(at.chunks_exact_mut(4)).enumerate() {
-                out.copy_from_slice(&c.to_le_bytes());
-                min[k] = min[k].min(*c);
-                max[k] = max[k].max(*c);
-            }
-        }
+        let (min, max) = values.bounds()?;
         let acc = &mut self.json["accessors"][accessor];
         if bounds == Bounds::Always || acc.get("min").is_some() || acc.get("max").is_some() {
-            acc["min"] = json!(min.as_slice());
-            acc["max"] = json!(max.as_slice());
+            acc["min"] = json!(min);
+            acc["max"] = json!(max);
         }
+        self.writes.push((place.view, place, values));
         Ok(())
+    }
+
+    /// Appends an `f32` vertex accessor of `values` (with `min`/`max` for [`Bounds::Always`])
+    /// and returns its index.
+    pub fn push(&mut self, values: Values<'a>, bounds: Bounds) -> Result<usize> {
+        let (min, max) = values.bounds()?;
+        let (count, components) = (values.len(), values.components());
+        let view = self.push_part(Part::New(4 * components * count), Some(34962))?;
+        self.writes.push((
+            self.parts.len() - 1,
+            Place {
+                view,
+                offset: 0,
+                stride: 4 * components,
+                count,
+            },
+            values,
+        ));
+        let mut accessor = json!({
+            "bufferView": view, "componentType": 5126, "count": count,
+            "type": if components == 3 { "VEC3" } else { "VEC4" },
+        });
+        if bounds == Bounds::Always && count > 0 {
+            accessor["min"] = json!(min);
+            accessor["max"] = json!(max);
+        }
+        let list = array_mut(&mut self.json, "accessors")?;
+        list.push(accessor);
+        Ok(list.len() - 1)
     }
 
     /// Images stored as external files become buffer views (`data:` URIs stay as they are).
@@ -192,7 +280,7 @@ impl<'a> Output<'a> {
                     "glTF images[{i}].uri {uri:?}: not a PNG, JPEG, WebP or KTX2 image"
                 ))
             })?;
-            let view = self.push_view(bytes, None)?;
+            let view = self.push_part(Part::Owned(bytes), None)?;
             let image = self.json["images"][i]
                 .as_object_mut()
                 .ok_or_else(|| Error::parse(FORMAT, format!("images[{i}] is not an object")))?;
@@ -203,50 +291,48 @@ impl<'a> Output<'a> {
         Ok(())
     }
 
-    /// Appends a buffer view of `bytes` and returns its index.
-    fn push_view(&mut self, bytes: Vec<u8>, target: Option<u32>) -> Result<usize> {
+    /// Appends a buffer view of `part` and returns its index.
+    fn push_part(&mut self, part: Part<'a>, target: Option<u32>) -> Result<usize> {
         self.len = self.len.next_multiple_of(4);
-        let mut view = json!({ "buffer": 0, "byteOffset": self.len, "byteLength": bytes.len() });
+        let mut view = json!({ "buffer": 0, "byteOffset": self.len, "byteLength": part.len() });
         if let Some(t) = target {
             view["target"] = t.into();
         }
-        self.len += bytes.len();
-        self.parts.push(Part::Owned(bytes));
+        self.len += part.len();
+        self.parts.push(part);
         let list = array_mut(&mut self.json, "bufferViews")?;
         list.push(view);
         Ok(list.len() - 1)
     }
 
-    /// Appends an `f32` VEC3 vertex accessor (with `min`/`max` when `bounds`) and returns its index.
-    pub fn push_vec3(&mut self, values: &[DVec3], bounds: bool) -> Result<usize> {
-        let mut bytes = Vec::new();
-        let (min, max) = push_f32_vec3(&mut bytes, values)?;
-        let view = self.push_view(bytes, Some(34962))?;
-        let mut accessor = json!({
-            "bufferView": view, "componentType": 5126, "count": values.len(), "type": "VEC3",
-        });
-        if bounds && !values.is_empty() {
-            accessor["min"] = json!(min);
-            accessor["max"] = json!(max);
+    /// Appends the buffer to `out`: every part at its offset, the new values written over it.
+    fn assemble(&self, out: &mut Vec<u8>) {
+        let mut writes: Vec<Vec<usize>> = vec![Vec::new(); self.parts.len()];
+        for (i, (part, ..)) in self.writes.iter().enumerate() {
+            writes[*part].push(i);
         }
-        let list = array_mut(&mut self.json, "accessors")?;
-        list.push(accessor);
-        Ok(list.len() - 1)
-    }
-
-    /// Appends an `f32` VEC4 vertex accessor and returns its index.
-    pub fn push_vec4(&mut self, values: &[[f32; 4]]) -> Result<usize> {
-        let bytes: Vec<u8> = values
-            .iter()
-            .flatten()
-            .flat_map(|c| c.to_le_bytes())
-            .collect();
-        let view = self.push_view(bytes, Some(34962))?;
-        let list = array_mut(&mut self.json, "accessors")?;
-        list.push(json!({
-            "bufferView": view, "componentType": 5126, "count": values.len(), "type": "VEC4",
-        }));
-        Ok(list.len() - 1)
+        let start = out.len();
+        for (part, mine) in self.parts.iter().zip(&writes) {
+            out.resize(start + (out.len() - start).next_multiple_of(4), 0);
+            let at = out.len();
+            let len = part.len();
+            // Input bytes that new values cover entirely are not copied first.
+            let covered = mine.iter().any(|&w| {
+                let (_, p, v) = &self.writes[w];
+                let size = 4 * v.components();
+                p.offset == 0 && p.stride == size && p.count * size == len
+            });
+            match part {
+                Part::Input(b) if !covered => out.extend_from_slice(b),
+                Part::Owned(b) => out.extend_from_slice(b),
+                _ => out.resize(at + len, 0),
+            }
+            for &w in mine {
+                let (_, p, v) = &self.writes[w];
+                v.write(&mut out[at + p.offset..at + len], p.stride);
+            }
+        }
+        out.resize(start + self.len.next_multiple_of(4), 0);
     }
 
     /// The file: the JSON with its one buffer, as GLB or as `.gltf` with a data URI.
@@ -259,17 +345,11 @@ impl<'a> Output<'a> {
             )));
         }
         let len = self.len.next_multiple_of(4);
-        let has_data = len > 0;
-        let parts: Vec<&[u8]> = self.parts.iter().map(Part::bytes).collect();
-        if has_data {
+        if len > 0 {
             let mut buffer = json!({ "byteLength": len });
             if format == MeshFormat::Gltf {
                 let mut bin = Vec::with_capacity(len);
-                for p in &parts {
-                    bin.resize(bin.len().next_multiple_of(4), 0);
-                    bin.extend_from_slice(p);
-                }
-                bin.resize(len, 0);
+                self.assemble(&mut bin);
                 buffer["uri"] = format!(
                     "data:application/octet-stream;base64,{}",
                     base64::encode(&bin)
@@ -282,10 +362,14 @@ impl<'a> Output<'a> {
         }
         let json = serde_json::to_vec(&self.json)
             .map_err(|e| Error::Internal(format!("glTF JSON: {e}")))?;
-        Ok(match format {
-            MeshFormat::Gltf => json,
-            _ => glb(&json, has_data.then_some(&parts[..])),
-        })
+        if format == MeshFormat::Gltf {
+            return Ok(json);
+        }
+        let mut out = glb_start(&json, (len > 0).then_some(len));
+        if len > 0 {
+            self.assemble(&mut out);
+        }
+        Ok(out)
     }
 }
 

@@ -27,6 +27,7 @@
 
 use std::borrow::Cow;
 use std::collections::{HashMap, HashSet};
+use std::rc::Rc;
 
 use ::gltf::Semantic;
 use ::gltf::accessor::{DataType, Dimensions};
@@ -35,7 +36,7 @@ use serde_json::Value;
 
 use super::MeshFormat;
 use super::gltf::{FORMAT, Scene, check_accessor};
-use super::gltf_output::{Bounds, Output, array_mut};
+use super::gltf_output::{Bounds, Output, Values, array_mut};
 use crate::mesh::TriMesh;
 use crate::mesh::weld::Weld;
 use crate::{Error, Result};
@@ -43,9 +44,9 @@ use crate::{Error, Result};
 /// Writes `scene` with the flattened, deformed `mesh` (stored layout, world space, as
 /// [`super::gltf::read_scene`] returned it) put back into its primitives. `weld` groups the
 /// stored vertices for the recomputed normals.
-pub(super) fn write(
-    scene: &Scene,
-    mesh: &TriMesh,
+pub(super) fn write<'a>(
+    scene: &'a Scene,
+    mesh: &'a TriMesh,
     weld: &Weld,
     format: MeshFormat,
 ) -> Result<Vec<u8>> {
@@ -90,6 +91,8 @@ pub(super) fn write(
                     inst.node.map_or("-".into(), |n| n.to_string())
                 ))
             })?;
+        // Shared with the writes, which convert to `f32` only as the file is assembled.
+        let local = Rc::new(local);
         let m = &meshes[inst.mesh];
         let prims = m.primitives().collect::<Vec<_>>();
         let flip = inst.world.determinant() < 0.0;
@@ -143,7 +146,7 @@ pub(super) fn write(
                 old_normals[span.vertices.start - base + k] = Some(n);
             }
         }
-        let new_normals = recompute_normals(
+        let new_normals = Rc::new(Cow::<[DVec3]>::Owned(recompute_normals(
             &local,
             &old_normals,
             &weld.map[inst.vertices.clone()],
@@ -151,41 +154,25 @@ pub(super) fn write(
                 .iter()
                 .flat_map(|s| mesh.triangles[s.triangles.clone()].iter())
                 .map(|&t| local_triangle(t)),
-        );
+        )));
 
         // The first instance of a mesh writes its new values into the accessors it alone
         // reads; a later instance (a copy) appends its own.
         let in_place = target == inst.mesh;
         let drawn: Vec<usize> = inst.primitives.iter().map(|s| s.index).collect();
-        let put = |out: &mut Output<'_>,
+        let put = |out: &mut Output<'a>,
                    acc: Option<usize>,
                    semantic: &str,
-                   values: Values<'_>|
+                   values: Values<'a>,
+                   bounds: Bounds|
          -> Result<usize> {
-            let components = match values {
-                Values::Vec3(..) => 3,
-                Values::Vec4(_) => 4,
-            };
             let place = acc.filter(|_| in_place).and_then(|a| {
-                out.place(a, inst.mesh, &drawn, semantic, components)
+                out.place(a, inst.mesh, &drawn, semantic, values.components())
                     .map(|p| (a, p))
             });
-            match (values, place) {
-                (Values::Vec3(v, bounds), Some((a, place))) => {
-                    let b = if bounds {
-                        Bounds::Always
-                    } else {
-                        Bounds::IfPresent
-                    };
-                    out.overwrite(a, place, v.iter().map(|p| p.as_vec3().to_array()), b)?;
-                    Ok(a)
-                }
-                (Values::Vec4(v), Some((a, place))) => {
-                    out.overwrite(a, place, v.iter().copied(), Bounds::IfPresent)?;
-                    Ok(a)
-                }
-                (Values::Vec3(v, bounds), None) => out.push_vec3(v, bounds),
-                (Values::Vec4(v), None) => out.push_vec4(v),
+            match place {
+                Some((a, place)) => out.overwrite(a, place, values, bounds).map(|()| a),
+                None => out.push(values, bounds),
             }
         };
 
@@ -203,7 +190,8 @@ pub(super) fn write(
                     &mut out,
                     position,
                     "POSITION",
-                    Values::Vec3(&local[range.clone()], true),
+                    Values::Vec3(local.clone(), range.clone()),
+                    Bounds::Always,
                 )?,
             };
             rewritten.insert(key, new);
@@ -212,14 +200,15 @@ pub(super) fn write(
             let normals = p
                 .get(&Semantic::Normals)
                 .map(|_| &new_normals[range.clone()]);
-            if let (Some(acc), Some(n)) = (p.get(&Semantic::Normals), normals) {
+            if let Some(acc) = p.get(&Semantic::Normals) {
                 let new = match rewritten.get(&("NORMAL", acc.index())) {
                     Some(&a) => a,
                     None => put(
                         &mut out,
                         Some(acc.index()),
                         "NORMAL",
-                        Values::Vec3(n, false),
+                        Values::Vec3(new_normals.clone(), range.clone()),
+                        Bounds::IfPresent,
                     )?,
                 };
                 rewritten.insert(("NORMAL", acc.index()), new);
@@ -244,7 +233,10 @@ pub(super) fn write(
                             inst.mesh,
                         )?;
                         tangents
-                            .map(|t| put(&mut out, Some(acc.index()), "TANGENT", Values::Vec4(&t)))
+                            .map(|t| {
+                                let t = Values::Vec4(Rc::new(t));
+                                put(&mut out, Some(acc.index()), "TANGENT", t, Bounds::IfPresent)
+                            })
                             .transpose()?
                     }
                 };
@@ -256,14 +248,6 @@ pub(super) fn write(
         }
     }
     out.finish(format)
-}
-
-/// New values for one attribute: positions or normals (with `min`/`max` when `true`), or
-/// tangents.
-#[derive(Clone, Copy)]
-enum Values<'a> {
-    Vec3(&'a [DVec3], bool),
-    Vec4(&'a [[f32; 4]]),
 }
 
 /// Sets `meshes[mesh].primitives[prim].attributes[name] = accessor`.
