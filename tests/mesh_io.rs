@@ -657,4 +657,5 @@ fn gltf_malformed_documents_are_errors() {
     );
 }
 
+mod scene_in_place;
 mod textured_scene;
