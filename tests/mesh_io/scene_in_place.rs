@@ -12,8 +12,11 @@ use isovol::mesh::primitives::icosphere;
 use isovol::mesh::{TriMesh, validate};
 use serde_json::{Value, json};
 
-/// A face-split sphere (every face its own three vertices): positions, flat normals, UVs.
-fn split_sphere() -> (Vec<[f32; 3]>, Vec<[f32; 3]>, Vec<[f32; 2]>) {
+/// Per stored vertex: positions, normals, UVs.
+type Attributes = (Vec<[f32; 3]>, Vec<[f32; 3]>, Vec<[f32; 2]>);
+
+/// A face-split sphere (every face its own three vertices): flat normals, a UV per corner.
+fn split_sphere() -> Attributes {
     let s = icosphere(3, 1.0, DVec3::new(0.1, -0.2, 0.3));
     let (mut pos, mut nor, mut uv) = (vec![], vec![], vec![]);
     for (f, t) in s.triangles.iter().enumerate() {
