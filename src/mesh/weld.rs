@@ -125,13 +125,15 @@ pub fn weld(mesh: &TriMesh, groups: &[Range<usize>], tolerance: f64) -> Result<(
     };
 
     if cell == 0.0 {
-        // Exact: one table of (group, coordinate bits); `+ 0.0` turns -0 into 0.
-        let group_of = group_index(groups, n);
-        let key = |v: usize| {
-            let p = mesh.positions[v] + DVec3::ZERO;
-            (group_of[v], p.to_array().map(f64::to_bits))
-        };
-        let (map, welded) = dedup(n, key);
+        // Exact: each group on its own, keyed by coordinate bits (`+ 0.0` turns -0 into 0);
+        // ids continue from group to group, so they stay in first-occurrence order.
+        let mut map = vec![0u32; n];
+        let mut welded = 0;
+        for g in groups {
+            let positions = &mesh.positions[g.clone()];
+            let key = |v: usize| (positions[v] + DVec3::ZERO).to_array().map(f64::to_bits);
+            welded += dedup(g.len(), key, &mut map[g.clone()], welded as u32);
+        }
         let mut out = vec![DVec3::ZERO; welded];
         for (v, &w) in map.iter().enumerate().rev() {
             out[w as usize] = mesh.positions[v];
@@ -200,54 +202,61 @@ fn finish(mesh: &TriMesh, out: Vec<DVec3>, map: Vec<u32>) -> (TriMesh, Weld) {
     )
 }
 
-/// The group index of every vertex.
-fn group_index(groups: &[Range<usize>], n: usize) -> Vec<u32> {
-    let mut out = vec![0u32; n];
-    for (g, r) in groups.iter().enumerate() {
-        out[r.clone()].fill(g as u32);
-    }
-    out
-}
-
-/// Numbers `n` items by their keys: items with equal keys get one id, ids in order of first
-/// occurrence. An open-addressing table of item indices (keys are recomputed, not stored), so
-/// a million items take one pass and 8 MB.
+/// Numbers `n` items by their keys into `ids` (`first`, `first + 1`, …): items with equal keys
+/// get one id, ids in order of first occurrence; returns how many ids. An open-addressing table
+/// of (first item, 32 bits of its key's hash), so that most probes compare no key and the table
+/// grows without recomputing any; sized for a quarter of the items distinct at first (a
+/// seam-split mesh has about a sixth), so it stays small and in cache.
 pub(crate) fn dedup<K: Eq + std::hash::Hash>(
     n: usize,
     key: impl Fn(usize) -> K,
-) -> (Vec<u32>, usize) {
-    let capacity = (2 * n).next_power_of_two().max(16);
-    let mask = capacity - 1;
+    ids: &mut [u32],
+    first: u32,
+) -> usize {
     const EMPTY: u32 = u32::MAX;
-    // Each slot: the item that first had its key, and that key's id.
+    let mut capacity = (n / 2).next_power_of_two().max(16);
     let mut slots = vec![(EMPTY, 0u32); capacity];
-    let mut ids = vec![0u32; n];
-    let mut count = 0u32;
-    for (i, id) in ids.iter_mut().enumerate() {
+    let mut count = 0usize;
+    for i in 0..n {
         let k = key(i);
-        let mut h = {
+        let hash = {
             let mut hasher = Fx::default();
             k.hash(&mut hasher);
             // Fold the high bits down: the multiply leaves the low ones poorly mixed.
             let x = hasher.finish();
-            (x ^ (x >> 29) ^ (x >> 47)) as usize & mask
+            (x ^ (x >> 29) ^ (x >> 47)) as u32
         };
+        let mask = capacity - 1;
+        let mut h = hash as usize & mask;
         loop {
-            let (item, slot_id) = slots[h];
+            let (item, tag) = slots[h];
             if item == EMPTY {
-                slots[h] = (i as u32, count);
-                *id = count;
+                slots[h] = (i as u32, hash);
+                ids[i] = first + count as u32;
                 count += 1;
                 break;
             }
-            if key(item as usize) == k {
-                *id = slot_id;
+            if tag == hash && key(item as usize) == k {
+                ids[i] = ids[item as usize];
                 break;
             }
             h = (h + 1) & mask;
         }
+        if 2 * count > capacity {
+            capacity *= 2;
+            let mask = capacity - 1;
+            let mut grown = vec![(EMPTY, 0u32); capacity];
+            for &(item, tag) in slots.iter().filter(|s| s.0 != EMPTY) {
+                let mut h = tag as usize & mask;
+                while grown[h].0 != EMPTY {
+                    h = (h + 1) & mask;
+                }
+                grown[h] = (item, tag);
+            }
+            slots = grown;
+        }
     }
-    (ids, count as usize)
+    count
 }
 
 /// Cell offsets: the vertex's own cell first (where duplicates are), then its 26 neighbours.
