@@ -658,4 +658,5 @@ fn gltf_malformed_documents_are_errors() {
 }
 
 mod baked_take;
+mod scene_in_place;
 mod textured_scene;

@@ -671,7 +671,7 @@ pub(super) fn check_accessor(
 
 /// Appends `values` as little-endian `f32` triples and returns their `(min, max)`; a value
 /// beyond the `f32` range is refused by vertex.
-pub(super) fn push_f32_vec3(out: &mut Vec<u8>, values: &[DVec3]) -> Result<([f32; 3], [f32; 3])> {
+fn push_f32_vec3(out: &mut Vec<u8>, values: &[DVec3]) -> Result<([f32; 3], [f32; 3])> {
     let (mut min, mut max) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
     out.reserve(12 * values.len());
     for (i, p) in values.iter().enumerate() {
@@ -762,18 +762,34 @@ pub(super) fn container(
     if format == MeshFormat::Gltf {
         return Ok(json);
     }
-    let glb = ::gltf::binary::Glb {
-        // `to_vec` computes the length itself.
-        header: ::gltf::binary::Header {
-            magic: *b"glTF",
-            version: 2,
-            length: 0,
-        },
-        json: Cow::Owned(json),
-        bin: bin.map(Cow::Owned),
-    };
-    glb.to_vec()
-        .map_err(|e| Error::Internal(format!("GLB container: {e}")))
+    let mut out = glb_start(&json, bin.as_ref().map(|b| b.len().next_multiple_of(4)));
+    if let Some(bin) = bin {
+        let end = out.len() + bin.len().next_multiple_of(4);
+        out.extend_from_slice(&bin);
+        out.resize(end, 0);
+    }
+    Ok(out)
+}
+
+/// The start of a GLB: its header and JSON chunk (padded with spaces), and the header of a
+/// binary chunk of `bin_len` bytes (a multiple of 4) when there is one, in a vector with room
+/// for those bytes, so that the caller writes them once, in place.
+pub(super) fn glb_start(json: &[u8], bin_len: Option<usize>) -> Vec<u8> {
+    let json_len = json.len().next_multiple_of(4);
+    let total = 12 + 8 + json_len + bin_len.map_or(0, |n| 8 + n);
+    let mut out = Vec::with_capacity(total);
+    out.extend_from_slice(b"glTF");
+    out.extend_from_slice(&2u32.to_le_bytes());
+    out.extend_from_slice(&(total as u32).to_le_bytes());
+    out.extend_from_slice(&(json_len as u32).to_le_bytes());
+    out.extend_from_slice(b"JSON");
+    out.extend_from_slice(json);
+    out.resize(20 + json_len, b' ');
+    if let Some(n) = bin_len {
+        out.extend_from_slice(&(n as u32).to_le_bytes());
+        out.extend_from_slice(b"BIN\0");
+    }
+    out
 }
 
 #[cfg(test)]

@@ -29,7 +29,8 @@ use serde_json::{Value, json};
 
 use super::MeshFormat;
 use super::gltf::{FORMAT, Scene, check_accessor};
-use super::gltf_scene::{Output, array_mut, local_positions, recompute_normals};
+use super::gltf_output::{Output, array_mut};
+use super::gltf_scene::{local_positions, recompute_normals};
 use crate::mesh::TriMesh;
 use crate::mesh::weld::Weld;
 use crate::{Error, Result};
@@ -80,7 +81,7 @@ pub(super) fn write(
         }
     }
     let mut out = Output::new(scene)?;
-    out.embed_images(scene)?;
+    out.embed_images()?;
     if scene.document.nodes().len() == 0 {
         // Nothing places the meshes: give each a node, so an animation can target it.
         let nodes: Vec<Value> = (0..meshes.len()).map(|m| json!({ "mesh": m })).collect();
@@ -266,7 +267,7 @@ impl Zeros {
         if let Some(&v) = self.0.get(&count) {
             return Ok(v);
         }
-        let v = out.push_view(&vec![0u8; 12 * count], Some(34962))?;
+        let v = out.push_bytes(vec![0u8; 12 * count], Some(34962))?;
         // Several accessors read it: the specification then wants its stride stated.
         out.json["bufferViews"][v]["byteStride"] = 12.into();
         self.0.insert(count, v);
@@ -329,8 +330,8 @@ fn push_delta(
             .flat_map(|&i| deltas[i as usize])
             .flat_map(f32::to_le_bytes)
             .collect();
-        let indices = out.push_view(&indices, None)?;
-        let values = out.push_view(&values, None)?;
+        let indices = out.push_bytes(indices, None)?;
+        let values = out.push_bytes(values, None)?;
         accessor["sparse"] = json!({
             "count": moved.len(),
             "indices": { "bufferView": indices, "componentType": if wide { 5125 } else { 5123 } },
@@ -342,7 +343,7 @@ fn push_delta(
             .flatten()
             .flat_map(|c| c.to_le_bytes())
             .collect();
-        accessor["bufferView"] = out.push_view(&bytes, Some(34962))?.into();
+        accessor["bufferView"] = out.push_bytes(bytes, Some(34962))?.into();
     }
     if bounds {
         accessor["min"] = json!(min);
@@ -376,13 +377,13 @@ fn push_animation(out: &mut Output, animation: &Animation<'_>, nodes: &[usize]) 
         ));
     }
     let bytes: Vec<u8> = times.iter().flat_map(|t| t.to_le_bytes()).collect();
-    let view = out.push_view(&bytes, None)?;
+    let view = out.push_bytes(bytes, None)?;
     let mut weights = vec![0.0f32; k * k];
     for i in 0..k {
         weights[i * k + i] = 1.0;
     }
     let bytes: Vec<u8> = weights.iter().flat_map(|w| w.to_le_bytes()).collect();
-    let weights_view = out.push_view(&bytes, None)?;
+    let weights_view = out.push_bytes(bytes, None)?;
     let accessors = array_mut(&mut out.json, "accessors")?;
     accessors.push(json!({
         "bufferView": view, "componentType": 5126, "count": k, "type": "SCALAR",
