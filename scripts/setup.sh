@@ -9,7 +9,7 @@ set -euo pipefail
 what=${1:-all}
 
 if ! command -v cargo >/dev/null; then
-  echo "cargo not found: this project needs a Rust toolchain (rustup, stable >= 1.85)" >&2
+  echo "cargo not found: this project needs a Rust toolchain (rustup, stable >= 1.88: the meshopt decoder, meshoptimizer-rs, needs 1.88)" >&2
   exit 1
 fi
 if [[ $what == all ]]; then

@@ -604,8 +604,8 @@ fn gltf_malformed_documents_are_errors() {
         ),
         (
             r#""componentType": 5126"#,
-            r#""componentType": 5121"#,
-            "POSITION accessor 0 is Vec3 U8",
+            r#""componentType": 5125"#,
+            "POSITION accessor 0 is Vec3 U32",
         ),
         (
             r#""byteLength": 96 }"#,
@@ -657,4 +657,5 @@ fn gltf_malformed_documents_are_errors() {
     );
 }
 
+mod meshopt_scene;
 mod textured_scene;

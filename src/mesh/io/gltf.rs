@@ -9,19 +9,28 @@
 //! `POINTS` primitives contribute vertices only, and line primitives are skipped. Morph targets
 //! and skins are ignored (the rest pose is read).
 //!
+//! Compressed and quantized files (gltfpack's): `EXT_meshopt_compression` and
+//! `KHR_meshopt_compression` buffer views are decoded first ([`super::gltf_meshopt`]), and
+//! `KHR_mesh_quantization` positions (`i8`/`u8`/`i16`/`u16`, normalized or not) are read as
+//! `f32` ([`super::gltf_accessor`]), dequantized by their node's transform like any other.
+//! `KHR_draco_mesh_compression` is refused (no maintained pure-Rust decoder).
+//!
 //! glTF positions are `f32`: a mesh written here and read back matches the original only to
 //! `f32` precision (about 7 significant digits).
 
 use std::borrow::Cow;
 use std::path::Path;
 
-use ::gltf::accessor::{Accessor, DataType, Dimensions};
+use ::gltf::accessor::{DataType, Dimensions};
 use ::gltf::buffer::Source;
 use ::gltf::mesh::Mode;
 use ::gltf::scene::Transform;
 use ::gltf::{Document, Gltf, Node, Semantic};
 use glam::{DMat4, DQuat, DVec3};
 
+pub(super) use super::gltf_accessor::check_accessor;
+use super::gltf_accessor::read_f32;
+use super::gltf_meshopt;
 use super::{
     MAX_ELEMENTS, MAX_FILE_BYTES, MeshFormat, check_count, triangulate_fan, triangulate_strip,
 };
@@ -51,7 +60,9 @@ pub(super) fn read_scene(
     let json = raw_json(bytes)?;
     refuse_compression(&json)?;
     let gltf = parse_and_validate(bytes)?;
-    let buffers = load_buffers(&gltf.document, gltf.blob, base)?;
+    let fallback = gltf_meshopt::fallback_buffers(&json, bytes.len())?;
+    let mut buffers = load_buffers(&gltf.document, gltf.blob, base, &fallback)?;
+    gltf_meshopt::decode_views(&json, &mut buffers, bytes.len())?;
     let mut mesh = TriMesh::default();
     let mut placed = Vec::new();
     if gltf.document.nodes().len() == 0 {
@@ -148,14 +159,11 @@ fn raw_json(bytes: &[u8]) -> Result<serde_json::Value> {
     serde_json::from_slice(&json).map_err(|e| Error::parse(FORMAT, format!("JSON: {e}")))
 }
 
-/// Compressed geometry cannot be read here: its uncompressed fallback (if any) would be
-/// deformed while a viewer that decodes the extension draws the old shape, so it is refused.
+/// Draco-compressed geometry cannot be read here (there is no maintained pure-Rust decoder):
+/// its uncompressed fallback (if any) would be deformed while a viewer that decodes the
+/// extension draws the old shape, so it is refused. (Meshopt compression is decoded.)
 fn refuse_compression(json: &serde_json::Value) -> Result<()> {
-    const COMPRESSED: [&str; 3] = [
-        "KHR_draco_mesh_compression",
-        "EXT_meshopt_compression",
-        "KHR_meshopt_compression",
-    ];
+    const COMPRESSED: [&str; 1] = ["KHR_draco_mesh_compression"];
     for list in ["extensionsUsed", "extensionsRequired"] {
         if let Some(names) = json.get(list).and_then(|v| v.as_array())
             && let Some(name) = names
@@ -164,8 +172,9 @@ fn refuse_compression(json: &serde_json::Value) -> Result<()> {
                 .find(|n| COMPRESSED.contains(n))
         {
             return Err(Error::UnsupportedFormat(format!(
-                "glTF {list} names {name}: compressed geometry is not supported; decompress \
-                 the file first (e.g. `gltf-transform copy` without compression)"
+                "glTF {list} names {name}: Draco-compressed geometry is not supported; \
+                 decompress the file first (e.g. `gltf-transform copy`), or compress it with \
+                 meshopt (`gltfpack -cc`), which is read"
             )));
         }
     }
@@ -174,11 +183,20 @@ fn refuse_compression(json: &serde_json::Value) -> Result<()> {
 
 /// `Gltf::from_slice`, except that the one index the `gltf-json` validator dereferences without
 /// a bounds check (a primitive's `POSITION` accessor, in its min/max hook: a panic) is checked
-/// first. Everything else is left to the crate's validation.
+/// first, and the required extensions read here (meshopt compression, mesh quantization) are
+/// not reported as unsupported. Everything else is left to the crate's validation.
 fn parse_and_validate(bytes: &[u8]) -> Result<Gltf> {
+    const HANDLED: [&str; 3] = [
+        "EXT_meshopt_compression",
+        "KHR_meshopt_compression",
+        "KHR_mesh_quantization",
+    ];
     let parse = |e: ::gltf::Error| Error::parse(FORMAT, e.to_string());
     let Gltf { document, blob } = Gltf::from_slice_without_validation(bytes).map_err(parse)?;
-    let json = document.as_json();
+    let mut root = document.into_json();
+    root.extensions_required
+        .retain(|e| !HANDLED.contains(&e.as_str()));
+    let json = &root;
     let positions =
         ::gltf::json::validation::Checked::Valid(::gltf::json::mesh::Semantic::Positions);
     for (m, mesh) in json.meshes.iter().enumerate() {
@@ -198,7 +216,7 @@ fn parse_and_validate(bytes: &[u8]) -> Result<Gltf> {
             }
         }
     }
-    let document = Document::from_json(document.into_json()).map_err(parse)?;
+    let document = Document::from_json(root).map_err(parse)?;
     Ok(Gltf { document, blob })
 }
 
@@ -229,15 +247,22 @@ fn check_glb_header(bytes: &[u8]) -> Result<()> {
 
 /// The bytes of every buffer: the GLB binary chunk, base64 `data:` URIs, or files relative to
 /// `base`. Done here rather than with `gltf::import_buffers`, which panics on a relative URI
-/// that percent-decodes to invalid UTF-8, and whose errors do not name the buffer.
+/// that percent-decodes to invalid UTF-8, and whose errors do not name the buffer. A meshopt
+/// fallback buffer (`fallback[i]`, its size already bounded) is zeros, for the decoded views;
+/// its `uri`, if any, is never read (without one the `gltf` crate takes it for the GLB chunk).
 fn load_buffers(
     doc: &Document,
     mut blob: Option<Vec<u8>>,
     base: Option<&Path>,
+    fallback: &[bool],
 ) -> Result<Vec<Vec<u8>>> {
     let mut buffers = Vec::new();
     for buffer in doc.buffers() {
         let i = buffer.index();
+        if fallback.get(i) == Some(&true) {
+            buffers.push(vec![0; buffer.length()]);
+            continue;
+        }
         let data = match buffer.source() {
             // Moved, not copied: only one buffer may be the binary chunk.
             Source::Bin => blob.take().ok_or_else(|| {
@@ -442,14 +467,6 @@ fn append_mesh(
         let Some(pos) = prim.get(&Semantic::Positions) else {
             return Err(Error::parse(FORMAT, at("no POSITION attribute".into())));
         };
-        check_accessor(
-            &pos,
-            "POSITION",
-            &[DataType::F32],
-            Dimensions::Vec3,
-            input_len,
-        )
-        .map_err(|e| Error::parse(FORMAT, at(e)))?;
         let count = pos.count();
         if (out.positions.len() + count) as u64 > MAX_ELEMENTS {
             check_count(
@@ -458,31 +475,10 @@ fn append_mesh(
                 (out.positions.len() + count) as u64,
             )?;
         }
+        // f32 or quantized (KHR_mesh_quantization), dense, implicit or sparse.
+        let positions: Vec<[f32; 3]> = read_f32(&pos, "POSITION", buffers, input_len)
+            .map_err(|e| Error::parse(FORMAT, at(e)))?;
         let reader = prim.reader(|b| buffers.get(b.index()).map(Vec::as_slice));
-        let positions: Vec<[f32; 3]> = match reader.read_positions() {
-            Some(iter) => iter.collect(),
-            // The specification: an accessor without a buffer view is all zeros.
-            None if pos.view().is_none() && pos.sparse().is_none() => vec![[0.0; 3]; count],
-            None => {
-                return Err(Error::parse(
-                    FORMAT,
-                    at(format!(
-                        "POSITION accessor {} lies outside its buffer",
-                        pos.index()
-                    )),
-                ));
-            }
-        };
-        if positions.len() != count {
-            return Err(Error::parse(
-                FORMAT,
-                at(format!(
-                    "POSITION accessor {} has {} of its {count} values",
-                    pos.index(),
-                    positions.len()
-                )),
-            ));
-        }
         let base = out.positions.len() as u32;
         out.positions.extend(
             positions
@@ -582,91 +578,6 @@ fn append_mesh(
         });
     }
     Ok(spans)
-}
-
-/// Checks what the `gltf` crate's readers assume (they panic or misread otherwise): the element
-/// type, a non-zero sparse count, and strides of at least one element.
-pub(super) fn check_accessor(
-    acc: &Accessor<'_>,
-    what: &str,
-    types: &[DataType],
-    dims: Dimensions,
-    input_len: usize,
-) -> std::result::Result<(), String> {
-    if acc.dimensions() != dims
-        || !types.contains(&acc.data_type())
-        || (what == "POSITION" && acc.normalized())
-    {
-        return Err(format!(
-            "{what} accessor {} is {:?} {:?}{}; expected {dims:?} of {types:?} (quantized or \
-             normalized positions, KHR_mesh_quantization, are not supported)",
-            acc.index(),
-            acc.dimensions(),
-            acc.data_type(),
-            if acc.normalized() { " normalized" } else { "" },
-        ));
-    }
-    if acc.count() == 0 {
-        // The readers compute `count - 1`.
-        return Err(format!(
-            "{what} accessor {} has count 0; glTF requires at least 1",
-            acc.index()
-        ));
-    }
-    if acc.count() as u64 > MAX_ELEMENTS {
-        return Err(format!(
-            "{what} accessor {} has {} values, more than the limit of {MAX_ELEMENTS}",
-            acc.index(),
-            acc.count()
-        ));
-    }
-    // Without a buffer view the values are implicit zeros (plus sparse substitutions): nothing
-    // in the file pays for them, so a few hundred bytes could ask for gigabytes. Allow one
-    // implicit value per byte of the document.
-    if acc.view().is_none() && acc.count() > input_len {
-        return Err(format!(
-            "{what} accessor {} has {} implicit (zero) values, no bufferView: more than one per \
-             byte of the {input_len}-byte file",
-            acc.index(),
-            acc.count()
-        ));
-    }
-    // Views and offsets: strides of at least one element, and offsets and lengths no buffer
-    // can exceed, so that the readers' unchecked `offset + stride * (count - 1)` cannot overflow.
-    let mut views = vec![(acc.view(), acc.offset(), acc.size())];
-    if let Some(sparse) = acc.sparse() {
-        if sparse.count() == 0 || sparse.count() as u64 > MAX_ELEMENTS {
-            return Err(format!(
-                "{what} accessor {} has a sparse count of {}",
-                acc.index(),
-                sparse.count()
-            ));
-        }
-        let (indices, values) = (sparse.indices(), sparse.values());
-        views.push((
-            Some(indices.view()),
-            indices.offset(),
-            indices.index_type().size(),
-        ));
-        views.push((Some(values.view()), values.offset(), acc.size()));
-    }
-    let limit = MAX_FILE_BYTES as usize;
-    for (view, offset, size) in views {
-        let bounds = view.as_ref().map_or(0, |v| v.offset().max(v.length()));
-        if offset > limit || bounds > limit {
-            return Err(format!(
-                "{what} accessor {}: a byte offset or length exceeds {limit}",
-                acc.index()
-            ));
-        }
-        if view.and_then(|v| v.stride()).is_some_and(|s| s < size) {
-            return Err(format!(
-                "{what} accessor {}: a buffer view's byteStride is smaller than one element ({size} bytes)",
-                acc.index()
-            ));
-        }
-    }
-    Ok(())
 }
 
 /// Appends `values` as little-endian `f32` triples and returns their `(min, max)`; a value

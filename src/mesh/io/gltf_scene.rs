@@ -17,18 +17,23 @@
 //!   in `.gltf`), and images stored as external files (read from the glTF's directory only)
 //!   become buffer views, so the written file stands alone. The old position, normal and
 //!   tangent data stays in the buffer, unreferenced.
+//! - **Decompressed**: buffer views that were meshopt-compressed (`EXT_`/`KHR_meshopt_compression`,
+//!   decoded when read) are written uncompressed, the extension removed from the views, buffers
+//!   and extension lists. Rewritten attributes are `f32` even where the input was quantized
+//!   (`KHR_mesh_quantization`); the other quantized attributes (UVs, colours) stay as they were,
+//!   and the extension stays listed while one does.
 //! - **Not deformed**: line primitives (not read), and `EXT_mesh_gpu_instancing` copies (the
 //!   base mesh is deformed; the per-copy transforms are kept).
 
 use std::collections::{HashMap, HashSet};
 
 use ::gltf::Semantic;
-use ::gltf::accessor::{DataType, Dimensions};
 use glam::{DMat4, DVec3};
 use serde_json::{Value, json};
 
 use super::MeshFormat;
-use super::gltf::{FORMAT, Scene, check_accessor, container, push_f32_vec3, read_external};
+use super::gltf::{FORMAT, Scene, container, push_f32_vec3, read_external};
+use super::gltf_accessor::read_f32;
 use crate::mesh::TriMesh;
 use crate::mesh::weld::Weld;
 use crate::{Error, Result};
@@ -106,24 +111,8 @@ pub(super) fn write(
                     format!("mesh {} primitive {}: {e}", inst.mesh, span.index),
                 )
             };
-            check_accessor(
-                &acc,
-                "NORMAL",
-                &[DataType::F32],
-                Dimensions::Vec3,
-                scene.input_len,
-            )
-            .map_err(at)?;
-            let values: Vec<[f32; 3]> = p
-                .reader(|b| scene.buffers.get(b.index()).map(Vec::as_slice))
-                .read_normals()
-                .ok_or_else(|| {
-                    at(format!(
-                        "NORMAL accessor {} lies outside its buffer",
-                        acc.index()
-                    ))
-                })?
-                .collect();
+            let values: Vec<[f32; 3]> =
+                read_f32(&acc, "NORMAL", &scene.buffers, scene.input_len).map_err(at)?;
             if values.len() != span.vertices.len() {
                 return Err(at(format!(
                     "NORMAL accessor {} has {} values for {} vertices",
@@ -201,6 +190,8 @@ pub(super) fn write(
             }
         }
     }
+    // Decoded meshopt views are written plain; quantization is listed while still used.
+    super::gltf_meshopt::clean_written_json(&mut out.json);
     out.finish(format)
 }
 
@@ -347,37 +338,15 @@ fn recompute_tangents(
     let Some(uv_acc) = p.get(&Semantic::TexCoords(set)) else {
         return Ok(None);
     };
-    check_accessor(
+    let uvs: Vec<[f32; 2]> = read_f32(
         &uv_acc,
-        "TEXCOORD",
-        &[DataType::F32, DataType::U8, DataType::U16],
-        Dimensions::Vec2,
+        &format!("TEXCOORD_{set}"),
+        &scene.buffers,
         scene.input_len,
     )
     .map_err(at)?;
-    check_accessor(
-        acc,
-        "TANGENT",
-        &[DataType::F32],
-        Dimensions::Vec4,
-        scene.input_len,
-    )
-    .map_err(at)?;
-    let reader = p.reader(|b| scene.buffers.get(b.index()).map(Vec::as_slice));
-    let uvs: Vec<[f32; 2]> = reader
-        .read_tex_coords(set)
-        .ok_or_else(|| at(format!("TEXCOORD_{set} accessor lies outside its buffer")))?
-        .into_f32()
-        .collect();
-    let old: Vec<[f32; 4]> = reader
-        .read_tangents()
-        .ok_or_else(|| {
-            at(format!(
-                "TANGENT accessor {} lies outside its buffer",
-                acc.index()
-            ))
-        })?
-        .collect();
+    let old: Vec<[f32; 4]> =
+        read_f32(acc, "TANGENT", &scene.buffers, scene.input_len).map_err(at)?;
     if uvs.len() != positions.len() || old.len() != positions.len() {
         return Err(at(format!(
             "TEXCOORD_{set} has {} and TANGENT {} values for {} vertices",

@@ -13,6 +13,8 @@
 
 mod asset;
 mod gltf;
+mod gltf_accessor;
+mod gltf_meshopt;
 mod gltf_scene;
 mod obj;
 mod off;
