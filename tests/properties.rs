@@ -113,7 +113,7 @@ fn lattice_options(basis: usize, dims: [usize; 3]) -> LatticeOptions {
         o.dims = dims.map(|n| n.min(7));
     } else {
         let degree = basis / 2 + 1;
-        o.basis = BasisKind::BSpline(if basis % 2 == 0 {
+        o.basis = BasisKind::BSpline(if basis.is_multiple_of(2) {
             KnotKind::Uniform
         } else {
             KnotKind::Clamped

@@ -22,7 +22,6 @@ use std::borrow::Cow;
 use std::path::Path;
 
 use ::gltf::accessor::{DataType, Dimensions};
-use ::gltf::buffer::Source;
 use ::gltf::mesh::Mode;
 use ::gltf::scene::Transform;
 use ::gltf::{Document, Gltf, Node, Semantic};
@@ -30,10 +29,10 @@ use glam::{DMat4, DQuat, DVec3};
 
 pub(super) use super::gltf_accessor::check_accessor;
 use super::gltf_accessor::read_f32;
+use super::gltf_buffers::load_buffers;
+pub(super) use super::gltf_buffers::read_external;
 use super::gltf_meshopt;
-use super::{
-    MAX_ELEMENTS, MAX_FILE_BYTES, MeshFormat, check_count, triangulate_fan, triangulate_strip,
-};
+use super::{MAX_ELEMENTS, MeshFormat, check_count, triangulate_fan, triangulate_strip};
 use crate::mesh::TriMesh;
 use crate::{Error, Result};
 
@@ -245,122 +244,6 @@ fn check_glb_header(bytes: &[u8]) -> Result<()> {
     Ok(())
 }
 
-/// The bytes of every buffer: the GLB binary chunk, base64 `data:` URIs, or files relative to
-/// `base`. Done here rather than with `gltf::import_buffers`, which panics on a relative URI
-/// that percent-decodes to invalid UTF-8, and whose errors do not name the buffer. A meshopt
-/// fallback buffer (`fallback[i]`, its size already bounded) is zeros, for the decoded views;
-/// its `uri`, if any, is never read (without one the `gltf` crate takes it for the GLB chunk).
-fn load_buffers(
-    doc: &Document,
-    mut blob: Option<Vec<u8>>,
-    base: Option<&Path>,
-    fallback: &[bool],
-) -> Result<Vec<Vec<u8>>> {
-    let mut buffers = Vec::new();
-    for buffer in doc.buffers() {
-        let i = buffer.index();
-        if fallback.get(i) == Some(&true) {
-            buffers.push(vec![0; buffer.length()]);
-            continue;
-        }
-        let data = match buffer.source() {
-            // Moved, not copied: only one buffer may be the binary chunk.
-            Source::Bin => blob.take().ok_or_else(|| {
-                Error::parse(
-                    FORMAT,
-                    format!("buffer {i} refers to the GLB binary chunk, but there is none (or a second buffer claims it)"),
-                )
-            })?,
-            Source::Uri(uri) if uri.starts_with("data:") => {
-                ::gltf::buffer::Data::from_source(buffer.source(), None)
-                    .map_err(|e| Error::parse(FORMAT, format!("buffer {i}: data URI: {e}")))?
-                    .0
-            }
-            Source::Uri(uri) => {
-                let Some(base) = base else {
-                    return Err(Error::parse(
-                        FORMAT,
-                        format!(
-                            "buffer {i} refers to the external file {uri:?}, which cannot be \
-                             resolved when reading from bytes; read the file from a path or embed \
-                             the buffer"
-                        ),
-                    ));
-                };
-                read_external(base, uri, &format!("buffer {i}"))?
-            }
-        };
-        if data.len() < buffer.length() {
-            return Err(Error::parse(
-                FORMAT,
-                format!(
-                    "buffer {i} declares {} bytes but has {} (truncated?)",
-                    buffer.length(),
-                    data.len()
-                ),
-            ));
-        }
-        buffers.push(data);
-    }
-    Ok(buffers)
-}
-
-/// An external file of the document (`what`: `buffer 2`, `image 0`), only from below `base`.
-pub(super) fn read_external(base: &Path, uri: &str, what: &str) -> Result<Vec<u8>> {
-    let relative = uri
-        .strip_prefix("file://")
-        .or_else(|| uri.strip_prefix("file:"))
-        .unwrap_or(uri);
-    if relative.contains(':') && !relative.starts_with('/') {
-        return Err(Error::parse(
-            FORMAT,
-            format!(
-                "{what}: unsupported URI scheme in {uri:?} (files are read from the glTF's directory only, never from the network)"
-            ),
-        ));
-    }
-    let decoded = urlencoding::decode(relative).map_err(|e| {
-        Error::parse(
-            FORMAT,
-            format!("{what}: URI {uri:?} is not valid percent-encoded UTF-8: {e}"),
-        )
-    })?;
-    // Untrusted documents must not read arbitrary files: only paths below the glTF file's
-    // directory (symbolic links inside it are followed).
-    let relative_path = Path::new(&*decoded);
-    if relative_path.components().any(|c| {
-        !matches!(
-            c,
-            std::path::Component::Normal(_) | std::path::Component::CurDir
-        )
-    }) {
-        return Err(Error::parse(
-            FORMAT,
-            format!(
-                "{what}: external file {uri:?} is not inside the glTF file's directory \
-                 (absolute paths and `..` are refused)"
-            ),
-        ));
-    }
-    let path = base.join(relative_path);
-    let io_err = |source| Error::Io {
-        path: format!("{} ({what} of the glTF)", path.display()),
-        source,
-    };
-    let size = std::fs::metadata(&path).map_err(io_err)?.len();
-    if size > MAX_FILE_BYTES {
-        return Err(Error::parse(
-            FORMAT,
-            format!(
-                "{what} file {} is {size} bytes, larger than the limit of {} bytes",
-                path.display(),
-                MAX_FILE_BYTES
-            ),
-        ));
-    }
-    std::fs::read(&path).map_err(io_err)
-}
-
 /// Every node to draw with its world matrix, depth first. The hierarchy must be a forest
 /// (as the specification requires); a node reached twice from one root set is an error
 /// rather than an endless loop.
@@ -542,7 +425,7 @@ fn append_mesh(
         let first = out.triangles.len();
         match mode {
             Mode::Triangles => {
-                if indices.len() % 3 != 0 {
+                if !indices.len().is_multiple_of(3) {
                     return Err(Error::parse(
                         FORMAT,
                         at(format!(

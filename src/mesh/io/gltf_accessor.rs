@@ -308,13 +308,14 @@ pub(super) fn needs_quantization(json: &Value) -> bool {
         if ty == Some(5126) || semantic.starts_with('_') {
             return false;
         }
-        let small = matches!(ty, Some(5121 | 5123));
         let prefix = |p: &str| semantic.starts_with(p);
-        !(core_ints
-            && ((small
-                && normalized
-                && (prefix("TEXCOORD_") || prefix("COLOR_") || prefix("WEIGHTS_")))
-                || (small && !normalized && prefix("JOINTS_"))))
+        let core = if normalized {
+            prefix("TEXCOORD_") || prefix("COLOR_") || prefix("WEIGHTS_")
+        } else {
+            prefix("JOINTS_")
+        };
+        let small = matches!(ty, Some(5121 | 5123));
+        !(core_ints && small && core)
     };
     let any = |attributes: Option<&Value>, core_ints: bool| {
         attributes

@@ -14,6 +14,7 @@
 mod asset;
 mod gltf;
 mod gltf_accessor;
+mod gltf_buffers;
 mod gltf_meshopt;
 mod gltf_scene;
 mod obj;
