@@ -88,7 +88,7 @@ for (const [name, args, extension] of [
   ['-cc', ['-cc'], 'EXT_meshopt_compression'],
   ['-cc -ce khr', ['-cc', '-ce', 'khr'], 'KHR_meshopt_compression'],
 ]) {
-  test(`a glb packed by gltfpack ${name} (meshopt + quantization) deforms keeping its volume and UVs, and exports valid uncompressed glTF`, async () => {
+  test(`a glb packed by gltfpack ${name} (meshopt + quantization) deforms keeping its volume and UVs, and exports valid uncompressed glTF`, async (t) => {
     const input = await gltfpack(seamSplitScene(), args);
     const packed = readGlb(input).json;
     assert.ok(packed.extensionsRequired.includes(extension), JSON.stringify(packed.extensionsRequired));
@@ -125,6 +125,7 @@ for (const [name, args, extension] of [
         }
       }
       assert.ok(moved > 1e-2, `positions moved (${moved})`);
+      t.diagnostic(`${input.length} bytes packed -> ${output.length} exported; volume ${before} -> ${after} (relative ${relative.toExponential(2)}); validator: ${report.issues.numErrors} errors, ${report.issues.numWarnings} warnings; moved up to ${moved.toFixed(3)}`);
     } finally {
       d.dispose();
     }

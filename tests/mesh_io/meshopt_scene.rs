@@ -95,16 +95,19 @@ fn glb(json: &Value, bin: &[u8]) -> Vec<u8> {
 
 /// A face-split (every face its own three vertices: UV seams and hard normals everywhere)
 /// textured sphere, packed as gltfpack packs it, compressed under `extension` with vertex codec
-/// `version`. Views 0–3: positions, normals, UVs, indices (compressed); view 4 the image.
+/// `version`. Views 0–4: positions, normals, UVs, indices, tangents (octahedral `i8`, like the
+/// normals), all compressed; view 5 the image.
 fn packed_sphere(extension: &str, version: u8) -> (Packed, Source) {
     let sphere = icosphere(3, 1.0, DVec3::new(0.2, -0.1, 0.3));
-    let (mut world, mut normals, mut uv_bytes) = (vec![], vec![], vec![]);
+    let (mut world, mut normals, mut tangents, mut uv_bytes) = (vec![], vec![], vec![], vec![]);
     for (f, t) in sphere.triangles.iter().enumerate() {
         let p = t.map(|i| sphere.positions[i as usize]);
         let n = (p[1] - p[0]).cross(p[2] - p[0]).normalize();
+        let t = (p[1] - p[0]).normalize();
         for (c, v) in p.iter().enumerate() {
             world.push(*v);
             normals.extend([n.x as f32, n.y as f32, n.z as f32, 0.0]);
+            tangents.extend([t.x as f32, t.y as f32, t.z as f32, 1.0]);
             let u = (f % 17) as f64 / 17.0 + 0.02 * (c == 1) as u8 as f64;
             let w = (f / 17) as f64 / 12.0 + 0.02 * (c == 2) as u8 as f64;
             for x in [u, w] {
@@ -143,6 +146,7 @@ fn packed_sphere(extension: &str, version: u8) -> (Packed, Source) {
         .flat_map(i16::to_le_bytes)
         .collect();
     let normal_bytes = encode_filter_oct(n, 4, 8, &normals, &mut ws).unwrap();
+    let tangent_bytes = encode_filter_oct(n, 4, 8, &tangents, &mut ws).unwrap();
     let index_bytes: Vec<u8> = source
         .indices
         .iter()
@@ -177,6 +181,13 @@ fn packed_sphere(extension: &str, version: u8) -> (Packed, Source) {
             "TRIANGLES",
             "NONE",
             encode_index_buffer(&source.indices, IndexEncoding::DEFAULT, &mut ws).unwrap(),
+        ),
+        (
+            &tangent_bytes,
+            4,
+            "ATTRIBUTES",
+            "OCTAHEDRAL",
+            encode_vertex_buffer(&tangent_bytes, n, 4, encoding, &mut ws).unwrap(),
         ),
     ];
     let (mut bin, mut views, mut fallback) = (Vec::new(), Vec::new(), 0usize);
@@ -220,16 +231,17 @@ fn packed_sphere(extension: &str, version: u8) -> (Packed, Source) {
         "scene": 0,
         "scenes": [{"nodes": [0]}],
         "nodes": [{"name": "Sphere", "mesh": 0, "translation": translation, "scale": [scale, scale, scale]}],
-        "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "NORMAL": 1, "TEXCOORD_0": 2},
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "NORMAL": 1, "TEXCOORD_0": 2, "TANGENT": 4},
                                     "indices": 3, "material": 0}]}],
         "materials": [{"name": "Textured", "pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}}],
         "textures": [{"source": 0}],
-        "images": [{"bufferView": 4, "mimeType": "image/png"}],
+        "images": [{"bufferView": 5, "mimeType": "image/png"}],
         "accessors": [
             {"bufferView": 0, "componentType": 5122, "count": n, "type": "VEC3", "min": qmin, "max": qmax},
             {"bufferView": 1, "componentType": 5120, "normalized": true, "count": n, "type": "VEC3"},
             {"bufferView": 2, "componentType": 5123, "normalized": true, "count": n, "type": "VEC2"},
             {"bufferView": 3, "componentType": 5123, "count": n, "type": "SCALAR"},
+            {"bufferView": 4, "componentType": 5120, "normalized": true, "count": n, "type": "VEC4"},
         ],
         "bufferViews": views,
         "buffers": [
@@ -364,8 +376,22 @@ fn a_meshopt_compressed_quantized_sphere_deforms_keeping_its_volume_vertex_count
                 &buffers[view.buffer().index()][view.offset()..view.offset() + view.length()],
                 &PNG[..]
             );
-            // Flat normals stay flat: each face's normals are its deformed face normal.
+            // Flat normals stay flat: each face's normals are its deformed face normal; the
+            // tangents (read from quantized i8, recomputed by MikkTSpace) are unit, f32 and
+            // orthogonal to them.
             let normals: Vec<[f32; 3]> = reader.read_normals().unwrap().collect();
+            let tangent = prim.get(&gltf::Semantic::Tangents).unwrap();
+            assert_eq!(tangent.data_type(), gltf::accessor::DataType::F32);
+            let tangents: Vec<[f32; 4]> = reader.read_tangents().unwrap().collect();
+            assert_eq!(tangents.len(), n);
+            for (t, nl) in tangents.iter().zip(&normals) {
+                let t3 = glam::Vec3::new(t[0], t[1], t[2]);
+                assert!(
+                    (t3.length() - 1.0).abs() < 1e-4 && t[3].abs() == 1.0,
+                    "{t:?}"
+                );
+                assert!(t3.dot(glam::Vec3::from_array(*nl)).abs() < 1e-3);
+            }
             for t in indices.chunks(3) {
                 let p = [0, 1, 2].map(|k| written[t[k] as usize]);
                 let face = (p[1] - p[0]).cross(p[2] - p[0]).normalize();
@@ -700,4 +726,34 @@ fn strided_and_sparse_quantized_positions_read_every_value_where_it_is() {
         }
         other => panic!("{other:?}"),
     }
+}
+
+#[test]
+fn a_quantized_attribute_left_as_it_was_keeps_khr_mesh_quantization_listed() {
+    let (mut packed, _) = packed_sphere("EXT_meshopt_compression", 0);
+    // TEXCOORD_1: the UV bytes read as signed normalized i16, a type only
+    // KHR_mesh_quantization allows for UVs; it is not rewritten.
+    let n = packed.json["accessors"][2]["count"].clone();
+    let accessors = packed.json["accessors"].as_array_mut().unwrap();
+    accessors.push(json!({"bufferView": 2, "componentType": 5122, "normalized": true, "count": n, "type": "VEC2"}));
+    let uv1 = accessors.len() - 1;
+    packed.json["meshes"][0]["primitives"][0]["attributes"]["TEXCOORD_1"] = uv1.into();
+    let asset = read_asset_bytes(&packed.glb(), MeshFormat::Glb, &ReadOptions::default()).unwrap();
+    let output = asset
+        .write_bytes(&twisted(asset.surface()), MeshFormat::Glb)
+        .unwrap();
+    let json = json_of(&output, MeshFormat::Glb);
+    for list in ["extensionsUsed", "extensionsRequired"] {
+        assert_eq!(json[list], json!(["KHR_mesh_quantization"]), "{list}");
+    }
+    let attributes = &json["meshes"][0]["primitives"][0]["attributes"];
+    for name in ["POSITION", "NORMAL", "TANGENT"] {
+        let a = attributes[name].as_u64().unwrap() as usize;
+        assert_eq!(
+            json["accessors"][a]["componentType"], 5126,
+            "{name} written as f32"
+        );
+    }
+    assert_eq!(attributes["TEXCOORD_1"], uv1);
+    assert_eq!(json["accessors"][uv1]["componentType"], 5122);
 }

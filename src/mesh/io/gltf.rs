@@ -351,6 +351,17 @@ fn append_mesh(
             return Err(Error::parse(FORMAT, at("no POSITION attribute".into())));
         };
         let count = pos.count();
+        if count as u64 > MAX_ELEMENTS {
+            // The accessor's own limit first (as `read_f32` words it), then all instances'.
+            return Err(Error::parse(
+                FORMAT,
+                at(format!(
+                    "POSITION accessor {} has {count} values, more than the limit of \
+                     {MAX_ELEMENTS}",
+                    pos.index()
+                )),
+            ));
+        }
         if (out.positions.len() + count) as u64 > MAX_ELEMENTS {
             check_count(
                 FORMAT,

@@ -225,7 +225,8 @@ fn view_bytes<'a>(view: &::gltf::buffer::View<'_>, buffers: &'a [Vec<u8>]) -> Op
     if view.offset() > limit || view.length() > limit {
         return None;
     }
-    data.get(view.offset()..view.offset() + view.length())
+    // Checked: two 2 GiB values overflow a wasm32 usize.
+    data.get(view.offset()..view.offset().checked_add(view.length())?)
 }
 
 /// Fills `out` from `data`: element `k` at byte `k * stride`, components of type `ty`.
