@@ -23,12 +23,12 @@
 use std::collections::{HashMap, HashSet};
 
 use ::gltf::Semantic;
-use ::gltf::accessor::{DataType, Dimensions};
 use glam::DVec3;
 use serde_json::{Value, json};
 
 use super::MeshFormat;
-use super::gltf::{FORMAT, Scene, check_accessor};
+use super::gltf::{FORMAT, Scene};
+use super::gltf_accessor::read_f32;
 use super::gltf_output::{Output, array_mut};
 use super::gltf_scene::{local_positions, recompute_normals};
 use crate::mesh::TriMesh;
@@ -199,6 +199,8 @@ pub(super) fn write(
         }
     }
     push_animation(&mut out, animation, &animated)?;
+    // Decoded meshopt views are written plain; quantization is listed while still used.
+    super::gltf_meshopt::clean_written_json(&mut out.json);
     out.finish(format)
 }
 
@@ -221,24 +223,8 @@ fn input_normals(
                 format!("mesh {} primitive {}: {e}", inst.mesh, span.index),
             )
         };
-        check_accessor(
-            &acc,
-            "NORMAL",
-            &[DataType::F32],
-            Dimensions::Vec3,
-            scene.input_len,
-        )
-        .map_err(at)?;
-        let values: Vec<[f32; 3]> = p
-            .reader(|b| scene.buffers.get(b.index()).map(Vec::as_slice))
-            .read_normals()
-            .ok_or_else(|| {
-                at(format!(
-                    "NORMAL accessor {} lies outside its buffer",
-                    acc.index()
-                ))
-            })?
-            .collect();
+        let values: Vec<[f32; 3]> =
+            read_f32(&acc, "NORMAL", &scene.buffers, scene.input_len).map_err(at)?;
         if values.len() != span.vertices.len() {
             return Err(at(format!(
                 "NORMAL accessor {} has {} values for {} vertices",

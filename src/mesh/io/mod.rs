@@ -13,7 +13,10 @@
 
 mod asset;
 mod gltf;
+mod gltf_accessor;
 mod gltf_bake;
+mod gltf_buffers;
+mod gltf_meshopt;
 mod gltf_output;
 mod gltf_owners;
 mod gltf_scene;
