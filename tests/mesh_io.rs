@@ -658,4 +658,5 @@ fn gltf_malformed_documents_are_errors() {
 }
 
 mod meshopt_scene;
+mod quantized;
 mod textured_scene;
