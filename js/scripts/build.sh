@@ -8,7 +8,8 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 root=$(cd .. && pwd)
 target=${CARGO_TARGET_DIR:-$root/target}
 
-[[ -d node_modules ]] || npm install --no-audit --no-fund --silent
+# A devDependency added since the last install (gltfpack, the tests' packer) triggers one more.
+[[ -d node_modules/gltfpack && -d node_modules/gltf-validator ]] || npm install --no-audit --no-fund --silent
 
 opt() { # in.wasm out.wasm: npm binaryen (the features are read from the module's own section)
   node node_modules/binaryen/bin/wasm-opt -Oz --enable-bulk-memory --enable-nontrapping-float-to-int \
