@@ -659,8 +659,6 @@ fn gltf_malformed_documents_are_errors() {
 
 mod baked_take;
 mod meshopt_scene;
-mod baked_take;
-mod meshopt_scene;
 mod quantized;
 mod scene_in_place;
 mod textured_scene;
