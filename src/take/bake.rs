@@ -12,8 +12,55 @@ use crate::mesh::signed_volume;
 use crate::time::now_ms;
 use crate::{Error, Result};
 
-/// Where in each interval between two samples the linear blend's volume is measured.
-pub const BLEND_PROBES: [f64; 3] = [0.25, 0.5, 0.75];
+/// The volume of the blend `(1 − s)·a + s·b` of two shapes over one triangle list, as the
+/// coefficients of its cubic in `s` (`V(s) = c₀ + c₁s + c₂s² + c₃s³`): each triangle's
+/// `p₀·(p₁×p₂)/6` with `pₖ = aₖ + s·dₖ` expanded. One pass over the faces gives the blend's
+/// volume everywhere in the interval, so its worst error is found exactly (at an end or where
+/// the derivative vanishes), not sampled. Chunked as the corrector's loops are: the same sums
+/// for every thread count.
+fn blend_cubic(a: &[DVec3], b: &[DVec3], triangles: &[[u32; 3]], center: DVec3) -> [f64; 4] {
+    let partials = crate::par::map_chunks(triangles.len(), |range| {
+        let mut c = [0.0f64; 4];
+        for t in &triangles[range] {
+            let [p0, p1, p2] = t.map(|i| a[i as usize] - center);
+            let [d0, d1, d2] = t.map(|i| b[i as usize] - a[i as usize]);
+            c[0] += p0.dot(p1.cross(p2));
+            c[1] += d0.dot(p1.cross(p2)) + p0.dot(d1.cross(p2)) + p0.dot(p1.cross(d2));
+            c[2] += p0.dot(d1.cross(d2)) + d0.dot(p1.cross(d2)) + d0.dot(d1.cross(p2));
+            c[3] += d0.dot(d1.cross(d2));
+        }
+        c
+    });
+    let mut c = [0.0; 4];
+    for p in partials {
+        for k in 0..4 {
+            c[k] += p[k] / 6.0;
+        }
+    }
+    c
+}
+
+/// Where in `[0, 1]` the cubic `c` is farthest from `reference` (relative), and how far.
+fn worst_on_interval(c: [f64; 4], reference: f64) -> (f64, f64) {
+    let v = |s: f64| c[0] + s * (c[1] + s * (c[2] + s * c[3]));
+    // Critical points: roots of c₁ + 2c₂s + 3c₃s².
+    let (qa, qb, qc) = (3.0 * c[3], 2.0 * c[2], c[1]);
+    let mut candidates = vec![0.0, 0.5, 1.0];
+    if qa.abs() > f64::EPSILON * (qb.abs() + qc.abs()) {
+        let disc = qb * qb - 4.0 * qa * qc;
+        if disc >= 0.0 {
+            let r = disc.sqrt();
+            candidates.extend([(-qb - r) / (2.0 * qa), (-qb + r) / (2.0 * qa)]);
+        }
+    } else if qb != 0.0 {
+        candidates.push(-qc / qb);
+    }
+    candidates
+        .into_iter()
+        .filter(|s| (0.0..=1.0).contains(s))
+        .map(|s| (((v(s) - reference) / reference).abs(), s))
+        .fold((0.0, 0.5), |w, x| if x.0 > w.0 { x } else { w })
+}
 
 /// A baked take: the file and what was measured.
 pub struct Baked {
@@ -48,7 +95,8 @@ pub struct BakeReport {
     /// The worst relative volume error of a sample (what a player shows at a sample's time).
     pub worst_sample_error: f64,
     /// The worst relative volume error of the linear blend of two neighbouring samples, as a
-    /// player draws between their times (probed at [`BLEND_PROBES`] of each interval).
+    /// player draws between their times (exact over each interval: the blend's volume is a
+    /// cubic in the blend weight).
     pub worst_blend_error: f64,
     /// When that worst blend is played, seconds.
     pub worst_blend_time: f64,
@@ -150,20 +198,9 @@ pub fn bake(
     for f in &frames {
         worst_sample_error = worst_sample_error.max(checked(error(volume(f)))?);
     }
-    // The blend between samples i and i + 1: its worst error over the probes, and where.
-    let mut scratch = vec![DVec3::ZERO; mesh.positions.len()];
-    let mut blend = |a: &[DVec3], b: &[DVec3]| -> (f64, f64) {
-        let mut worst = (0.0, 0.5);
-        for t in BLEND_PROBES {
-            for ((x, p), q) in scratch.iter_mut().zip(a).zip(b) {
-                *x = p.lerp(*q, t);
-            }
-            let e = error(volume(&scratch));
-            if e > worst.0 {
-                worst = (e, t);
-            }
-        }
-        worst
+    // The blend between samples i and i + 1: its worst error over the interval, and where.
+    let blend = |a: &[DVec3], b: &[DVec3]| -> (f64, f64) {
+        worst_on_interval(blend_cubic(a, b, &mesh.triangles, center), reference)
     };
     let mut blends: Vec<(f64, f64)> = frames.windows(2).map(|w| blend(&w[0], &w[1])).collect();
     let measure_ms = now_ms() - started;
@@ -246,4 +283,53 @@ fn at(s: &super::Sample, e: Error) -> Error {
         None => format!("in-between frame at {} s", s.time),
     };
     Error::arg(what, format!("{} ({}) at {} s", e, e.code(), s.time))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::primitives::icosphere;
+
+    #[test]
+    fn the_blend_cubic_is_the_volume_of_the_blended_mesh_and_its_worst_is_the_grids_worst() {
+        let mesh = icosphere(6, 1.0, DVec3::new(0.3, -0.1, 0.2));
+        let b: Vec<DVec3> = mesh
+            .positions
+            .iter()
+            .map(|p| {
+                DVec3::new(
+                    p.x * 1.3 + 0.2 * p.y * p.y,
+                    p.y / 1.3,
+                    p.z + 0.3 * p.x * p.z,
+                )
+            })
+            .collect();
+        let center = mesh.centroid();
+        let c = blend_cubic(&mesh.positions, &b, &mesh.triangles, center);
+        let blended = |s: f64| -> Vec<DVec3> {
+            mesh.positions
+                .iter()
+                .zip(&b)
+                .map(|(p, q)| p.lerp(*q, s))
+                .collect()
+        };
+        let reference = mesh.signed_volume();
+        let mut grid_worst: f64 = 0.0;
+        for i in 0..=200 {
+            let s = f64::from(i) / 200.0;
+            let direct = signed_volume(&blended(s), &mesh.triangles, center);
+            let cubic = c[0] + s * (c[1] + s * (c[2] + s * c[3]));
+            assert!(
+                (cubic - direct).abs() <= 1e-12 * direct.abs(),
+                "s = {s}: {cubic} vs {direct}"
+            );
+            grid_worst = grid_worst.max(((direct - reference) / reference).abs());
+        }
+        let (worst, at) = worst_on_interval(c, reference);
+        assert!(worst >= grid_worst * (1.0 - 1e-9), "{worst} < {grid_worst}");
+        assert!(
+            worst <= grid_worst * 1.01,
+            "{worst} vs {grid_worst} at {at}"
+        );
+    }
 }
