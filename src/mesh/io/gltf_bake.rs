@@ -27,10 +27,9 @@ use glam::DVec3;
 use serde_json::{Value, json};
 
 use super::MeshFormat;
-use super::gltf::{FORMAT, Scene};
-use super::gltf_accessor::read_f32;
+use super::gltf::Scene;
 use super::gltf_output::{Output, array_mut};
-use super::gltf_scene::{local_positions, recompute_normals};
+use super::gltf_scene::{input_normals, local_positions, recompute_normals};
 use crate::mesh::TriMesh;
 use crate::mesh::weld::Weld;
 use crate::{Error, Result};
@@ -202,43 +201,6 @@ pub(super) fn write(
     // Decoded meshopt views are written plain; quantization is listed while still used.
     super::gltf_meshopt::clean_written_json(&mut out.json);
     out.finish(format)
-}
-
-/// The input's normals of one instance, per instance vertex, where its primitive has them.
-fn input_normals(
-    scene: &Scene,
-    inst: &super::gltf::Instance,
-    prims: &[::gltf::Primitive<'_>],
-    count: usize,
-) -> Result<Vec<Option<[f32; 3]>>> {
-    let mut old = vec![None; count];
-    for span in &inst.primitives {
-        let p = &prims[span.index];
-        let Some(acc) = p.get(&Semantic::Normals) else {
-            continue;
-        };
-        let at = |e: String| {
-            Error::parse(
-                FORMAT,
-                format!("mesh {} primitive {}: {e}", inst.mesh, span.index),
-            )
-        };
-        let values: Vec<[f32; 3]> =
-            read_f32(&acc, "NORMAL", &scene.buffers, scene.input_len).map_err(at)?;
-        if values.len() != span.vertices.len() {
-            return Err(at(format!(
-                "NORMAL accessor {} has {} values for {} vertices",
-                acc.index(),
-                values.len(),
-                span.vertices.len()
-            )));
-        }
-        let start = span.vertices.start - inst.vertices.start;
-        for (i, n) in values.into_iter().enumerate() {
-            old[start + i] = Some(n);
-        }
-    }
-    Ok(old)
 }
 
 /// Where the all-zero data of each vertex count already is: a still target (or a line

@@ -109,32 +109,7 @@ pub(super) fn write<'a>(
         };
 
         // The input's normals, per instance vertex, where its primitive has them.
-        let mut old_normals: Vec<Option<[f32; 3]>> = vec![None; local.len()];
-        for span in &inst.primitives {
-            let p = &prims[span.index];
-            let Some(acc) = p.get(&Semantic::Normals) else {
-                continue;
-            };
-            let at = |e: String| {
-                Error::parse(
-                    FORMAT,
-                    format!("mesh {} primitive {}: {e}", inst.mesh, span.index),
-                )
-            };
-            let values: Vec<[f32; 3]> =
-                read_f32(&acc, "NORMAL", &scene.buffers, scene.input_len).map_err(at)?;
-            if values.len() != span.vertices.len() {
-                return Err(at(format!(
-                    "NORMAL accessor {} has {} values for {} vertices",
-                    acc.index(),
-                    values.len(),
-                    span.vertices.len()
-                )));
-            }
-            for (k, n) in values.into_iter().enumerate() {
-                old_normals[span.vertices.start - base + k] = Some(n);
-            }
-        }
+        let old_normals = input_normals(scene, inst, &prims, local.len())?;
         let new_normals = Rc::new(Cow::<[DVec3]>::Owned(recompute_normals(
             &local,
             &old_normals,
@@ -250,6 +225,43 @@ pub(super) fn set_attribute(
     accessor: usize,
 ) {
     json["meshes"][mesh]["primitives"][prim]["attributes"][name] = accessor.into();
+}
+
+/// The input's normals of one instance, per instance vertex, where its primitive has them.
+pub(super) fn input_normals(
+    scene: &Scene,
+    inst: &super::gltf::Instance,
+    prims: &[::gltf::Primitive<'_>],
+    count: usize,
+) -> Result<Vec<Option<[f32; 3]>>> {
+    let mut old = vec![None; count];
+    for span in &inst.primitives {
+        let p = &prims[span.index];
+        let Some(acc) = p.get(&Semantic::Normals) else {
+            continue;
+        };
+        let at = |e: String| {
+            Error::parse(
+                FORMAT,
+                format!("mesh {} primitive {}: {e}", inst.mesh, span.index),
+            )
+        };
+        let values: Vec<[f32; 3]> =
+            read_f32(&acc, "NORMAL", &scene.buffers, scene.input_len).map_err(at)?;
+        if values.len() != span.vertices.len() {
+            return Err(at(format!(
+                "NORMAL accessor {} has {} values for {} vertices",
+                acc.index(),
+                values.len(),
+                span.vertices.len()
+            )));
+        }
+        let start = span.vertices.start - inst.vertices.start;
+        for (i, n) in values.into_iter().enumerate() {
+            old[start + i] = Some(n);
+        }
+    }
+    Ok(old)
 }
 
 /// World positions back in mesh coordinates; `None` for a singular matrix. The identity is
