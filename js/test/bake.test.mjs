@@ -5,25 +5,11 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import * as THREE from 'three';
-import { GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
+import { loadGltf as load } from './gltfLoad.mjs';
 import validator from 'gltf-validator';
 import { Deformer } from '../dist/index.js';
 import { seamSplitScene } from './glb.mjs';
 import { icosphere, throwsCode } from './helpers.mjs';
-
-// Node has no image decoder: the loader's texture loads fail (and say so); the geometry is what matters here.
-const quiet = console.error;
-globalThis.self ??= globalThis;
-
-async function load(bytes) {
-  console.error = () => {};
-  try {
-    const buffer = bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.byteLength);
-    return await new GLTFLoader().parseAsync(buffer, '');
-  } finally {
-    console.error = quiet;
-  }
-}
 
 /** The volume three draws at the mixer's current time: morphs applied as its shader does, in world space. */
 function playedVolume(root) {

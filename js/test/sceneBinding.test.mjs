@@ -4,25 +4,11 @@
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import * as THREE from 'three';
-import { GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
+import { loadGltf as load } from './gltfLoad.mjs';
 import { IsovolScene } from 'isovol/three';
 import { Deformer } from 'isovol';
 import { seamSplitScene } from './glb.mjs';
 import { icosphere, throwsCode } from './helpers.mjs';
-
-// Node has no image decoder: the loader's texture loads fail (and say so); the geometry is what matters here.
-const quiet = console.error;
-globalThis.self ??= globalThis;
-
-async function load(bytes) {
-  console.error = () => {};
-  try {
-    const buffer = bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.byteLength);
-    return await new GLTFLoader().parseAsync(buffer, '');
-  } finally {
-    console.error = quiet;
-  }
-}
 
 /** The signed volume of the drawn triangles (world space: the copies have identity transforms). */
 function drawnVolume(view) {
