@@ -43,6 +43,22 @@ pub(crate) fn map_chunks<T: Send>(n: usize, f: impl Fn(Range<usize>) -> T + Sync
     out
 }
 
+/// `f(i)` for every `i < n`, one job each; the results in order. For coarse, independent items
+/// (a bake's frames), whose results do not depend on the thread count.
+pub(crate) fn map_each<T: Send>(n: usize, f: impl Fn(usize) -> T + Sync) -> Vec<T> {
+    let mut out: Vec<T> = Vec::with_capacity(n);
+    let slots = SharedPtr(out.as_mut_ptr());
+    for_each_index(n, &|i| {
+        let value = f(i);
+        // SAFETY: every `i < n` is visited exactly once, so each slot is written once, and the
+        // capacity holds `n` slots.
+        unsafe { slots.get().add(i).write(value) };
+    });
+    // SAFETY: all `n` slots were written above (a panicking `f` unwinds past this line).
+    unsafe { out.set_len(n) };
+    out
+}
+
 /// `f(start, chunk)` for every chunk of `data` (`start` = index of the chunk's first item).
 pub(crate) fn for_each_chunk_mut<T: Send>(data: &mut [T], f: impl Fn(usize, &mut [T]) + Sync) {
     map_chunks_mut(data, f);

@@ -4,7 +4,7 @@
 use glam::DVec3;
 use serde::Serialize;
 
-use super::{MAX_SAMPLES, Take};
+use super::{MAX_SAMPLES, Sample, Take};
 use crate::corrector::{Correction, Deformer};
 use crate::ffd::{Lattice, LatticeOptions};
 use crate::mesh::io::{Asset, MeshFormat};
@@ -16,28 +16,34 @@ use crate::{Error, Result};
 /// coefficients of its cubic in `s` (`V(s) = c₀ + c₁s + c₂s² + c₃s³`): each triangle's
 /// `p₀·(p₁×p₂)/6` with `pₖ = aₖ + s·dₖ` expanded. One pass over the faces gives the blend's
 /// volume everywhere in the interval, so its worst error is found exactly (at an end or where
-/// the derivative vanishes), not sampled. Chunked as the corrector's loops are: the same sums
-/// for every thread count.
+/// the derivative vanishes), not sampled; and both ends' volumes, `V(0)` and `V(1)`, on the
+/// way. Chunked as the corrector's loops are: the same sums for every thread count.
 fn blend_cubic(a: &[DVec3], b: &[DVec3], triangles: &[[u32; 3]], center: DVec3) -> [f64; 4] {
     let partials = crate::par::map_chunks(triangles.len(), |range| {
-        let mut c = [0.0f64; 4];
+        let (mut c0, mut c1, mut c2, mut c3) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
         for t in &triangles[range] {
-            let [p0, p1, p2] = t.map(|i| a[i as usize] - center);
-            let [d0, d1, d2] = t.map(|i| b[i as usize] - a[i as usize]);
-            c[0] += p0.dot(p1.cross(p2));
-            c[1] += d0.dot(p1.cross(p2)) + p0.dot(d1.cross(p2)) + p0.dot(p1.cross(d2));
-            c[2] += p0.dot(d1.cross(d2)) + d0.dot(p1.cross(d2)) + d0.dot(d1.cross(p2));
-            c[3] += d0.dot(d1.cross(d2));
+            let [a0, a1, a2] = t.map(|i| a[i as usize]);
+            let [b0, b1, b2] = t.map(|i| b[i as usize]);
+            let [p0, p1, p2] = [a0 - center, a1 - center, a2 - center];
+            let [d0, d1, d2] = [b0 - a0, b1 - a1, b2 - a2];
+            // Four cross products serve all four coefficients.
+            let e = p1.cross(p2);
+            let f = d1.cross(d2);
+            let g = p1.cross(d2) + d1.cross(p2);
+            c0 += p0.dot(e);
+            c1 += d0.dot(e) + p0.dot(g);
+            c2 += p0.dot(f) + d0.dot(g);
+            c3 += d0.dot(f);
         }
-        c
+        [c0, c1, c2, c3]
     });
     let mut c = [0.0; 4];
     for p in partials {
         for k in 0..4 {
-            c[k] += p[k] / 6.0;
+            c[k] += p[k];
         }
     }
-    c
+    c.map(|c| c / 6.0)
 }
 
 /// Where in `[0, 1]` the cubic `c` is farthest from `reference` (relative), and how far.
@@ -129,6 +135,7 @@ impl Take {
 /// Bakes `take` posing `lattice` ([`Take::lattice_for`]) on `asset` with `correction`: the
 /// asset written as `format` (glTF or GLB) with one morph target per sample and an animation
 /// playing them (see [`crate::take`]). Nothing is written when a sample fails to solve.
+/// [`Baking`] does the same a sample at a time.
 pub fn bake(
     asset: &Asset,
     take: &Take,
@@ -136,148 +143,326 @@ pub fn bake(
     correction: &Correction,
     format: MeshFormat,
 ) -> Result<Baked> {
+    check_format(format)?;
+    let baking = Baking::new(asset, take.clone(), lattice.clone(), correction.clone())?;
+    baking.finish(format)
+}
+
+fn check_format(format: MeshFormat) -> Result<()> {
     if !matches!(format, MeshFormat::Gltf | MeshFormat::Glb) {
         return Err(Error::UnsupportedFormat(format!(
             "a take is baked to glTF (.glb or .gltf), not {}",
             format.name()
         )));
     }
-    let mut samples = take.samples(lattice)?;
-    let mesh = asset.surface();
-    // Each sample is a morph target of every stored vertex (positions and normals).
-    let per_sample = asset.stored().vertex_count().max(1) as u64 * 24;
-    let bytes = samples.len() as u64 * per_sample;
-    let byte_limit = u64::from(u32::MAX) / 2;
-    if bytes > byte_limit {
-        return Err(Error::arg(
-            "keys",
-            format!(
-                "{} samples of {} stored vertices need ~{} MB of morph targets, more than \
-                 glTF's buffer can hold ({} MB): lower the rate or shorten the take",
-                samples.len(),
-                asset.stored().vertex_count(),
-                bytes >> 20,
-                byte_limit >> 20
-            ),
-        ));
+    Ok(())
+}
+
+/// A bake in progress, one sample solved per [`Baking::step`] (so that a caller can show
+/// progress, or hand the browser's main thread back between samples), then written by
+/// [`Baking::finish`] or handed over as frames by [`Baking::into_frames`]. It holds the asset
+/// as any `A: AsRef<Asset>` (`&Asset`, `Rc<Asset>`), and its own take, lattice and correction.
+///
+/// The samples of [`Take::samples`] are solved in time order, and the blend between each two
+/// neighbours is measured as soon as both are solved. Then, for a volume-preserving take with
+/// a tolerance, every interval whose blend misses by more than the tolerance is halved (its
+/// middle solved and both halves measured), round after round until none misses, up to 16
+/// times the rate's samples, [`MAX_SAMPLES`], and what glTF's buffer holds.
+pub struct Baking<A: AsRef<Asset>> {
+    asset: A,
+    take: Take,
+    lattice: Lattice,
+    correction: Correction,
+    deformer: Deformer,
+    samples: Vec<Sample>,
+    /// Solved positions, one per surface vertex; `frames[k]` is `samples[k]`'s once the first
+    /// pass is over (during it, the first `frames.len()` samples').
+    frames: Vec<Vec<DVec3>>,
+    /// `blends[k]`: the worst relative error of the blend of frames `k` and `k + 1`, and where
+    /// in the interval (0..1).
+    blends: Vec<(f64, f64)>,
+    /// Intervals still to halve this round, ascending (taken from the end, so that inserting a
+    /// sample leaves the smaller indices valid).
+    halve: Vec<usize>,
+    limit: usize,
+    center: DVec3,
+    reference: f64,
+    preserving: bool,
+    done: bool,
+    worst_sample_error: f64,
+    folded_samples: usize,
+    solve_ms: f64,
+    measure_ms: f64,
+}
+
+/// Bytes of morph targets one sample adds per stored vertex (positions and normals, `f32`).
+const TARGET_BYTES_PER_VERTEX: u64 = 24;
+
+/// What glTF's one buffer holds (a GLB's chunk length is a `u32`), halved for the rest.
+const BUFFER_LIMIT: u64 = u32::MAX as u64 / 2;
+
+impl<A: AsRef<Asset>> Baking<A> {
+    /// Plans the bake (checking the take against `lattice` and the file's size) and sets up
+    /// the deformer; nothing is solved yet.
+    pub fn new(
+        asset: A,
+        take: Take,
+        lattice: Lattice,
+        correction: Correction,
+    ) -> Result<Baking<A>> {
+        let started = now_ms();
+        let samples = take.samples(&lattice)?;
+        let a = asset.as_ref();
+        let per_sample = a.stored().vertex_count().max(1) as u64 * TARGET_BYTES_PER_VERTEX;
+        let bytes = samples.len() as u64 * per_sample;
+        if bytes > BUFFER_LIMIT {
+            return Err(Error::arg(
+                "keys",
+                format!(
+                    "{} samples of {} stored vertices need ~{} MB of morph targets, more than \
+                     glTF's buffer can hold ({} MB): lower the rate or shorten the take",
+                    samples.len(),
+                    a.stored().vertex_count(),
+                    bytes >> 20,
+                    BUFFER_LIMIT >> 20
+                ),
+            ));
+        }
+        let mesh = a.surface();
+        let deformer = Deformer::new(mesh, &lattice)?;
+        let center = mesh.centroid();
+        let reference = correction
+            .reference_volume
+            .unwrap_or_else(|| signed_volume(&mesh.positions, &mesh.triangles, center));
+        let limit = MAX_SAMPLES
+            .min(samples.len().max(1) * 16)
+            .min((BUFFER_LIMIT / per_sample) as usize);
+        Ok(Baking {
+            preserving: !correction.axes.is_empty(),
+            asset,
+            take,
+            lattice,
+            correction,
+            deformer,
+            frames: Vec::with_capacity(samples.len()),
+            blends: Vec::with_capacity(samples.len()),
+            samples,
+            halve: Vec::new(),
+            limit,
+            center,
+            reference,
+            done: false,
+            worst_sample_error: 0.0,
+            folded_samples: 0,
+            solve_ms: now_ms() - started,
+            measure_ms: 0.0,
+        })
     }
 
-    let started = now_ms();
-    let mut deformer = Deformer::new(mesh, lattice)?;
-    let mut folded_samples = 0;
-    let mut solve = |s: &super::Sample| -> Result<Vec<DVec3>> {
-        let solution = deformer
-            .solve(&s.lattice, correction)
-            .map_err(|e| at(s, e))?;
-        if !deformer.fold_check(&solution.lattice)?.folded.is_empty() {
-            folded_samples += 1;
+    /// Solves the next sample and measures the blends it ends; `false` once every sample is
+    /// solved (then [`Baking::finish`]). An error names the key or in-between frame.
+    pub fn step(&mut self) -> Result<bool> {
+        if self.done {
+            return Ok(false);
         }
-        Ok(solution.positions)
-    };
-    let mut frames = samples.iter().map(&mut solve).collect::<Result<Vec<_>>>()?;
-    let mut solve_ms = now_ms() - started;
+        if self.frames.len() < self.samples.len() {
+            // The first pass, in time order.
+            let k = self.frames.len();
+            let sample = self.samples[k].clone();
+            let frame = self.solve(&sample)?;
+            self.frames.push(frame);
+            if k > 0 {
+                let b = self.measure(k - 1)?;
+                self.blends.push(b);
+            } else if self.samples.len() == 1 {
+                let started = now_ms();
+                let mesh = self.asset.as_ref().surface();
+                let v = signed_volume(&self.frames[0], &mesh.triangles, self.center);
+                self.check_sample(v)?;
+                self.measure_ms += now_ms() - started;
+            }
+            if self.frames.len() == self.samples.len() {
+                self.plan_round();
+            }
+            return Ok(!self.done);
+        }
+        let Some(i) = self.halve.pop() else {
+            self.done = true;
+            return Ok(false);
+        };
+        let time = 0.5 * (self.samples[i].time + self.samples[i + 1].time);
+        let k = self.take.interval_of(time);
+        let sample = Sample {
+            time,
+            key: None,
+            lattice: self.take.pose_between(&self.lattice, k, time),
+        };
+        let frame = self.solve(&sample)?;
+        self.samples.insert(i + 1, sample);
+        self.frames.insert(i + 1, frame);
+        self.blends[i] = self.measure(i)?;
+        let next = self.measure(i + 1)?;
+        self.blends.insert(i + 1, next);
+        if self.halve.is_empty() {
+            self.plan_round();
+        }
+        Ok(!self.done)
+    }
 
-    let started = now_ms();
-    let center = mesh.centroid();
-    let volume = |p: &[DVec3]| signed_volume(p, &mesh.triangles, center);
-    let reference = correction
-        .reference_volume
-        .unwrap_or_else(|| volume(&mesh.positions));
-    let error = |v: f64| ((v - reference) / reference).abs();
-    let preserving = !correction.axes.is_empty();
-    // Nothing silently wrong: a solved sample that misses the volume is an error.
-    let checked = |e: f64| {
-        if preserving && (e.is_nan() || e > 1e-9) {
+    /// Samples solved so far, and how many the bake plans now (the plan grows while intervals
+    /// are halved, and stops at the limit).
+    pub fn progress(&self) -> (usize, usize) {
+        (self.frames.len(), self.samples.len() + self.halve.len())
+    }
+
+    /// The intervals of this round that miss the tolerance, or done when none does (or no
+    /// refinement applies, or the limit is reached).
+    fn plan_round(&mut self) {
+        let refine = self.preserving && self.take.tolerance > 0.0;
+        let room = self.limit.saturating_sub(self.samples.len());
+        let mut over: Vec<usize> = (0..self.blends.len())
+            .filter(|&i| refine && self.blends[i].0 > self.take.tolerance)
+            .collect();
+        // The limit keeps the latest intervals of a round (as they are taken first).
+        over.drain(..over.len().saturating_sub(room));
+        self.done = over.is_empty();
+        self.halve = over;
+    }
+
+    /// Solves `sample`; an error names its key or time.
+    fn solve(&mut self, sample: &Sample) -> Result<Vec<DVec3>> {
+        let started = now_ms();
+        let result = (|| {
+            let solution = self.deformer.solve(&sample.lattice, &self.correction)?;
+            if !self
+                .deformer
+                .fold_check(&solution.lattice)?
+                .folded
+                .is_empty()
+            {
+                self.folded_samples += 1;
+            }
+            Ok(solution.positions)
+        })();
+        self.solve_ms += now_ms() - started;
+        result.map_err(|e| at(sample, e))
+    }
+
+    /// Measures the blend of frames `i` and `i + 1` and checks both samples' volumes.
+    fn measure(&mut self, i: usize) -> Result<(f64, f64)> {
+        let started = now_ms();
+        let mesh = self.asset.as_ref().surface();
+        let c = blend_cubic(
+            &self.frames[i],
+            &self.frames[i + 1],
+            &mesh.triangles,
+            self.center,
+        );
+        // The samples' own volumes, at the interval's ends.
+        self.check_sample(c[0])?;
+        self.check_sample((c[0] + c[1]) + (c[2] + c[3]))?;
+        self.measure_ms += now_ms() - started;
+        Ok(worst_on_interval(c, self.reference))
+    }
+
+    /// Nothing silently wrong: a solved sample that misses the volume is an error.
+    fn check_sample(&mut self, volume: f64) -> Result<()> {
+        let e = ((volume - self.reference) / self.reference).abs();
+        if self.preserving && (e.is_nan() || e > 1e-9) {
             return Err(Error::Internal(format!(
                 "a baked sample misses the volume by {e:.3e} (relative)"
             )));
         }
-        Ok(e)
-    };
-    let mut worst_sample_error = 0.0f64;
-    for f in &frames {
-        worst_sample_error = worst_sample_error.max(checked(error(volume(f)))?);
+        self.worst_sample_error = self.worst_sample_error.max(e);
+        Ok(())
     }
-    // The blend between samples i and i + 1: its worst error over the interval, and where.
-    let blend = |a: &[DVec3], b: &[DVec3]| -> (f64, f64) {
-        worst_on_interval(blend_cubic(a, b, &mesh.triangles, center), reference)
-    };
-    let mut blends: Vec<(f64, f64)> = frames.windows(2).map(|w| blend(&w[0], &w[1])).collect();
-    let measure_ms = now_ms() - started;
 
-    // Halve the intervals whose blend misses by more than the tolerance (volume-preserving
-    // takes only: without preservation the volume is not kept anywhere), up to 16 times the
-    // rate's samples, MAX_SAMPLES, and what glTF's buffer holds. Counted as solving time.
-    let limit = MAX_SAMPLES
-        .min(samples.len().max(1) * 16)
-        .min((byte_limit / per_sample) as usize);
-    while preserving && take.tolerance > 0.0 && samples.len() < limit {
-        let over: Vec<usize> = (0..blends.len())
-            .filter(|&i| blends[i].0 > take.tolerance)
+    /// The solved frames (one position per surface vertex each), with their times, target
+    /// names and the report (without the writing: `write_ms` and `bytes` are 0). Steps to the
+    /// end first if the caller has not.
+    pub fn into_frames(self) -> Result<BakedFrames> {
+        Ok(self.into_parts()?.1)
+    }
+
+    /// Steps to the end; the asset and the frames.
+    fn into_parts(mut self) -> Result<(A, BakedFrames)> {
+        while self.step()? {}
+        let (mut worst_blend_error, mut worst_blend_time) = (0.0, self.samples[0].time);
+        for (i, &(e, t)) in self.blends.iter().enumerate() {
+            if e > worst_blend_error {
+                worst_blend_error = e;
+                let (t0, t1) = (self.samples[i].time, self.samples[i + 1].time);
+                worst_blend_time = t0 + t * (t1 - t0);
+            }
+        }
+        let times: Vec<f64> = self.samples.iter().map(|s| s.time).collect();
+        let names = self
+            .samples
+            .iter()
+            .map(|s| match s.key {
+                Some(k) => format!("key {k} @ {:.3} s", s.time),
+                None => format!("{:.3} s", s.time),
+            })
             .collect();
-        if over.is_empty() {
-            break;
-        }
-        let started = now_ms();
-        for &i in over.iter().rev().take(limit - samples.len()) {
-            let time = 0.5 * (samples[i].time + samples[i + 1].time);
-            let k = take.interval_of(time);
-            let sample = super::Sample {
-                time,
-                key: None,
-                lattice: take.pose_between(lattice, k, time),
-            };
-            let frame = solve(&sample)?;
-            worst_sample_error = worst_sample_error.max(checked(error(volume(&frame)))?);
-            samples.insert(i + 1, sample);
-            frames.insert(i + 1, frame);
-            blends[i] = blend(&frames[i], &frames[i + 1]);
-            let next = blend(&frames[i + 1], &frames[i + 2]);
-            blends.insert(i + 1, next);
-        }
-        solve_ms += now_ms() - started;
-    }
-    let (mut worst_blend_error, mut worst_blend_time) = (0.0, samples[0].time);
-    for (i, &(e, t)) in blends.iter().enumerate() {
-        if e > worst_blend_error {
-            worst_blend_error = e;
-            worst_blend_time = samples[i].time + t * (samples[i + 1].time - samples[i].time);
-        }
+        let frames = BakedFrames {
+            report: BakeReport {
+                keys: self.take.keys.len(),
+                samples: self.samples.len(),
+                times: times.clone(),
+                reference_volume: self.reference,
+                worst_sample_error: self.worst_sample_error,
+                worst_blend_error,
+                worst_blend_time,
+                folded_samples: self.folded_samples,
+                solve_ms: self.solve_ms,
+                measure_ms: self.measure_ms,
+                write_ms: 0.0,
+                bytes: 0,
+            },
+            times,
+            names,
+            frames: self.frames,
+        };
+        Ok((self.asset, frames))
     }
 
-    let started = now_ms();
-    let times: Vec<f64> = samples.iter().map(|s| s.time).collect();
-    let names: Vec<String> = samples
-        .iter()
-        .map(|s| match s.key {
-            Some(k) => format!("key {k} @ {:.3} s", s.time),
-            None => format!("{:.3} s", s.time),
+    /// Steps to the end and writes the file (glTF or GLB).
+    pub fn finish(self, format: MeshFormat) -> Result<Baked> {
+        check_format(format)?;
+        let name = self.take.name.clone();
+        let (asset, mut baked) = self.into_parts()?;
+        let started = now_ms();
+        let bytes = asset.as_ref().write_animation_bytes(
+            &baked.frames,
+            &baked.times,
+            &baked.names,
+            &name,
+            format,
+        )?;
+        baked.report.write_ms = now_ms() - started;
+        baked.report.bytes = bytes.len();
+        Ok(Baked {
+            bytes,
+            report: baked.report,
         })
-        .collect();
-    let bytes = asset.write_animation_bytes(&frames, &times, &names, &take.name, format)?;
-    let write_ms = now_ms() - started;
-    Ok(Baked {
-        report: BakeReport {
-            keys: take.keys.len(),
-            samples: samples.len(),
-            times,
-            reference_volume: reference,
-            worst_sample_error,
-            worst_blend_error,
-            worst_blend_time,
-            folded_samples,
-            solve_ms,
-            measure_ms,
-            write_ms,
-            bytes: bytes.len(),
-        },
-        bytes,
-    })
+    }
+}
+
+/// A bake's solved frames, before any file is written ([`Baking::into_frames`]).
+pub struct BakedFrames {
+    /// Each sample's positions, one per surface vertex (the welded mesh the deformer sees).
+    pub frames: Vec<Vec<DVec3>>,
+    /// Each sample's time, seconds, increasing.
+    pub times: Vec<f64>,
+    /// Each sample's target name (`key 2 @ 1.000 s`, or `0.500 s` for an in-between).
+    pub names: Vec<String>,
+    /// What was measured (`write_ms` and `bytes` 0).
+    pub report: BakeReport,
 }
 
 /// `e` as an error of the key (or in-between frame) it happened at, its own code kept in
 /// the message.
-fn at(s: &super::Sample, e: Error) -> Error {
+fn at(s: &Sample, e: Error) -> Error {
     let what = match s.key {
         Some(k) => format!("keys[{k}]"),
         None => format!("in-between frame at {} s", s.time),
@@ -306,6 +491,14 @@ mod tests {
             .collect();
         let center = mesh.centroid();
         let c = blend_cubic(&mesh.positions, &b, &mesh.triangles, center);
+        // Its ends are the two shapes' volumes (the samples' own check).
+        for (end, shape) in [(c[0], &mesh.positions), ((c[0] + c[1]) + (c[2] + c[3]), &b)] {
+            let direct = signed_volume(shape, &mesh.triangles, center);
+            assert!(
+                (end - direct).abs() <= 1e-13 * direct.abs(),
+                "{end} vs {direct}"
+            );
+        }
         let blended = |s: f64| -> Vec<DVec3> {
             mesh.positions
                 .iter()

@@ -9,10 +9,12 @@ use isovol::ffd::presets::Preset;
 use isovol::mesh::TriMesh;
 use isovol::mesh::io::{Asset, MeshFormat, ReadOptions, read_asset_bytes, write_mesh_bytes};
 use isovol::session::{Falloff, Session, SessionOptions};
+use isovol::take::bake::Baking;
 use isovol::{Axis, Error};
 use js_sys::{Float32Array, Float64Array, Promise, Uint8Array, Uint32Array};
 use wasm_bindgen::prelude::*;
 
+use crate::bake::WasmBake;
 use crate::errors::{arg, to_js};
 use crate::wire;
 use isovol::mesh::Validation;
@@ -33,7 +35,7 @@ pub struct WasmDeformer {
     session: Rc<RefCell<Session>>,
     /// The file it was made from (its stored layout and, for glTF, its document), which
     /// exports are written through.
-    asset: Option<Asset>,
+    asset: Option<Rc<Asset>>,
 }
 
 /// Opens the session on the backend its options ask for: WebGPU needs `navigator.gpu` and an
@@ -58,7 +60,7 @@ async fn create(
     }
     Ok(WasmDeformer {
         session: Rc::new(RefCell::new(session)),
-        asset,
+        asset: asset.map(Rc::new),
     })
 }
 
@@ -557,31 +559,13 @@ impl WasmDeformer {
     }
 }
 
-impl WasmDeformer {
-    /// The asset exports and bakes are written through: the file's, or the session's mesh as
-    /// one (a deformer made from arrays).
-    fn with_asset<T>(&self, f: impl FnOnce(&Asset) -> Result<T, Error>) -> Result<T, Error> {
-        match &self.asset {
-            Some(asset) => f(asset),
-            None => f(&Asset::from_surface(self.session.borrow().mesh().clone())?),
-        }
-    }
-}
-
 #[wasm_bindgen]
 impl WasmDeformer {
-    /// Bakes a take (`.take.json` text; without a `lattice` of its own it poses the session's
-    /// current lattice) with the session's correction (axes, volume scope, weights, drags and
-    /// pins) into a glTF animation, `glb` or `gltf`: `[bytes, report as camelCase JSON]`.
-    #[wasm_bindgen(js_name = bakeTake)]
-    pub fn bake_take(&self, take: &str, format: &str) -> Result<js_sys::Array, JsValue> {
-        let f = MeshFormat::from_extension(format)
-            .filter(|f| matches!(f, MeshFormat::Glb | MeshFormat::Gltf))
-            .ok_or_else(|| {
-                to_js(Error::UnsupportedFormat(format!(
-                    "`{format}`: a take is baked to glb or gltf"
-                )))
-            })?;
+    /// Begins baking a take (`.take.json` text; without a `lattice` of its own it poses the
+    /// session's current lattice) with the session's correction (axes, volume scope, weights,
+    /// drags and pins) as they are now: a `WasmBake`, solved sample by sample.
+    #[wasm_bindgen(js_name = beginBake)]
+    pub fn begin_bake(&self, take: &str) -> Result<WasmBake, JsValue> {
         let take = isovol::take::json::from_json(take).map_err(to_js)?;
         let (lattice, correction) = {
             let session = self.session.borrow();
@@ -591,13 +575,14 @@ impl WasmDeformer {
                 .unwrap_or_else(|| session.lattice().clone());
             (lattice, session.correction().map_err(to_js)?)
         };
-        let baked = self
-            .with_asset(|a| isovol::take::bake::bake(a, &take, &lattice, &correction, f))
-            .map_err(to_js)?;
-        let out = js_sys::Array::new();
-        out.push(&Uint8Array::from(&baked.bytes[..]));
-        out.push(&JsValue::from_str(&wire::json(&baked.report)?));
-        Ok(out)
+        let asset = match &self.asset {
+            Some(asset) => asset.clone(),
+            None => {
+                Rc::new(Asset::from_surface(self.session.borrow().mesh().clone()).map_err(to_js)?)
+            }
+        };
+        let baking = Baking::new(asset, take, lattice, correction).map_err(to_js)?;
+        Ok(WasmBake::new(baking))
     }
 }
 

@@ -10,6 +10,8 @@
 //! when surfaces are used, so a deformer user never downloads it.
 
 #[cfg(feature = "deformer")]
+mod bake;
+#[cfg(feature = "deformer")]
 mod deformer;
 mod errors;
 #[cfg(feature = "surface")]

@@ -96,6 +96,12 @@ fn read_with_base(
     })
 }
 
+impl AsRef<Asset> for Asset {
+    fn as_ref(&self) -> &Asset {
+        self
+    }
+}
+
 impl Asset {
     /// A mesh that came from no file, as an asset: every vertex its own surface vertex (no
     /// weld), written back as one mesh.
@@ -190,30 +196,31 @@ impl Asset {
                 format.name()
             )));
         }
-        let stored = frames
-            .iter()
-            .map(|f| self.weld.expand(f))
-            .collect::<Result<Vec<_>>>()?;
+        if let Some(f) = frames.iter().find(|f| f.len() != self.weld.welded) {
+            return Err(Error::arg(
+                "frames",
+                format!(
+                    "{} positions for a surface of {} welded vertices",
+                    f.len(),
+                    self.weld.welded
+                ),
+            ));
+        }
         let animation = super::gltf_bake::Animation {
             name,
             times,
             target_names,
         };
         match &self.scene {
-            Some(scene) => super::gltf_bake::write(
-                scene,
-                &self.stored,
-                &stored,
-                &self.weld,
-                &animation,
-                format,
-            ),
+            Some(scene) => {
+                super::gltf_bake::write(scene, &self.stored, frames, &self.weld, &animation, format)
+            }
             None => {
                 // One mesh in a document of its own, read back as a scene (its rest positions
                 // rounded to the f32 that glTF stores).
                 let bytes = gltf::write(&self.stored, MeshFormat::Glb)?;
                 let (rest, scene) = gltf::read_scene(&bytes, MeshFormat::Glb, None)?;
-                super::gltf_bake::write(&scene, &rest, &stored, &self.weld, &animation, format)
+                super::gltf_bake::write(&scene, &rest, frames, &self.weld, &animation, format)
             }
         }
     }

@@ -29,7 +29,7 @@ use serde_json::{Value, json};
 use super::MeshFormat;
 use super::gltf::Scene;
 use super::gltf_output::{Output, array_mut};
-use super::gltf_scene::{input_normals, local_positions, recompute_normals};
+use super::gltf_scene::{NormalGroups, input_normals, local_positions};
 use crate::mesh::TriMesh;
 use crate::mesh::weld::Weld;
 use crate::{Error, Result};
@@ -44,8 +44,10 @@ pub(super) struct Animation<'a> {
     pub target_names: &'a [String],
 }
 
-/// Writes `scene` with `frames` (stored layout, world space, as the flattened `rest` mesh) as
-/// morph targets animated by `animation`; `weld` groups stored vertices for the normals.
+/// Writes `scene` with `frames` (one position per surface vertex, world space; `weld` maps the
+/// flattened `rest` mesh's stored vertices to them) as morph targets animated by `animation`.
+/// Each frame's targets are computed on their own (in parallel with the `parallel` feature),
+/// then appended in frame order: the same file for every thread count.
 pub(super) fn write(
     scene: &Scene,
     rest: &TriMesh,
@@ -55,7 +57,7 @@ pub(super) fn write(
     format: MeshFormat,
 ) -> Result<Vec<u8>> {
     let n = rest.positions.len();
-    if frames.iter().any(|f| f.len() != n)
+    if frames.iter().any(|f| f.len() != weld.welded)
         || weld.map.len() != n
         || animation.times.len() != frames.len()
         || animation.target_names.len() != frames.len()
@@ -139,43 +141,65 @@ pub(super) fn write(
             .collect();
 
         // Targets per primitive, one per frame; primitives sharing a POSITION accessor share
-        // their targets too.
-        let mut targets: Vec<Vec<Value>> = vec![Vec::with_capacity(k); prims.len()];
-        for frame in frames {
-            let local = local_positions(inst.world, &frame[range.clone()]).ok_or_else(singular)?;
-            let normals = has_normals.then(|| {
-                recompute_normals(
-                    &local,
-                    &old_normals,
-                    &weld.map[range.clone()],
-                    triangles.iter().copied(),
-                )
-            });
-            let mut done: HashMap<usize, Value> = HashMap::new();
-            for span in &inst.primitives {
-                let p = &prims[span.index];
-                let position = p
+        // their targets too: the first of them computes them.
+        let mut first_of: HashMap<usize, usize> = HashMap::new();
+        let owner: Vec<usize> = inst
+            .primitives
+            .iter()
+            .enumerate()
+            .map(|(i, span)| {
+                let position = prims[span.index]
                     .get(&Semantic::Positions)
-                    .map_or(usize::MAX, |a| a.index());
-                if let Some(t) = done.get(&position) {
-                    targets[span.index].push(t.clone());
-                    continue;
-                }
-                let r = span.vertices.start - base..span.vertices.end - base;
-                let mut t = json!({
-                    "POSITION": push_delta(&mut out, &mut zeros, &local[r.clone()], &rest_local[r.clone()], true)?,
-                });
-                if let (Some(_), Some(normals)) = (p.get(&Semantic::Normals), &normals) {
-                    t["NORMAL"] = push_delta(
-                        &mut out,
-                        &mut zeros,
-                        &normals[r.clone()],
-                        &rest_normals[r],
-                        false,
-                    )?
-                    .into();
-                }
-                done.insert(position, t.clone());
+                    .map_or(usize::MAX - i, |a| a.index());
+                *first_of.entry(position).or_insert(i)
+            })
+            .collect();
+        let groups = has_normals.then(|| NormalGroups::new(&old_normals, &weld.map[range.clone()]));
+        let frame_deltas = crate::par::map_each(k, |f| -> Result<Vec<Option<Targets>>> {
+            let world: Vec<DVec3> = weld.map[range.clone()]
+                .iter()
+                .map(|&w| frames[f][w as usize])
+                .collect();
+            let local = local_positions(inst.world, &world).ok_or_else(singular)?;
+            let normals = groups
+                .as_ref()
+                .map(|g| g.normals(&local, &old_normals, triangles.iter().copied()));
+            inst.primitives
+                .iter()
+                .enumerate()
+                .map(|(i, span)| {
+                    if owner[i] != i {
+                        return Ok(None);
+                    }
+                    let r = span.vertices.start - base..span.vertices.end - base;
+                    let position = Delta::new(&local[r.clone()], &rest_local[r.clone()])?;
+                    let normal = match (prims[span.index].get(&Semantic::Normals), &normals) {
+                        (Some(_), Some(normals)) => {
+                            Some(Delta::new(&normals[r.clone()], &rest_normals[r])?)
+                        }
+                        _ => None,
+                    };
+                    Ok(Some((position, normal)))
+                })
+                .collect()
+        });
+        let mut targets: Vec<Vec<Value>> = vec![Vec::with_capacity(k); prims.len()];
+        for deltas in frame_deltas {
+            let mut written: Vec<Option<Value>> = vec![None; inst.primitives.len()];
+            for (i, delta) in deltas?.into_iter().enumerate() {
+                let span = &inst.primitives[i];
+                let t = match delta {
+                    Some((position, normal)) => {
+                        let mut t =
+                            json!({ "POSITION": position.push(&mut out, &mut zeros, true)? });
+                        if let Some(normal) = normal {
+                            t["NORMAL"] = normal.push(&mut out, &mut zeros, false)?.into();
+                        }
+                        t
+                    }
+                    None => written[owner[i]].clone().unwrap_or(Value::Null),
+                };
+                written[i] = Some(t.clone());
                 targets[span.index].push(t);
             }
         }
@@ -223,83 +247,134 @@ impl Zeros {
     }
 }
 
-/// Appends a morph-target accessor of `a − b` (`f32` VEC3; `min`/`max` when `bounds`): a
-/// vertex whose `f32` value is the same in `a` and `b` has delta zero (what is left is below
-/// the `f32` spacing a player adds it to); a shared zero view when every delta is zero,
-/// sparse when at most a quarter are not.
-fn push_delta(
-    out: &mut Output,
-    zeros: &mut Zeros,
-    a: &[DVec3],
-    b: &[DVec3],
-    bounds: bool,
-) -> Result<usize> {
-    let deltas: Vec<[f32; 3]> = a
-        .iter()
-        .zip(b)
-        .map(|(a, b)| {
-            let (fa, fb) = (a.as_vec3().to_array(), b.as_vec3().to_array());
-            let d = (*a - *b).as_vec3().to_array();
-            [0, 1, 2].map(|c| if fa[c] == fb[c] { 0.0 } else { d[c] })
-        })
-        .collect();
-    if let Some(i) = deltas.iter().position(|d| !d.iter().all(|c| c.is_finite())) {
-        return Err(Error::InvalidMesh(format!(
-            "vertex {i} moves by {:?}, outside the f32 range glTF stores",
-            (a[i] - b[i]).to_array()
-        )));
-    }
-    let moved: Vec<u32> = (0..deltas.len() as u32)
-        .filter(|&i| deltas[i as usize] != [0.0; 3])
-        .collect();
-    let (mut min, mut max) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
-    for d in &deltas {
-        for c in 0..3 {
-            // `+ 0.0`: a zero delta is +0 in the bounds, as a reader sees the zeros it fills in.
-            min[c] = min[c].min(d[c] + 0.0);
-            max[c] = max[c].max(d[c] + 0.0);
+/// One frame's target of one primitive: its POSITION deltas and, where it has normals, its
+/// NORMAL deltas (`None` for a primitive that shares another's targets).
+type Targets = (Delta, Option<Delta>);
+
+/// A morph-target accessor's data: `a − b` (`f32` VEC3), computed apart from the document so
+/// that frames can be computed in parallel. A vertex whose `f32` value is the same in `a` and
+/// `b` has delta zero (what is left is below the `f32` spacing a player adds it to).
+struct Delta {
+    count: usize,
+    min: [f32; 3],
+    max: [f32; 3],
+    data: DeltaData,
+}
+
+enum DeltaData {
+    /// Every delta is zero: the shared zero view.
+    Zero,
+    /// At most a quarter of the deltas are not zero: their vertex indices (`u16`, or `u32`
+    /// when `wide`) and values.
+    Sparse {
+        moved: usize,
+        wide: bool,
+        indices: Vec<u8>,
+        values: Vec<u8>,
+    },
+    /// Every delta, little-endian `f32`s.
+    Dense(Vec<u8>),
+}
+
+impl Delta {
+    fn new(a: &[DVec3], b: &[DVec3]) -> Result<Delta> {
+        let deltas: Vec<[f32; 3]> = a
+            .iter()
+            .zip(b)
+            .map(|(a, b)| {
+                let (fa, fb) = (a.as_vec3().to_array(), b.as_vec3().to_array());
+                let d = (*a - *b).as_vec3().to_array();
+                [0, 1, 2].map(|c| if fa[c] == fb[c] { 0.0 } else { d[c] })
+            })
+            .collect();
+        if let Some(i) = deltas.iter().position(|d| !d.iter().all(|c| c.is_finite())) {
+            return Err(Error::InvalidMesh(format!(
+                "vertex {i} moves by {:?}, outside the f32 range glTF stores",
+                (a[i] - b[i]).to_array()
+            )));
         }
-    }
-    let mut accessor = json!({ "componentType": 5126, "count": deltas.len(), "type": "VEC3" });
-    if moved.is_empty() {
-        accessor["bufferView"] = zeros.view(out, deltas.len())?.into();
-    } else if moved.len() * 4 <= deltas.len() {
-        let wide = deltas.len() > usize::from(u16::MAX);
-        let indices: Vec<u8> = if wide {
-            moved.iter().flat_map(|i| i.to_le_bytes()).collect()
-        } else {
-            moved
-                .iter()
-                .flat_map(|&i| (i as u16).to_le_bytes())
-                .collect()
+        let (mut min, mut max) = ([f32::INFINITY; 3], [f32::NEG_INFINITY; 3]);
+        let mut moved = 0;
+        for d in &deltas {
+            for c in 0..3 {
+                // `+ 0.0`: a zero delta is +0 in the bounds, as a reader sees the zeros it
+                // fills in.
+                min[c] = min[c].min(d[c] + 0.0);
+                max[c] = max[c].max(d[c] + 0.0);
+            }
+            moved += usize::from(*d != [0.0; 3]);
+        }
+        let bytes = |d: &[f32; 3], out: &mut Vec<u8>| {
+            for c in d {
+                out.extend_from_slice(&c.to_le_bytes());
+            }
         };
-        let values: Vec<u8> = moved
-            .iter()
-            .flat_map(|&i| deltas[i as usize])
-            .flat_map(f32::to_le_bytes)
-            .collect();
-        let indices = out.push_bytes(indices, None)?;
-        let values = out.push_bytes(values, None)?;
-        accessor["sparse"] = json!({
-            "count": moved.len(),
-            "indices": { "bufferView": indices, "componentType": if wide { 5125 } else { 5123 } },
-            "values": { "bufferView": values },
-        });
-    } else {
-        let bytes: Vec<u8> = deltas
-            .iter()
-            .flatten()
-            .flat_map(|c| c.to_le_bytes())
-            .collect();
-        accessor["bufferView"] = out.push_bytes(bytes, Some(34962))?.into();
+        let data = if moved == 0 {
+            DeltaData::Zero
+        } else if moved * 4 <= deltas.len() {
+            let wide = deltas.len() > usize::from(u16::MAX);
+            let mut indices = Vec::with_capacity(moved * if wide { 4 } else { 2 });
+            let mut values = Vec::with_capacity(moved * 12);
+            for (i, d) in deltas.iter().enumerate().filter(|(_, d)| **d != [0.0; 3]) {
+                if wide {
+                    indices.extend_from_slice(&(i as u32).to_le_bytes());
+                } else {
+                    indices.extend_from_slice(&(i as u16).to_le_bytes());
+                }
+                bytes(d, &mut values);
+            }
+            DeltaData::Sparse {
+                moved,
+                wide,
+                indices,
+                values,
+            }
+        } else {
+            let mut out = Vec::with_capacity(deltas.len() * 12);
+            for d in &deltas {
+                bytes(d, &mut out);
+            }
+            DeltaData::Dense(out)
+        };
+        Ok(Delta {
+            count: deltas.len(),
+            min,
+            max,
+            data,
+        })
     }
-    if bounds {
-        accessor["min"] = json!(min);
-        accessor["max"] = json!(max);
+
+    /// Appends the accessor (with `min`/`max` when `bounds`) and returns its index.
+    fn push(self, out: &mut Output, zeros: &mut Zeros, bounds: bool) -> Result<usize> {
+        let mut accessor = json!({ "componentType": 5126, "count": self.count, "type": "VEC3" });
+        match self.data {
+            DeltaData::Zero => accessor["bufferView"] = zeros.view(out, self.count)?.into(),
+            DeltaData::Sparse {
+                moved,
+                wide,
+                indices,
+                values,
+            } => {
+                let indices = out.push_bytes(indices, None)?;
+                let values = out.push_bytes(values, None)?;
+                accessor["sparse"] = json!({
+                    "count": moved,
+                    "indices": { "bufferView": indices, "componentType": if wide { 5125 } else { 5123 } },
+                    "values": { "bufferView": values },
+                });
+            }
+            DeltaData::Dense(bytes) => {
+                accessor["bufferView"] = out.push_bytes(bytes, Some(34962))?.into();
+            }
+        }
+        if bounds {
+            accessor["min"] = json!(self.min);
+            accessor["max"] = json!(self.max);
+        }
+        let list = array_mut(&mut out.json, "accessors")?;
+        list.push(accessor);
+        Ok(list.len() - 1)
     }
-    let list = array_mut(&mut out.json, "accessors")?;
-    list.push(accessor);
-    Ok(list.len() - 1)
 }
 
 /// Appends an all-zero VEC3 accessor of `count` values, with its bounds.

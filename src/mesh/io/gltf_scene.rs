@@ -293,24 +293,48 @@ pub(super) fn recompute_normals(
     welded: &[u32],
     triangles: impl Iterator<Item = [usize; 3]>,
 ) -> Vec<DVec3> {
-    let (group, groups) = normal_groups(old, welded);
-    let mut sums = vec![DVec3::ZERO; groups];
-    for t in triangles {
-        let [a, b, c] = t.map(|i| local[i]);
-        let f = (b - a).cross(c - a);
-        for v in t {
-            sums[group[v] as usize] += f;
-        }
+    NormalGroups::new(old, welded).normals(local, old, triangles)
+}
+
+/// Which stored vertices share a recomputed normal ([`recompute_normals`]): worked out once for
+/// many frames of the same vertices.
+pub(super) struct NormalGroups {
+    group: Vec<u32>,
+    groups: usize,
+}
+
+impl NormalGroups {
+    pub(super) fn new(old: &[Option<[f32; 3]>], welded: &[u32]) -> NormalGroups {
+        let (group, groups) = normal_groups(old, welded);
+        NormalGroups { group, groups }
     }
-    (0..local.len())
-        .map(|v| {
-            let fallback = old[v].map_or(DVec3::Z, |n| DVec3::from_array(n.map(f64::from)));
-            match old[v] {
-                None => fallback,
-                Some(_) => sums[group[v] as usize].try_normalize().unwrap_or(fallback),
+
+    /// [`recompute_normals`] of `local` with these groups.
+    pub(super) fn normals(
+        &self,
+        local: &[DVec3],
+        old: &[Option<[f32; 3]>],
+        triangles: impl Iterator<Item = [usize; 3]>,
+    ) -> Vec<DVec3> {
+        let group = &self.group;
+        let mut sums = vec![DVec3::ZERO; self.groups];
+        for t in triangles {
+            let [a, b, c] = t.map(|i| local[i]);
+            let f = (b - a).cross(c - a);
+            for v in t {
+                sums[group[v] as usize] += f;
             }
-        })
-        .collect()
+        }
+        (0..local.len())
+            .map(|v| {
+                let fallback = old[v].map_or(DVec3::Z, |n| DVec3::from_array(n.map(f64::from)));
+                match old[v] {
+                    None => fallback,
+                    Some(_) => sums[group[v] as usize].try_normalize().unwrap_or(fallback),
+                }
+            })
+            .collect()
+    }
 }
 
 /// Numbers the vertices by (surface vertex, input normal bits), ids in order of first
