@@ -17,41 +17,7 @@ import { uvSphere } from '../build/app/samples.js';
 import { readGlb, sceneVolume, seamSplitScene } from '../../js/test/glb.mjs';
 import { icosphere } from '../../js/test/helpers.mjs';
 import { LATTICE_GESTURES } from 'isovol/three';
-import * as THREE from '../../js/node_modules/three/build/three.module.js';
-import { GLTFLoader } from '../../js/node_modules/three/examples/jsm/loaders/GLTFLoader.js';
-
-/** An exported animation read by three.js (Node) and its played volume: `volumeAt(t)` drives an AnimationMixer to `t` seconds and sums the drawn triangles, morph targets applied as three's shader does. */
-async function playAnimation(buffer) {
-  const bytes = new Uint8Array(buffer);
-  const gltf = await new GLTFLoader().parseAsync(bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.byteLength), '');
-  const mixer = new THREE.AnimationMixer(gltf.scene);
-  const clip = gltf.animations[gltf.animations.length - 1];
-  mixer.clipAction(clip).play();
-  const volumeAt = (t) => {
-    if (t !== null) mixer.setTime(t);
-    gltf.scene.updateMatrixWorld(true);
-    let v = 0;
-    const p = [new THREE.Vector3(), new THREE.Vector3(), new THREE.Vector3()];
-    const d = new THREE.Vector3();
-    gltf.scene.traverse((mesh) => {
-      if (!mesh.isMesh) return;
-      const g = mesh.geometry;
-      const pos = g.getAttribute('position');
-      const morphs = t === null ? [] : (g.morphAttributes.position ?? []);
-      const at = (i, out) => {
-        out.fromBufferAttribute(pos, i);
-        morphs.forEach((m, k) => out.add(d.fromBufferAttribute(m, i).multiplyScalar(mesh.morphTargetInfluences[k])));
-        return out.applyMatrix4(mesh.matrixWorld);
-      };
-      for (let f = 0; f < g.index.count; f += 3) {
-        for (let k = 0; k < 3; k++) at(g.index.getX(f + k), p[k]);
-        v += p[0].dot(new THREE.Vector3().crossVectors(p[1], p[2])) / 6;
-      }
-    });
-    return v;
-  };
-  return { clip, volumeAt, times: [...clip.tracks[0].times] };
-}
+import { playAnimation } from './playback.mjs';
 
 /** Two spheres of different sizes as one OBJ, and the face count of the first. */
 function twoSpheresObj() {
