@@ -47,7 +47,7 @@ check() {
     exit 1
   fi
   # The table and the verdict, without Blender's banner and importer chatter.
-  sed -n '/samples, reference volume/,$p' "$tmp/$name.log"
+  sed -n '/samples, reference volume/,/^ok$/p' "$tmp/$name.log"
 }
 
 check twist --twist 0:60 --duration 1

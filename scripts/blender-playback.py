@@ -237,8 +237,15 @@ def main():
             check(0.5 * (t + times[i + 1]), 'blend')
 
     print(f'{glb}: {len(times)} samples, reference volume {reference:.9e}, report worstBlendError {blend_bound:.3e}')
-    print(f'{"time s":>9} {"kind":<7} {"volume error":>12} {"max |Δp|":>10}')
-    for t, kind, error, diff in rows:
+    # A short table: every stride-th row and the worst of each kind (every row was checked).
+    stride = max(1, math.ceil(len(rows) / 8))
+    shown = set(range(0, len(rows), stride)) | {len(rows) - 1}
+    for kind in ('sample', 'blend'):
+        shown.add(max((i for i, r in enumerate(rows) if r[1] == kind), key=lambda i: rows[i][2], default=0))
+    shown |= {max(range(len(rows)), key=lambda i: rows[i][3])}
+    print(f'{"time s":>9} {"kind":<7} {"volume error":>12} {"max |Δp|":>10}   ({len(shown)} of {len(rows)} rows)')
+    for i in sorted(shown):
+        t, kind, error, diff = rows[i]
         print(f'{t:9.4f} {kind:<7} {error:12.3e} {diff:10.3e}')
     print(f'worst: samples {worst["sample"]:.3e} (bound 1e-6), halfway {worst["blend"]:.3e} '
           f'(bound {blend_bound * 1.05 + 1e-7:.3e}), positions {worst["position"]:.3e}')
