@@ -4,12 +4,12 @@
  * @module
  */
 
-import { init, lastPanic, threads, wasm, type WasmDeformer } from './wasm.js';
+import { init, lastPanic, threads, wasm, type WasmBake, type WasmDeformer } from './wasm.js';
 import { lendDevice } from './device.js';
 import { IsovolError, callLive, checkAborted, invalidArgument, toIsovolError } from './errors.js';
 import { isArrayLike, vec3, float64, uint32, plainObject } from './arguments.js';
 import { type Core, LatticeImpl } from './lattice.js';
-import type { Vec3, Backend, VolumeScope, PreserveAxes, MeshFormat, DeformerOptions, MeshInput, VolumeSummary, Report, UpdateOptions, GpuOutputs, Validation, WeightOptions, Lattice, Take, BakeReport } from './types.js';
+import type { Vec3, Backend, VolumeScope, PreserveAxes, MeshFormat, DeformerOptions, MeshInput, VolumeSummary, Report, UpdateOptions, GpuOutputs, Validation, WeightOptions, Lattice, Take, BakeReport, BakeOptions, BakedFrames } from './types.js';
 
 /**
  * A mesh, its control lattice, the volume-correction settings (axes, reference volume, drags,
@@ -357,19 +357,96 @@ export class Deformer {
    * and pins), and an animation on the morph weights that plays them (three's `GLTFLoader` +
    * `AnimationMixer`, Blender, Babylon.js). A take without a `lattice` poses the current one.
    * What was measured is {@link Deformer.bakeReport}. Bad takes throw `IsovolError` naming the
-   * key and field (`keys[2].time`), and nothing is returned. Runs on the CPU, synchronously.
+   * key and field (`keys[2].time`), and nothing is returned. Runs on the CPU, synchronously:
+   * {@link Deformer.bakeAsync} does the same without holding the thread, with progress.
    */
   bake(take: Take | string, format: 'glb' | 'gltf' = 'glb'): Uint8Array {
-    return this.#call((r) => {
-      const text = typeof take === 'string' ? take : JSON.stringify(take);
-      if (typeof text !== 'string') throw invalidArgument('take', 'must be a take object or its JSON text');
-      const [bytes, report] = r.bakeTake(text, format) as [Uint8Array, string];
-      this.#bakeReport = JSON.parse(report) as BakeReport;
-      return bytes;
+    checkBakeFormat(format);
+    const bake = this.#beginBake(take);
+    try {
+      while (bake.step());
+      return this.#finishBake(bake, format);
+    } catch (e) {
+      throw toIsovolError(e, lastPanic);
+    } finally {
+      freeQuietly(bake);
+    }
+  }
+
+  /**
+   * {@link Deformer.bake}, a few samples at a time: between slices of about `sliceMs` (default
+   * 30 ms) it hands the thread back (a page stays responsive) and calls `onProgress`. The take
+   * is baked with the settings and lattice as they are when it is called; edits made while it
+   * runs do not change it. An aborted `signal` rejects with the signal's reason and frees the
+   * bake.
+   */
+  async bakeAsync(take: Take | string, options: BakeOptions = {}): Promise<Uint8Array> {
+    const { format = 'glb', ...rest } = plainObject(options, 'options') as BakeOptions;
+    checkBakeFormat(format);
+    return this.#runBake(take, rest, (bake) => this.#finishBake(bake, format));
+  }
+
+  /**
+   * Solves a take as {@link Deformer.bakeAsync} does, without writing a file: every sample's
+   * positions (x, y, z per deformer vertex, `f32`, sample after sample), times and target
+   * names, and the report (with `writeMs` and `bytes` 0). `isovol/three` builds morph
+   * attributes and an `AnimationClip` from them.
+   */
+  async bakeFrames(take: Take | string, options: Omit<BakeOptions, 'format'> = {}): Promise<BakedFrames> {
+    return this.#runBake(take, plainObject(options, 'options') as BakeOptions, (bake) => {
+      const [positions, times, names, report] = bake.frames() as [Float32Array, Float64Array, string[], string];
+      const r = JSON.parse(report) as BakeReport;
+      this.#bakeReport = r;
+      return { positions, times, names, report: { ...r, times: [...r.times] } };
     });
   }
 
-  /** What the last {@link Deformer.bake} measured (`null` before one). */
+  #beginBake(take: Take | string): WasmBake {
+    return this.#call((r) => {
+      const text = typeof take === 'string' ? take : JSON.stringify(take);
+      if (typeof text !== 'string') throw invalidArgument('take', 'must be a take object or its JSON text');
+      return r.beginBake(text);
+    });
+  }
+
+  #finishBake(bake: WasmBake, format: 'glb' | 'gltf'): Uint8Array {
+    const [bytes, report] = bake.finish(format) as [Uint8Array, string];
+    this.#bakeReport = JSON.parse(report) as BakeReport;
+    return bytes;
+  }
+
+  async #runBake<T>(take: Take | string, options: BakeOptions, end: (bake: WasmBake) => T): Promise<T> {
+    const { onProgress, signal, sliceMs = 30 } = options;
+    if (onProgress !== undefined && typeof onProgress !== 'function') throw invalidArgument('options.onProgress', 'must be a function');
+    if (!(typeof sliceMs === 'number' && sliceMs >= 0)) throw invalidArgument('options.sliceMs', 'must be a number ≥ 0');
+    signal?.throwIfAborted();
+    const bake = this.#beginBake(take);
+    try {
+      const progress = (): void => {
+        if (onProgress === undefined) return;
+        const p = bake.progress();
+        onProgress({ solved: p[0] ?? 0, planned: p[1] ?? 0 });
+      };
+      for (let more = true; more;) {
+        const start = performance.now();
+        do more = bake.step(); while (more && performance.now() - start < sliceMs);
+        progress();
+        if (more) {
+          await new Promise((resolve) => setTimeout(resolve, 0));
+          signal?.throwIfAborted();
+          checkAborted();
+        }
+      }
+      return end(bake);
+    } catch (e) {
+      if (signal?.aborted && e === signal.reason) throw e;
+      throw toIsovolError(e, lastPanic);
+    } finally {
+      freeQuietly(bake);
+    }
+  }
+
+  /** What the last {@link Deformer.bake}, {@link Deformer.bakeAsync} or {@link Deformer.bakeFrames} measured (`null` before one). */
   get bakeReport(): BakeReport | null {
     this.#call(() => undefined);
     return this.#bakeReport === null ? null : { ...this.#bakeReport, times: [...this.#bakeReport.times] };
@@ -396,5 +473,20 @@ export class Deformer {
         throw toIsovolError(e, lastPanic);
       }
     }
+  }
+}
+
+/** Frees a bake's wasm memory (it may already be freed, or the instance aborted). */
+function freeQuietly(bake: WasmBake): void {
+  try {
+    bake.free();
+  } catch {
+    // Nothing left to free.
+  }
+}
+
+function checkBakeFormat(format: unknown): void {
+  if (format !== 'glb' && format !== 'gltf') {
+    throw new IsovolError('unsupported_format', `\`${String(format)}\`: a take is baked to glb or gltf`);
   }
 }

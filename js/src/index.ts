@@ -56,4 +56,7 @@ export type {
   TakeKey,
   TakePreset,
   BakeReport,
+  BakeOptions,
+  BakeProgress,
+  BakedFrames,
 } from './types.js';

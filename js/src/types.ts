@@ -236,6 +236,36 @@ export interface Take {
   keys: TakeKey[];
 }
 
+/** Options of {@link Deformer.bakeAsync} and {@link Deformer.bakeFrames}. */
+export interface BakeOptions {
+  /** The file: `glb` (default) or `gltf` ({@link Deformer.bakeAsync} only). */
+  format?: 'glb' | 'gltf';
+  /** Called after each slice with the samples solved and planned (the plan grows while intervals are refined; at the end both are equal). */
+  onProgress?: (progress: BakeProgress) => void;
+  /** Aborts the bake: the promise rejects with the signal's reason. */
+  signal?: AbortSignal;
+  /** Milliseconds of solving between two hand-backs of the thread (default 30; 0: one sample each). */
+  sliceMs?: number;
+}
+
+/** How far a bake is. */
+export interface BakeProgress {
+  solved: number;
+  planned: number;
+}
+
+/** A take's solved samples, before any file is written ({@link Deformer.bakeFrames}). */
+export interface BakedFrames {
+  /** Every sample's x, y, z per deformer vertex, sample after sample (`samples × vertexCount × 3`). */
+  positions: Float32Array;
+  /** Each sample's time, seconds, increasing. */
+  times: Float64Array;
+  /** Each sample's name (`key 2 @ 1.000 s`, or `0.500 s` between keys). */
+  names: string[];
+  /** What was measured (`writeMs` and `bytes` are 0: nothing was written). */
+  report: BakeReport;
+}
+
 /** What {@link Deformer.bake} measured (volumes from the solved positions, errors relative to the reference volume). */
 export interface BakeReport {
   keys: number;

@@ -42,6 +42,8 @@ let ready: Promise<void> | undefined;
 type GlueModule = typeof Glue;
 /** @internal The mesh deformer class of the glue. */
 export type WasmDeformer = Glue.WasmDeformer;
+/** @internal A bake in progress. */
+export type WasmBake = Glue.WasmBake;
 type ThreadedGlue = GlueModule & { startThreads(workers: number): Promise<void> };
 
 /** The instantiated build, once {@link init} has resolved. */

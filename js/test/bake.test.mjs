@@ -111,6 +111,57 @@ test('a bake refines to the tolerance, and a deformer made from arrays bakes one
   }
 });
 
+/** Signed volume of flat positions over flat triangle indices (f64 sums of the f32 values). */
+function volumeOf(positions, indices, offset = 0) {
+  let v = 0;
+  const at = (i) => [positions[offset + 3 * i], positions[offset + 3 * i + 1], positions[offset + 3 * i + 2]];
+  for (let t = 0; t < indices.length; t += 3) {
+    const [a, b, c] = [at(indices[t]), at(indices[t + 1]), at(indices[t + 2])];
+    v += (a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) + a[2] * (b[0] * c[1] - b[1] * c[0])) / 6;
+  }
+  return v;
+}
+
+test('bakeAsync reports growing progress and writes the same file as bake; bakeFrames hands over every sample volume-exact; an abort rejects with its reason', async () => {
+  const mesh = icosphere(3);
+  const d = await Deformer.create(mesh, { dims: 5, backend: 'cpu' });
+  try {
+    const take = { format: 'isovol.take', version: 1, rate: 10, keys: [twist(0, 0), twist(1, 90)] };
+    const sync = d.bake(take);
+    const seen = [];
+    const bytes = await d.bakeAsync(take, { sliceMs: 0, onProgress: (p) => seen.push(p) });
+    const r = d.bakeReport;
+    assert.deepEqual(bytes, sync, 'the same file either way');
+    assert.ok(seen.length >= r.samples - 1, `${seen.length} progress calls for ${r.samples} samples`);
+    for (let i = 1; i < seen.length; i++) assert.ok(seen[i].solved >= seen[i - 1].solved && seen[i].solved <= seen[i].planned, JSON.stringify(seen[i]));
+    assert.deepEqual(seen.at(-1), { solved: r.samples, planned: r.samples });
+
+    const frames = await d.bakeFrames(take);
+    const n = d.vertexCount;
+    assert.equal(frames.times.length, r.samples);
+    assert.equal(frames.names.length, r.samples);
+    assert.equal(frames.positions.length, r.samples * n * 3);
+    assert.deepEqual([...frames.times], r.times);
+    const rest = volumeOf(mesh.positions, mesh.indices);
+    for (let k = 0; k < r.samples; k++) {
+      const v = volumeOf(frames.positions, mesh.indices, 3 * n * k);
+      assert.ok(Math.abs(v - rest) / Math.abs(rest) < 1e-6, `sample ${k} (${frames.names[k]}): ${v} vs ${rest}`);
+    }
+    // The last key is a 90° twist: its frame is not the rest shape.
+    assert.ok(Math.abs(frames.positions[3 * n * (r.samples - 1)] - mesh.positions[0]) > 1e-3);
+
+    const before = d.bakeReport;
+    const abort = new AbortController();
+    const reason = new Error('stop');
+    const p = d.bakeAsync(take, { sliceMs: 0, signal: abort.signal, onProgress: () => abort.abort(reason) });
+    await assert.rejects(p, (e) => e === reason);
+    assert.deepEqual(d.bakeReport, before, 'an aborted bake reports nothing');
+    await assert.rejects(d.bakeAsync(take, { format: 'obj' }), (e) => e.code === 'unsupported_format');
+  } finally {
+    d.dispose();
+  }
+});
+
 test('bad takes throw IsovolError naming the key and field', async () => {
   const d = await Deformer.create(icosphere(1), { dims: 4, backend: 'cpu' });
   try {

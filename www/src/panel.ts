@@ -2,7 +2,7 @@
 // what it does. Every finished change is one undo step (`commit`).
 
 import { startBounce, stopBounce } from './bounce.js';
-import { exportAnimation, saveTake, toggleRecord, togglePlay } from './take.js';
+import { cancelBake, exportAnimation, saveTake, toggleRecord, togglePlay } from './take.js';
 import type { V3 } from './camera.js';
 import { $, describeError, fileInput, input, latticeInput, notice, select, viewport } from './dom.js';
 import { download, exportMesh, loadLatticeFile } from './files.js';
@@ -116,6 +116,7 @@ export function wirePanel(): void {
   $('record').addEventListener('click', toggleRecord);
   $('play-take').addEventListener('click', togglePlay);
   $('export-animation').addEventListener('click', () => void exportAnimation());
+  $('cancel-bake').addEventListener('click', cancelBake);
   $('save-take').addEventListener('click', saveTake);
   $('open').addEventListener('click', () => fileInput.click());
   select('sample').addEventListener('change', () => {

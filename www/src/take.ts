@@ -1,7 +1,8 @@
 // Takes on the page: with Record on, every finished edit (each undo step) becomes a key of the
 // lattice at its wall-clock time (or 1 s after the last); Play previews the take live on the
-// page; Export animation bakes it with the npm package's `d.bake` into a glTF animation of
-// volume-exact morph targets, and Save writes the `.take.json`.
+// page; Export animation bakes it with the npm package's `d.bakeAsync` (a progress bar while
+// the samples are solved, Cancel to stop) into a glTF animation of volume-exact morph targets,
+// and Save writes the `.take.json`.
 
 import type { Take, TakeKey } from 'isovol';
 import { stopBounce } from './bounce.js';
@@ -94,17 +95,33 @@ function showTake(): void {
   $('play-take').classList.toggle('on', playing !== null);
 }
 
-/** Bakes the recorded take and downloads it as `<mesh>-take.glb`. */
+/** The bake running now (Cancel aborts it). */
+let baking: AbortController | null = null;
+
+/** Bakes the recorded take and downloads it as `<mesh>-take.glb`, with a progress bar. */
 export async function exportAnimation(): Promise<void> {
   const take = recordedTake();
-  if (take === null || app.deformer === null) return;
+  if (take === null || app.deformer === null || baking !== null) return;
   stopPlay();
   await app.whenIdle();
+  const bar = $<HTMLProgressElement>('bake-progress');
+  const cancel = $<HTMLButtonElement>('cancel-bake');
+  const exportButton = $<HTMLButtonElement>('export-animation');
+  baking = new AbortController();
+  bar.hidden = false;
+  bar.removeAttribute('value');
+  cancel.hidden = false;
+  exportButton.disabled = true;
   setText('take-status', `baking ${take.keys.length} keys…`);
-  // Let the status paint before the (synchronous) bake.
-  await new Promise((r) => requestAnimationFrame(() => setTimeout(r, 0)));
   try {
-    const bytes = app.deformer.bake(take);
+    const bytes = await app.deformer.bakeAsync(take, {
+      signal: baking.signal,
+      onProgress: ({ solved, planned }) => {
+        bar.max = planned;
+        bar.value = solved;
+        setText('take-status', `solving sample ${solved} of ${planned}…`);
+      },
+    });
     const r = app.deformer.bakeReport!;
     download(bytes, `${app.meshName}-take.glb`, 'model/gltf-binary');
     setText(
@@ -112,9 +129,23 @@ export async function exportAnimation(): Promise<void> {
       `baked ${r.samples} samples in ${(r.solveMs + r.measureMs + r.writeMs).toFixed(0)} ms · volume ${r.worstSampleError.toExponential(1)} at samples, ${r.worstBlendError.toExponential(1)} between`,
     );
   } catch (e) {
-    setText('take-status', '');
-    notice(`Export animation failed: ${describeError(e)}`, 'error');
+    if (baking.signal.aborted) {
+      setText('take-status', 'bake cancelled');
+    } else {
+      setText('take-status', '');
+      notice(`Export animation failed: ${describeError(e)}`, 'error');
+    }
+  } finally {
+    baking = null;
+    bar.hidden = true;
+    cancel.hidden = true;
+    exportButton.disabled = recordedTake() === null;
   }
+}
+
+/** Stops the bake running now, if one is. */
+export function cancelBake(): void {
+  baking?.abort(new DOMException('the bake was cancelled', 'AbortError'));
 }
 
 /** Downloads the recorded take as `.take.json`. */
