@@ -732,8 +732,21 @@ for (const mode of modes) {
       assert.deepEqual(await lattice(page), before);
       const take = JSON.parse((await download(page, '#save-take')).buffer.toString());
       assert.deepEqual(take.keys.map((k) => k.time), [0, 1, 2]);
+      // Every status line the bake shows, and whether the progress bar was up while it ran.
+      await page.evaluate(() => {
+        const seen = (window.bakeSeen = []);
+        const status = document.getElementById('take-status');
+        const bar = document.getElementById('bake-progress');
+        new MutationObserver(() => seen.push({ text: status.textContent, bar: !bar.hidden, max: bar.max, value: bar.value }))
+          .observe(status, { childList: true, characterData: true, subtree: true });
+      });
       const anim = await download(page, '#export-animation');
       assert.equal(anim.name, 'bunny-take.glb');
+      const seen = await page.evaluate(() => window.bakeSeen);
+      const solving = seen.filter((s) => /^solving sample \d+ of \d+…$/.test(s.text));
+      assert.ok(solving.length > 0 && solving.every((s) => s.bar && s.value <= s.max), JSON.stringify(seen.slice(0, 5)));
+      assert.equal(await page.isHidden('#bake-progress'), true, 'the progress bar goes once the bake is done');
+      assert.equal(await page.isHidden('#cancel-bake'), true);
       assert.match(await page.textContent('#take-status'), /^baked \d+ samples/);
       await page.locator('#take-status').scrollIntoViewIfNeeded();
       await shot('11-take-exported');
