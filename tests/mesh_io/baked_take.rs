@@ -328,3 +328,101 @@ fn baking_a_mesh_that_already_has_morph_targets_or_to_obj_is_refused() {
         "{e}"
     );
 }
+
+#[test]
+fn a_meshopt_compressed_quantized_sphere_bakes_to_targets_that_play_back_exact_on_its_quantized_base()
+ {
+    let (packed, _) = super::meshopt_scene::packed_sphere("EXT_meshopt_compression", 0);
+    let input = packed.glb();
+    let asset = read_asset_bytes(&input, MeshFormat::Glb, &ReadOptions::default()).unwrap();
+    let mut take = Take::new(vec![twist_key(0.0, 0.0), twist_key(1.0, 90.0)]);
+    take.rate = 10.0;
+    take.tolerance = 0.0;
+    let lattice = take
+        .lattice_for(&asset, &LatticeOptions::default())
+        .unwrap();
+    let baked = bake(
+        &asset,
+        &take,
+        &lattice,
+        &Correction::default(),
+        MeshFormat::Glb,
+    )
+    .unwrap();
+    if let Some(dir) = std::env::var_os("ISOVOL_TEST_ARTIFACTS") {
+        std::fs::write(
+            std::path::Path::new(&dir).join("quantized-sphere-baked.glb"),
+            &baked.bytes,
+        )
+        .unwrap();
+    }
+    // Written uncompressed; the base stays quantized, so the extension stays required.
+    let json: Value =
+        serde_json::from_slice(&gltf::binary::Glb::from_slice(&baked.bytes).unwrap().json).unwrap();
+    let used = json["extensionsUsed"].to_string();
+    assert!(!used.contains("meshopt"), "{used}");
+    assert!(used.contains("KHR_mesh_quantization"), "{used}");
+    let base_position = &json["accessors"]
+        [json["meshes"][0]["primitives"][0]["attributes"]["POSITION"]
+            .as_u64()
+            .unwrap() as usize];
+    assert_eq!(
+        base_position["componentType"], 5122,
+        "the base is still i16"
+    );
+
+    // The base as dequantized and placed by the node (the reader's spec formulas are tested in
+    // `quantized`), plus the targets as a player adds them: the node's linear part times
+    // Σ w·Δ, with Δ read by the gltf crate.
+    let back = read_asset_bytes(&baked.bytes, MeshFormat::Glb, &ReadOptions::default()).unwrap();
+    let base = &back.stored().positions;
+    // The gltf crate refuses a required extension it does not know: read the targets (f32)
+    // from the file with that list emptied.
+    let glb = gltf::binary::Glb::from_slice(&baked.bytes).unwrap();
+    let mut lenient = json.clone();
+    lenient
+        .as_object_mut()
+        .unwrap()
+        .remove("extensionsRequired");
+    let r = read(&super::meshopt_scene::glb(&lenient, &glb.bin.unwrap()));
+    let (node, world) = r.drawn().into_iter().next().unwrap();
+    let prim = node.mesh().unwrap().primitives().next().unwrap();
+    let reader = prim.reader(|b| Some(&r.buffers[b.index()]));
+    let targets: Vec<Vec<DVec3>> = reader
+        .read_morph_targets()
+        .map(|(d, _, _)| {
+            d.unwrap()
+                .map(|v| DVec3::from_array(v.map(f64::from)))
+                .collect()
+        })
+        .collect();
+    assert_eq!(targets.len(), baked.report.samples);
+    let triangles = &back.stored().triangles;
+    let volume_at = |time: f32| {
+        let w = weights_at(&r, node.index(), time);
+        let played: Vec<DVec3> = (0..base.len())
+            .map(|v| {
+                let d: DVec3 = (0..w.len()).map(|j| f64::from(w[j]) * targets[j][v]).sum();
+                base[v] + world.transform_vector3(d)
+            })
+            .collect();
+        isovol::mesh::signed_volume(&played, triangles, DVec3::ZERO)
+    };
+    let rest = isovol::mesh::signed_volume(base, triangles, DVec3::ZERO);
+    let mut worst_mid: f64 = 0.0;
+    for (i, &t) in baked.report.times.iter().enumerate() {
+        let v = volume_at(t as f32);
+        assert!(((v - rest) / rest).abs() < 1e-6, "t = {t}: {v} vs {rest}");
+        if let Some(&next) = baked.report.times.get(i + 1) {
+            let mid = volume_at((0.5 * (t + next)) as f32);
+            worst_mid = worst_mid.max(((mid - rest) / rest).abs());
+        }
+    }
+    let reported = baked.report.worst_blend_error;
+    assert!(worst_mid <= reported + 1e-6, "{worst_mid} vs {reported}");
+    assert!(worst_mid > 0.1 * reported, "{worst_mid} vs {reported}");
+    // The last key is a 90° twist, not the rest shape.
+    let last = *baked.report.times.last().unwrap() as f32;
+    let w = weights_at(&r, node.index(), last);
+    assert!(w[w.len() - 1] == 1.0 && targets[w.len() - 1].iter().any(|d| d.length() > 1.0));
+}

@@ -28,7 +28,7 @@ const PNG: [u8; 69] = [
 ];
 
 /// What the test quantized, before compression: the ground truth the file is measured against.
-struct Source {
+pub(super) struct Source {
     /// Quantized positions (`i16`, 14 bits), one per stored vertex.
     positions: Vec<[i16; 3]>,
     /// The dequantizing node transform (as `f32`, what the file stores).
@@ -68,18 +68,18 @@ fn soup_volume(positions: &[DVec3], indices: &[u32]) -> f64 {
 
 /// The file's pieces: the GLB's binary chunk (compressed streams and the image), the JSON, and
 /// for each compressed view its index, so tests can break one.
-struct Packed {
+pub(super) struct Packed {
     bin: Vec<u8>,
     json: Value,
 }
 
 impl Packed {
-    fn glb(&self) -> Vec<u8> {
+    pub(super) fn glb(&self) -> Vec<u8> {
         glb(&self.json, &self.bin)
     }
 }
 
-fn glb(json: &Value, bin: &[u8]) -> Vec<u8> {
+pub(super) fn glb(json: &Value, bin: &[u8]) -> Vec<u8> {
     gltf::binary::Glb {
         header: gltf::binary::Header {
             magic: *b"glTF",
@@ -97,7 +97,7 @@ fn glb(json: &Value, bin: &[u8]) -> Vec<u8> {
 /// textured sphere, packed as gltfpack packs it, compressed under `extension` with vertex codec
 /// `version`. Views 0–4: positions, normals, UVs, indices, tangents (octahedral `i8`, like the
 /// normals), all compressed; view 5 the image.
-fn packed_sphere(extension: &str, version: u8) -> (Packed, Source) {
+pub(super) fn packed_sphere(extension: &str, version: u8) -> (Packed, Source) {
     let sphere = icosphere(3, 1.0, DVec3::new(0.2, -0.1, 0.3));
     let (mut world, mut normals, mut tangents, mut uv_bytes) = (vec![], vec![], vec![], vec![]);
     for (f, t) in sphere.triangles.iter().enumerate() {
