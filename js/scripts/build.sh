@@ -60,7 +60,7 @@ size "JS glue (wasm/isovol.js)" dist/wasm/isovol.js
 size "threaded isovol_bg.wasm (wasm-threads/)" dist/wasm-threads/isovol_bg.wasm
 size "threaded JS glue + worker script" dist/wasm-threads/isovol.js dist/wasm-threads/snippets/*/src/*.js
 size "JS API (index, types, arguments, deformer, lattice, wasm, surface, errors, device .js)" dist/index.js dist/types.js dist/arguments.js dist/deformer.js dist/lattice.js dist/wasm.js dist/surface.js dist/errors.js dist/device.js
-size "three adapter (three.js + geometryBinding.js + sceneBinding.js)" dist/three.js dist/geometryBinding.js dist/sceneBinding.js
+size "three adapter (three.js + geometryBinding.js + sceneBinding.js + bakeAnimation.js)" dist/three.js dist/geometryBinding.js dist/sceneBinding.js dist/bakeAnimation.js
 size "three.js lattice gizmo (helper, controls, their screen, update queue, picking, gestures)" dist/latticeHelper.js dist/latticeControls.js dist/latticeControlsTypes.js dist/gizmoScreen.js dist/updateQueue.js dist/latticeTarget.js dist/picking.js dist/gestures.js
 size "surface editor (surface-wasm/: wasm + glue, fetched by Surface only)" dist/surface-wasm/isovol_surface_bg.wasm dist/surface-wasm/isovol_surface.js
 gz() { gzip -9 -c "$@" | wc -c; }

@@ -224,8 +224,8 @@ function gatherPass(device: GpuDevice, out: GpuOutputs<GpuDevice, GpuBuffer>, ve
   };
 }
 
-/** Writes per-deformer-vertex vectors to every geometry vertex. */
-function scatter(attr: Attribute, values: Float32Array, map: Uint32Array): void {
+/** Writes per-deformer-vertex vectors to every geometry vertex (`needsUpdate` set). */
+export function scatter(attr: Attribute, values: Float32Array, map: Uint32Array): void {
   const n = map.length;
   if (attr.count !== n) {
     throw invalidArgument('geometry', `its vertex count changed (${attr.count}, was ${n})`);

@@ -17,13 +17,25 @@
  * @module
  */
 
-import type { BufferAttribute, BufferGeometry, InterleavedBufferAttribute } from 'three';
-import { Deformer, type DeformerOptions, type Lattice } from './index.js';
-import { invalidArgument, toIsovolError } from './errors.js';
+import type { AnimationClip, BufferAttribute, BufferGeometry, InterleavedBufferAttribute } from 'three';
+import { Deformer, type DeformerOptions, type Lattice, type Take } from './index.js';
+import { IsovolError, invalidArgument, toIsovolError } from './errors.js';
 import { init, lastPanic, wasm } from './wasm.js';
 import { GeometryBinding, type NormalsMode } from './geometryBinding.js';
+import {
+  checkMesh,
+  checkName,
+  checkOwnMorphs,
+  morphClip,
+  removeMorphs,
+  takeName,
+  writeMorphs,
+  type BakeAnimationOptions,
+  type BakedMorphs,
+} from './bakeAnimation.js';
 
 export { GeometryBinding, type NormalsMode } from './geometryBinding.js';
+export { type BakeAnimationOptions } from './bakeAnimation.js';
 export { IsovolScene, type SceneBindOptions } from './sceneBinding.js';
 
 export { LatticeHelper, type LatticeHelperOptions } from './latticeHelper.js';
@@ -75,6 +87,7 @@ export class IsovolGeometry {
   readonly restPositions: Float64Array;
   readonly #normals: NormalsMode;
   readonly #binding: GeometryBinding;
+  #baked: BakedMorphs | null = null;
 
   private constructor(geometry: BufferGeometry, deformer: Deformer, map: Uint32Array, rest: Float64Array, normals: NormalsMode) {
     this.geometry = geometry;
@@ -134,6 +147,7 @@ export class IsovolGeometry {
       return;
     }
     await this.deformer.update({ readback: false });
+    this.clearBake();
     // A frame redone on the CPU (fallback) has its positions on the CPU.
     if (this.deformer.report?.exact !== false || !this.#binding.applyOnGpu(renderer, this.#normals === 'deformer')) {
       if (!this.deformer.positionsCurrent) await this.deformer.measure();
@@ -144,10 +158,80 @@ export class IsovolGeometry {
   /**
    * Writes the deformer's current positions (and normals, per the `normals` option) into the
    * geometry's attributes, sets `needsUpdate`, and recomputes bounding box/sphere where the
-   * geometry had them.
+   * geometry had them. A bake's morph targets are removed first ({@link IsovolGeometry.clearBake}):
+   * a deformed base with the bake's deltas on top would draw neither.
    */
   apply(): void {
+    this.clearBake();
     this.#binding.apply(this.#normals);
+  }
+
+  /**
+   * Bakes a take ({@link Deformer.bakeFrames}: every sample solved exactly with the deformer's
+   * current settings) into the geometry as three.js morph targets, and returns the
+   * `AnimationClip` that plays them — what {@link Deformer.bake} writes into a glb, as three.js
+   * objects: `AnimationMixer` plays it, `GLTFExporter` writes it
+   * (`exporter.parseAsync(mesh, { binary: true, animations: [clip] })`).
+   *
+   * Written into the geometry: `position` at the rest pose (in place, `needsUpdate`);
+   * `morphAttributes.position`, one `Float32BufferAttribute` per sample of `f32` deltas
+   * (sample − rest) through {@link IsovolGeometry.vertexMap}, each named after its sample
+   * (`key 2 @ 1.000 s`, `0.500 s`: `mesh.morphTargetDictionary`, and `extras.targetNames` in an
+   * exported file); `morphTargetsRelative = true`; normals per the `normals` option —
+   * `deformer`: the welded mesh's smooth area-weighted normals per sample (as
+   * `deformer.normals()`), `compute`: three's `computeVertexNormals()` per sample (hard edges
+   * kept), each with the rest pose's normals as `normal` and the samples' minus them as
+   * `morphAttributes.normal`; `none`: no normal morphs. A bounding box/sphere the geometry had
+   * is made to cover every sample. With `options.mesh` (the `Mesh` drawing this geometry) its
+   * `updateMorphTargets()` is called (influences 0: the rest pose).
+   *
+   * The clip (named `options.name`, the take's `name` or `"isovol take"`; duration: the last
+   * sample's time) has one `NumberKeyframeTrack` `<mesh.uuid>.morphTargetInfluences`
+   * (`.morphTargetInfluences` without a mesh: for a mixer rooted at the mesh) over the samples'
+   * times, `InterpolateLinear`, weight 1 on sample `k`'s target at its time: between two samples
+   * a player draws their linear blend, whose volume error the report bounds
+   * (`deformer.bakeReport.worstBlendError`).
+   *
+   * The bake stays until {@link IsovolGeometry.clearBake}, {@link IsovolGeometry.apply} or
+   * {@link IsovolGeometry.update} (which remove it), or the next bake (which replaces it). A
+   * geometry with morph targets of its own is refused (`invalid_argument` naming
+   * `geometry.morphAttributes`), as is a `mesh` that does not draw this geometry
+   * (`options.mesh`); bad takes throw as {@link Deformer.bake} does, and leave the geometry as it was.
+   */
+  async bakeAnimation(take: Take | string, options: BakeAnimationOptions = {}): Promise<AnimationClip> {
+    if (this.deformer.disposed) throw new IsovolError('disposed', 'the deformer was disposed');
+    if (options === null || typeof options !== 'object') throw invalidArgument('options', 'must be an object');
+    const { mesh, name, ...bake } = options;
+    const host = checkMesh(mesh, this.geometry);
+    const clipName = checkName(name);
+    checkOwnMorphs(this.geometry, this.#baked);
+    const frames = await this.deformer.bakeFrames(take, bake);
+    checkOwnMorphs(this.geometry, this.#baked); // again: the bake handed the thread back
+    const target = { geometry: this.geometry, vertexMap: this.vertexMap, restPositions: this.restPositions, indices: this.deformer.indices(), normals: this.#normals };
+    const previous = this.#baked;
+    this.#baked = writeMorphs(target, frames, host);
+    if (previous !== null) this.#baked.relative = previous.relative; // what clearBake restores: the value before any bake
+    if (previous?.mesh && previous.mesh !== host && previous.mesh.geometry === this.geometry) previous.mesh.updateMorphTargets();
+    return morphClip(clipName ?? takeName(take), frames.times, host?.uuid ?? '');
+  }
+
+  /**
+   * Removes the last {@link IsovolGeometry.bakeAnimation}'s morph targets (only those), restores
+   * `morphTargetsRelative`, clears the baked mesh's `morphTargetInfluences` and
+   * `morphTargetDictionary`, and recomputes the bounding volumes the geometry has. `position`
+   * stays at the rest pose until the next {@link IsovolGeometry.apply}/{@link IsovolGeometry.update}.
+   * Does nothing without a bake.
+   */
+  clearBake(): void {
+    const baked = this.#baked;
+    if (baked === null) return;
+    this.#baked = null;
+    removeMorphs(this.geometry, baked);
+  }
+
+  /** Whether the geometry holds a bake's morph targets ({@link IsovolGeometry.bakeAnimation}, until {@link IsovolGeometry.clearBake}). */
+  get baked(): boolean {
+    return this.#baked !== null;
   }
 
   /** Frees the deformer and the GPU gather pass (the geometry stays as it is, and is the caller's to dispose). */
