@@ -21,19 +21,21 @@ import {
   type VolumeSummary,
   type Validation,
   type Backend,
+  type Take,
 } from 'isovol';
 import {
   createDeformer,
   IsovolGeometry,
   LatticeControls,
   LatticeHelper,
+  type BakeAnimationOptions,
   type GeometryDeformerOptions,
   type LatticeAxis,
   type LatticeControlsEventMap,
   type LatticeControlsMode,
   type LatticeEditKind,
 } from 'isovol/three';
-import { BufferGeometry, Mesh, OrthographicCamera, PerspectiveCamera, Vector3 } from 'three';
+import { AnimationClip, AnimationMixer, BufferGeometry, Mesh, OrthographicCamera, PerspectiveCamera, Vector3 } from 'three';
 
 export async function plain(bytes: Uint8Array): Promise<number> {
   await init();
@@ -134,6 +136,19 @@ export async function three(geometry: BufferGeometry): Promise<void> {
   await createDeformer(geometry, { name: 'x.obj' });
   void map;
   void same;
+}
+
+export async function bakeInThree(mesh: Mesh): Promise<number> {
+  const g = await createDeformer(mesh.geometry, { dims: 5 });
+  const options: BakeAnimationOptions = { mesh, name: 'Twist', sliceMs: 10, onProgress: (p) => void p.solved, signal: new AbortController().signal };
+  const take: Take = { format: 'isovol.take', version: 1, keys: [{ time: 0 }, { time: 1, presets: [{ preset: 'twist', axis: 'y', amount: 90 }] }] };
+  const clip: AnimationClip = await g.bakeAnimation(take, options);
+  new AnimationMixer(mesh).clipAction(clip).play();
+  const baked: boolean = g.baked;
+  g.clearBake();
+  // @ts-expect-error: the mesh is an Object3D
+  await g.bakeAnimation('{}', { mesh: 3 });
+  return clip.duration + (baked ? 1 : 0);
 }
 
 export async function surfaces(): Promise<number> {
