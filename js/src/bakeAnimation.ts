@@ -119,7 +119,8 @@ export function takeName(take: Take | string): string {
  * normals per `target.normals` (base = the rest normals of that mode, morphs = the samples'
  * minus them; `none`: no normal morphs), and the bounding box/sphere the geometry had, made to
  * cover every sample (three's own, with relative morphs, is a looser Minkowski sum). Then
- * `mesh.updateMorphTargets()`. Returns what was written.
+ * `mesh.updateMorphTargets()`. Morph targets already there (a previous bake's) are replaced,
+ * after `geometry.dispose()` (see {@link hasMorphs}). Returns what was written.
  */
 export function writeMorphs(target: BakeTarget, frames: BakedFrames, mesh: MorphHost | null): BakedMorphs {
   const { geometry: g, vertexMap: map, restPositions: rest, indices, normals } = target;
@@ -189,6 +190,7 @@ export function writeMorphs(target: BakeTarget, frames: BakedFrames, mesh: Morph
   normalMorphs?.forEach((a, k) => (a.name = frames.names[k] ?? String(k)));
 
   const relative = g.morphTargetsRelative;
+  if (hasMorphs(g)) g.dispose(); // a renderer keeps morph data per geometry and target count: drop it
   g.morphAttributes.position = positionMorphs;
   if (normalMorphs !== null) g.morphAttributes.normal = normalMorphs;
   else delete g.morphAttributes.normal;
@@ -212,9 +214,11 @@ export function writeMorphs(target: BakeTarget, frames: BakedFrames, mesh: Morph
 /**
  * Removes a bake's morph attributes (and only those), restores `morphTargetsRelative`, clears
  * the baked mesh's `morphTargetInfluences`/`morphTargetDictionary` (where it still draws the
- * geometry) and recomputes the bounding volumes the geometry has. `position` stays at rest.
+ * geometry) and recomputes the bounding volumes the geometry has, after `geometry.dispose()`
+ * (see {@link hasMorphs}). `position` stays at rest.
  */
 export function removeMorphs(g: BufferGeometry, baked: BakedMorphs): void {
+  if (hasMorphs(g)) g.dispose(); // see writeMorphs: a later bake of as many samples would draw these
   if (g.morphAttributes.position === baked.position) delete g.morphAttributes.position;
   if (baked.normal !== null && g.morphAttributes.normal === baked.normal) delete g.morphAttributes.normal;
   g.morphTargetsRelative = baked.relative;
@@ -311,6 +315,16 @@ function normalAttribute(g: BufferGeometry, count: number): Attribute {
   if (normal !== undefined && normal !== null && normal.itemSize === 3 && normal.count === count) return normal;
   g.computeVertexNormals();
   return g.getAttribute('normal') as Attribute;
+}
+
+/**
+ * Whether the geometry has morph attributes. WebGLRenderer keeps a geometry's morph targets in a
+ * texture cached per geometry and rebuilt only when the target count changes, until the
+ * geometry's `dispose` event; so replacing or removing them calls `geometry.dispose()` (the
+ * renderer uploads everything again at the next draw).
+ */
+function hasMorphs(g: BufferGeometry): boolean {
+  return Object.values(g.morphAttributes).some((list) => Array.isArray(list) && list.length > 0);
 }
 
 /** Grows [lo, hi] by flat x, y, z points. */

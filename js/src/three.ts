@@ -193,7 +193,9 @@ export class IsovolGeometry {
    * (`deformer.bakeReport.worstBlendError`).
    *
    * The bake stays until {@link IsovolGeometry.clearBake}, {@link IsovolGeometry.apply} or
-   * {@link IsovolGeometry.update} (which remove it), or the next bake (which replaces it). A
+   * {@link IsovolGeometry.update} (which remove it), or the next bake (which replaces it);
+   * replacing or removing morph targets calls `geometry.dispose()`, since WebGLRenderer caches
+   * them per geometry and target count (it uploads the geometry again at the next draw). A
    * geometry with morph targets of its own is refused (`invalid_argument` naming
    * `geometry.morphAttributes`), as is a `mesh` that does not draw this geometry
    * (`options.mesh`); bad takes throw as {@link Deformer.bake} does, and leave the geometry as it was.

@@ -273,17 +273,28 @@ for (const [label, make, normals] of geometries) {
       console.log(`# ${label}: ${welded} welded of ${g.vertexMap.length} vertices; samples ${own.sample.toExponential(2)}, halfway ${own.half.toExponential(3)} (report ${report.worstBlendError.toExponential(3)}); exported ${theirs.sample.toExponential(2)} / ${theirs.half.toExponential(3)}; vs d.bake ${worstUlps} ulps; three glb ${bytes.length} B, d.bake glb ${glb.length} B`);
 
       // clearBake: the morph targets go, the rest pose stays; apply() draws the current frame.
+      // Replacing or removing them disposes the geometry (WebGLRenderer caches morph data per
+      // geometry and target count).
+      let disposed = 0;
+      geometry.addEventListener('dispose', () => disposed++);
       g.clearBake();
+      assert.equal(disposed, 1);
       assert.equal(g.baked, false);
       assert.equal(geometry.morphAttributes.position, undefined);
       assert.equal(geometry.morphAttributes.normal, undefined);
       assert.equal(geometry.morphTargetsRelative, false);
       assert.equal(mesh.morphTargetInfluences, undefined);
       await g.bakeAnimation(take, { name: 'again' });
+      assert.equal(disposed, 1, 'nothing to drop');
       assert.equal(geometry.morphAttributes.position.length, 11);
+      await g.bakeAnimation(take, { mesh });
+      assert.equal(disposed, 2, 'the last bake dropped');
+      assert.equal(mesh.morphTargetInfluences.length, 11);
       g.lattice.preset('bend', 'y', 30);
       await g.update();
       assert.equal(g.baked, false, 'update() removes the bake');
+      assert.equal(disposed, 3);
+      assert.equal(geometry.morphTargetsRelative, false, 'restored to what it was before the first bake');
       assert.equal(geometry.morphAttributes.position, undefined);
     } finally {
       g.dispose();
