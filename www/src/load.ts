@@ -14,6 +14,7 @@ import { onPresetKind } from './presets.js';
 import { SAMPLES } from './samples.js';
 import { snapshot, updateHistoryButtons } from './snapshots.js';
 import { clearTake } from './take.js';
+import { resetFrameBudget } from './frameBudget.js';
 import { app } from './state.js';
 import { bounds, frameAll, showDeformerView } from './view.js';
 import { PLAIN } from './viewer.js';
@@ -121,6 +122,7 @@ export async function loadMesh(bytes: MeshSource, name: string, companions: Comp
   onPresetKind(); // the slider starts at the neutral amount for the new lattice
   app.history.reset(snapshot());
   clearTake();
+  resetFrameBudget();
   updateHistoryButtons();
   setText('load-ms', `${(performance.now() - t0).toFixed(0)} ms to load`);
   app.dirty = true;

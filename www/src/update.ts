@@ -6,6 +6,7 @@ import { bounceFrame } from './bounce.js';
 import { playFrame } from './take.js';
 import { describeError, notice, noticeEl } from './dom.js';
 import { showReadouts } from './readouts.js';
+import { checkFrameBudget } from './frameBudget.js';
 import { draw } from './render.js';
 import { app } from './state.js';
 import { surf } from './surfaceMode.js';
@@ -84,6 +85,7 @@ async function updateBody(d: Deformer): Promise<void> {
   const checkMs = d.report?.stageMs?.find(([name]) => name === 'folds')?.[1] ?? 0;
   app.timing.jacobian = checkMs + (performance.now() - t2);
   showReadouts();
+  checkFrameBudget();
 }
 
 /** One animation frame; schedules the next whatever happens. */

@@ -1078,6 +1078,47 @@ for (const mode of modes) {
       });
     }
 
+    if (mode === 'cpu') {
+      test('CPU frames over 33 ms: the page says once what would help (fewer nodes, WebGPU); a light mesh never', async () => {
+        const budget = /^Frames take \d+ ms on the CPU, over the 33 ms of 30 frames a second\. What would help: /;
+        // Three edits, each one frame: the times of their updates.
+        const edits = async () => {
+          const ms = [];
+          for (const amount of ['20', '35', '50']) {
+            await page.fill('#preset-amount', amount);
+            await idle(page);
+            ms.push((await report(page)).frameMs);
+          }
+          return ms;
+        };
+        await upload(page, 'bunny.off', bunny);
+        await page.selectOption('#preset', 'twist');
+        const light = await edits();
+        assert.ok(light.every((ms) => ms < 33), `bunny frames ${light}`);
+        assert.doesNotMatch(await page.textContent('#notice'), budget);
+        // 163,842 vertices: ~60 ms a frame on the CPU path here (2 threads).
+        const big = icosphere(7);
+        let obj = '';
+        for (let i = 0; i < big.positions.length; i += 3) obj += `v ${big.positions[i]} ${big.positions[i + 1]} ${big.positions[i + 2]}\n`;
+        for (let f = 0; f < big.indices.length; f += 3) obj += `f ${big.indices[f] + 1} ${big.indices[f + 1] + 1} ${big.indices[f + 2] + 1}\n`;
+        await upload(page, 'big.obj', Buffer.from(obj));
+        await page.selectOption('#preset', 'twist');
+        const heavy = await edits();
+        const text = await page.textContent('#notice');
+        // Three frames in a row over the budget: the page must have said so (here they take
+        // ~60 ms); all under it, it must not have (a faster machine).
+        if (heavy.every((ms) => ms > 33)) {
+          assert.match(text, budget);
+          assert.match(text, /fewer lattice nodes \(5×5×5 now\)/);
+          assert.match(text, /WebGPU/);
+        } else if (heavy.every((ms) => ms < 33)) {
+          assert.doesNotMatch(text, budget, `frames ${heavy}`);
+        }
+        await shot('13-frame-budget');
+        await upload(page, 'bunny.off', bunny);
+      });
+    }
+
     test("every gesture of the gizmo's table (LATTICE_GESTURES) was run and asserted above", () => {
       const missing = LATTICE_GESTURES.map((g) => g.id).filter((id) => !covered.has(id));
       covered.clear();
