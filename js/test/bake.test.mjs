@@ -10,33 +10,7 @@ import validator from 'gltf-validator';
 import { Deformer } from '../dist/index.js';
 import { seamSplitScene } from './glb.mjs';
 import { icosphere, throwsCode } from './helpers.mjs';
-
-/** The volume three draws at the mixer's current time: morphs applied as its shader does, in world space. */
-function playedVolume(root) {
-  root.updateMatrixWorld(true);
-  let v = 0;
-  const p = [new THREE.Vector3(), new THREE.Vector3(), new THREE.Vector3()];
-  const d = new THREE.Vector3();
-  root.traverse((mesh) => {
-    if (!mesh.isMesh) return;
-    const g = mesh.geometry;
-    const pos = g.getAttribute('position');
-    const morphs = g.morphAttributes.position ?? [];
-    if (morphs.length > 0) assert.ok(g.morphTargetsRelative, 'glTF morph targets are deltas');
-    const at = (i, out) => {
-      out.fromBufferAttribute(pos, i);
-      morphs.forEach((m, k) => out.add(d.fromBufferAttribute(m, i).multiplyScalar(mesh.morphTargetInfluences[k])));
-      return out.applyMatrix4(mesh.matrixWorld);
-    };
-    const index = g.index;
-    const n = index === null ? pos.count : index.count;
-    for (let t = 0; t < n; t += 3) {
-      for (let k = 0; k < 3; k++) at(index === null ? t + k : index.getX(t + k), p[k]);
-      v += p[0].dot(new THREE.Vector3().crossVectors(p[1], p[2])) / 6;
-    }
-  });
-  return v;
-}
+import { drawnVolume as playedVolume } from './drawn.mjs';
 
 const twist = (time, amount) => ({ time, presets: [{ preset: 'twist', axis: 'z', amount }, { preset: 'squash', axis: 'x', amount: 1 - amount / 300 }] });
 

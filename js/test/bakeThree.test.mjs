@@ -10,6 +10,7 @@ import validator from 'gltf-validator';
 import { createDeformer } from 'isovol/three';
 import { loadGltf } from './gltfLoad.mjs';
 import { rejectsCode } from './helpers.mjs';
+import { drawnPosition, drawnVolume } from './drawn.mjs';
 
 // GLTFExporter reads its Blob back with FileReader, which Node (20, 22) lacks; Blob it has.
 globalThis.FileReader ??= class FileReader {
@@ -30,20 +31,6 @@ globalThis.FileReader ??= class FileReader {
 const twist = (time, amount) => ({ time, presets: [{ preset: 'twist', axis: 'z', amount }, { preset: 'squash', axis: 'x', amount: 1 - amount / 300 }] });
 const take = { format: 'isovol.take', version: 1, name: 'Twist', rate: 10, tolerance: 0, keys: [twist(0, 0), twist(1, 90)] };
 
-/** Vertex `i` of `mesh` as three draws it now (relative morphs: base + Σ influence · delta), world space. */
-function drawn(mesh, i, out = new THREE.Vector3()) {
-  const g = mesh.geometry;
-  out.fromBufferAttribute(g.getAttribute('position'), i);
-  const morphs = g.morphAttributes.position ?? [];
-  if (morphs.length > 0) assert.ok(g.morphTargetsRelative);
-  const d = new THREE.Vector3();
-  morphs.forEach((m, k) => {
-    const w = mesh.morphTargetInfluences[k];
-    if (w !== 0) out.add(d.fromBufferAttribute(m, i).multiplyScalar(w));
-  });
-  return out.applyMatrix4(mesh.matrixWorld);
-}
-
 /** Every drawn vertex position of the meshes under `root` (flat, f64), in traversal order, and their base (unmorphed) positions. */
 function drawnPositions(root) {
   root.updateMatrixWorld(true);
@@ -54,30 +41,12 @@ function drawnPositions(root) {
     if (!o.isMesh) return;
     const pos = o.geometry.getAttribute('position');
     for (let i = 0; i < pos.count; i++) {
-      out.push(...drawn(o, i, p).toArray());
+      out.push(...drawnPosition(o, i, p).toArray());
       base.push(...p.fromBufferAttribute(pos, i).applyMatrix4(o.matrixWorld).toArray());
     }
   });
   out.base = base;
   return out;
-}
-
-/** The volume three draws under `root` now (f64 sum over the drawn triangles). */
-function drawnVolume(root) {
-  root.updateMatrixWorld(true);
-  let v = 0;
-  const p = [new THREE.Vector3(), new THREE.Vector3(), new THREE.Vector3()];
-  const c = new THREE.Vector3();
-  root.traverse((mesh) => {
-    if (!mesh.isMesh) return;
-    const index = mesh.geometry.index;
-    const n = index === null ? mesh.geometry.getAttribute('position').count : index.count;
-    for (let t = 0; t < n; t += 3) {
-      for (let k = 0; k < 3; k++) drawn(mesh, index === null ? t + k : index.getX(t + k), p[k]);
-      v += p[0].dot(c.crossVectors(p[1], p[2])) / 6;
-    }
-  });
-  return v;
 }
 
 /**

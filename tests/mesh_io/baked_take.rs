@@ -6,9 +6,9 @@ use glam::{DMat4, DVec3};
 use isovol::corrector::{Correction, Deformer};
 use isovol::ffd::presets::Preset;
 use isovol::ffd::{Lattice, LatticeOptions};
-use isovol::mesh::io::{MeshFormat, ReadOptions, read_asset_bytes};
+use isovol::mesh::io::{Asset, MeshFormat, ReadOptions, read_asset_bytes};
 use isovol::mesh::primitives::icosphere;
-use isovol::take::bake::bake;
+use isovol::take::bake::{Baked, bake};
 use isovol::take::{Key, Pose, PresetStep, Take};
 use isovol::{Axis, Error};
 use serde_json::Value;
@@ -111,26 +111,30 @@ fn twist_key(time: f64, degrees: f64) -> Key {
     }
 }
 
-#[test]
-fn a_baked_twist_of_a_textured_scene_plays_back_exact_at_every_sample_and_within_the_reported_blend_error_between()
- {
-    let (input, _) = textured_scene();
-    let asset = read_asset_bytes(&input, MeshFormat::Glb, &ReadOptions::default()).unwrap();
+/// A 0→90° twist over 1 s at `rate` samples a second baked into `asset` (GLB, volume kept): the
+/// rate's samples only, no refinement, so the blends' error is there to measure.
+fn bake_twist(asset: &Asset, rate: f64) -> (Take, Lattice, Baked) {
     let mut take = Take::new(vec![twist_key(0.0, 0.0), twist_key(1.0, 90.0)]);
-    take.rate = 20.0;
-    // The rate's samples only (no refinement), so the blends' error is there to measure.
+    take.rate = rate;
     take.tolerance = 0.0;
-    let lattice = take
-        .lattice_for(&asset, &LatticeOptions::default())
-        .unwrap();
+    let lattice = take.lattice_for(asset, &LatticeOptions::default()).unwrap();
     let baked = bake(
-        &asset,
+        asset,
         &take,
         &lattice,
         &Correction::default(),
         MeshFormat::Glb,
     )
     .unwrap();
+    (take, lattice, baked)
+}
+
+#[test]
+fn a_baked_twist_of_a_textured_scene_plays_back_exact_at_every_sample_and_within_the_reported_blend_error_between()
+ {
+    let (input, _) = textured_scene();
+    let asset = read_asset_bytes(&input, MeshFormat::Glb, &ReadOptions::default()).unwrap();
+    let (take, lattice, baked) = bake_twist(&asset, 20.0);
     assert_eq!(baked.report.samples, 21);
     if let Some(dir) = std::env::var_os("ISOVOL_TEST_ARTIFACTS") {
         std::fs::write(
@@ -335,20 +339,7 @@ fn a_meshopt_compressed_quantized_sphere_bakes_to_targets_that_play_back_exact_o
     let (packed, _) = super::meshopt_scene::packed_sphere("EXT_meshopt_compression", 0);
     let input = packed.glb();
     let asset = read_asset_bytes(&input, MeshFormat::Glb, &ReadOptions::default()).unwrap();
-    let mut take = Take::new(vec![twist_key(0.0, 0.0), twist_key(1.0, 90.0)]);
-    take.rate = 10.0;
-    take.tolerance = 0.0;
-    let lattice = take
-        .lattice_for(&asset, &LatticeOptions::default())
-        .unwrap();
-    let baked = bake(
-        &asset,
-        &take,
-        &lattice,
-        &Correction::default(),
-        MeshFormat::Glb,
-    )
-    .unwrap();
+    let (_, _, baked) = bake_twist(&asset, 10.0);
     if let Some(dir) = std::env::var_os("ISOVOL_TEST_ARTIFACTS") {
         std::fs::write(
             std::path::Path::new(&dir).join("quantized-sphere-baked.glb"),
